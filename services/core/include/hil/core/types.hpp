@@ -1,0 +1,99 @@
+// Core sample types shared by plant, controller and gateway cores.
+//
+// These are the in-memory twins of the IDL topics (idl/hil.idl). They carry Eigen
+// vectors so the math never touches generated code; services/convert is the one
+// place that maps between the two. SI units and radians throughout; quaternions
+// scalar-first [q0, q1, q2, q3] (Hamilton), body rates (DESIGN.md conventions).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+
+namespace hil {
+
+/// Upper bound of the CMG count on the wire (IDL sequences are bounded to this).
+constexpr int kMaxCmgs = 16;
+
+/// Truth state of the spacecraft and cluster at the start of plant step `step`.
+struct PlantStateData {
+  std::uint64_t step = 0;          ///< plant step index k (t = k * dt)
+  double t_s = 0.0;                ///< simulation time, s
+  Eigen::Vector4d q_BN{1, 0, 0, 0};  ///< attitude of body B w.r.t. inertial N, scalar-first
+  Eigen::Vector3d omega_B = Eigen::Vector3d::Zero();      ///< body rate in B, rad/s
+  Eigen::Vector3d h_cluster_B = Eigen::Vector3d::Zero();  ///< cluster momentum in B incl. stepper term, N m s
+  Eigen::VectorXd gimbal_angle;    ///< gimbal angles delta_i, rad (size N)
+  Eigen::VectorXd gimbal_rate;     ///< gimbal rates held over the last interval, rad/s (size N)
+  double stepper_angle = 0.0;      ///< cluster rotation theta_z about body z, rad
+  double stepper_rate = 0.0;       ///< theta_z rate held over the last interval, rad/s
+  Eigen::VectorXd wheel_speed;     ///< flywheel spin rates Omega_i, rad/s (size N)
+  bool final_sample = false;       ///< last sample of the run: peers finish after answering it
+};
+
+/// Controller output for plant step `step`: SI rates the gateway must realise.
+struct ActuatorCommandData {
+  std::uint64_t step = 0;          ///< the plant step this command answers
+  double t_s = 0.0;                ///< simulation time of that step, s
+  Eigen::VectorXd gimbal_rate_cmd; ///< commanded gimbal rates, rad/s (size N)
+  double stepper_rate_cmd = 0.0;   ///< commanded theta_z rate, rad/s
+  Eigen::VectorXd wheel_speed_cmd; ///< commanded flywheel speeds, rad/s (size N; VSCMG)
+};
+
+/// Bit positions of ActuatorStateData::fault_bits.
+enum FaultBit : std::uint32_t {
+  kFaultNone = 0,
+  kFaultWatchdog = 1u << 0,        ///< no valid command within the watchdog period
+  kFaultCommandRejected = 1u << 1, ///< the last command was rejected (see reject counters)
+  kFaultStepperLimit = 1u << 2,    ///< stepper soft angle limit reached
+  kFaultGimbalRateLimit = 1u << 3, ///< a gimbal drive is at its rate limit
+  kFaultBackend = 1u << 4,         ///< drive backend reported an error
+  kFaultEstop = 1u << 5,           ///< emergency stop requested
+};
+
+/// Why a command was refused before it could reach a drive.
+enum class RejectReason : int {
+  kNotFinite = 0,   ///< NaN or infinity in any field
+  kWrongSize = 1,   ///< wrong number of gimbal or wheel entries
+  kOverLimit = 2,   ///< a rate above the drive limit
+  kStale = 3,       ///< step index older than or equal to the last accepted one
+  kCount = 4
+};
+
+/// What the drives achieved while executing the command for step `step`.
+struct ActuatorStateData {
+  std::uint64_t step = 0;          ///< the plant step whose command was executed
+  double t_s = 0.0;                ///< simulation time at the start of that interval, s
+  Eigen::VectorXd gimbal_angle;    ///< measured gimbal angles at the END of the interval, rad
+  Eigen::VectorXd gimbal_rate;     ///< mean achieved gimbal rates over the interval, rad/s
+  double stepper_angle = 0.0;      ///< quantised stepper angle at the end of the interval, rad
+  double stepper_rate = 0.0;       ///< mean achieved stepper rate over the interval, rad/s
+  std::int64_t stepper_microsteps = 0;  ///< absolute stepper position in microsteps
+  Eigen::VectorXd wheel_speed;     ///< achieved flywheel speeds, rad/s
+  std::uint32_t fault_bits = 0;    ///< FaultBit set
+  bool safe = false;               ///< gateway in SAFE state (drives brought to rest)
+  std::uint64_t commands_accepted = 0;
+  std::uint64_t rejected[static_cast<int>(RejectReason::kCount)] = {0, 0, 0, 0};
+};
+
+/// Steering-law diagnostics for one step (never thrown, always reported).
+struct ControllerStatusData {
+  std::uint64_t step = 0;
+  double t_s = 0.0;
+  Eigen::Vector3d torque_cmd_B = Eigen::Vector3d::Zero();  ///< T_c of P1 eq. 17, N m
+  Eigen::Vector3d attitude_error_B = Eigen::Vector3d::Zero();  ///< q_err vector part
+  double manipulability_R = 0.0;   ///< sqrt(det(R R^T)) of the full Jacobian (P1 eq. 25 on R)
+  double manipulability_A = 0.0;   ///< sqrt(det(A A^T)) of the gimbal-only Jacobian
+  double sigma_min = 0.0;          ///< smallest singular value of R
+  bool gimbal_rate_saturated = false;  ///< P1 eq. 87 scaling active
+  bool stepper_rate_saturated = false; ///< stepper rate clipped
+  bool stepper_angle_limited = false;  ///< stepper held at a soft angle limit
+};
+
+/// Desired attitude; takes effect from t_from_s.
+struct AttitudeTargetData {
+  double t_from_s = 0.0;
+  Eigen::Vector4d q_des{1, 0, 0, 0};  ///< scalar-first
+};
+
+}  // namespace hil
