@@ -1,6 +1,6 @@
-# Shared runtime. core and config build without DDS; dds and convert need Fast DDS.
-add_subdirectory(core)
+# Shared runtime. config and core build without DDS; dds and convert need Fast DDS.
 add_subdirectory(config)
-if(HIL_WITH_DDS)
+add_subdirectory(core)
+if(HIL_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
   add_subdirectory(dds)
 endif()

@@ -4,5 +4,5 @@ add_library(hil_core
 )
 add_library(hil::core ALIAS hil_core)
 target_include_directories(hil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_core PUBLIC Eigen3::Eigen)
+target_link_libraries(hil_core PUBLIC Eigen3::Eigen hil::config)
 hil_warnings(hil_core)
