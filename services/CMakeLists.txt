@@ -1,6 +1,7 @@
 # Shared runtime. config and core build without DDS; dds and convert need Fast DDS.
 add_subdirectory(config)
 add_subdirectory(core)
-if(HIL_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
+if(HIL_WITH_DDS)
   add_subdirectory(dds)
+  add_subdirectory(convert)
 endif()

@@ -1,0 +1,38 @@
+// The one place that maps IDL samples (generated, idl/hil.idl) to core types and back.
+//
+// State samples (PlantState, ActuatorState) are checked on the way in: every
+// number finite, per-CMG sequences of one common size N in 1..16, a unit
+// quaternion. A refused sample returns false with the reason; the receiver counts
+// it and reports it on the health topic. Commands are copied as they are: the
+// gateway core validates them itself, so each rejection is counted by reason.
+#pragma once
+
+#include "hil.h"
+#include "hil/core/types.hpp"
+
+#include <cstdint>
+#include <string>
+
+namespace hil::convert {
+
+/// Wall clock (CLOCK_REALTIME) in ns, for Header::source_time_ns.
+std::int64_t wall_time_ns();
+SampleHeader header(std::uint64_t step, double t_s, const std::string& source);
+
+PlantState to_idl(const PlantStateData& s, const std::string& source);
+bool from_idl(const PlantState& m, PlantStateData& out, std::string* why = nullptr);
+
+ActuatorCommand to_idl(const ActuatorCommandData& c, const std::string& source);
+/// Plain copy, no validation (see above).
+ActuatorCommandData from_idl(const ActuatorCommand& m);
+
+ActuatorState to_idl(const ActuatorStateData& s, const std::string& source);
+bool from_idl(const ActuatorState& m, ActuatorStateData& out, std::string* why = nullptr);
+
+ControllerStatus to_idl(const ControllerStatusData& s, const std::string& source);
+bool from_idl(const ControllerStatus& m, ControllerStatusData& out, std::string* why = nullptr);
+
+AttitudeTarget to_idl(const AttitudeTargetData& t, const std::string& source);
+bool from_idl(const AttitudeTarget& m, AttitudeTargetData& out, std::string* why = nullptr);
+
+}  // namespace hil::convert

@@ -1,0 +1,68 @@
+// Heartbeat publisher: every process announces role, state, progress and faults
+// at about 2 Hz on the wall clock, from its own thread, so peers and tools see
+// who is alive even while the main loop is blocked waiting for a sample.
+#pragma once
+
+#include "hil/dds/participant.hpp"
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace hil::dds {
+
+enum class ProcessState : std::uint32_t { kStarting = 0, kReady = 1, kRunning = 2, kFinished = 3, kFailed = 4 };
+const char* to_string(ProcessState s);
+
+class Health {
+ public:
+  Health(Participant& p, const std::string& role, double period_s = 0.5);
+  ~Health();
+  Health(const Health&) = delete;
+  Health& operator=(const Health&) = delete;
+
+  void set_state(ProcessState s);
+  void set_matched(bool m) { matched_ = m; }
+  void set_step(std::uint64_t k) { step_ = k; }
+  void set_faults(std::uint32_t f) { faults_ = f; }
+  void set_message(const std::string& m);
+  /// Publish now (state changes are published at once, not at the next period).
+  void publish();
+
+ private:
+  void loop();
+  std::unique_ptr<Writer<hil::Heartbeat>> writer_;
+  std::string name_, role_;
+  double period_s_;
+  std::atomic<std::uint32_t> state_{0};
+  std::atomic<bool> matched_{false};
+  std::atomic<std::uint64_t> step_{0};
+  std::atomic<std::uint32_t> faults_{0};
+  std::mutex mutex_;
+  std::string message_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+/// Latest heartbeat per source, read from the heartbeat topic.
+class PeerTable {
+ public:
+  explicit PeerTable(Participant& p);
+  /// Takes all pending heartbeats.
+  void poll();
+  /// Latest heartbeat of `source` (process name); false if never heard.
+  bool get(const std::string& source, hil::Heartbeat& out) const;
+  /// True when `source` was heard with endpoints matched and state ready or running.
+  bool ready(const std::string& source) const;
+
+ private:
+  std::unique_ptr<Reader<hil::Heartbeat>> reader_;
+  std::map<std::string, hil::Heartbeat> latest_;
+};
+
+}  // namespace hil::dds

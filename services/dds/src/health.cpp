@@ -1,0 +1,99 @@
+#include "hil/dds/health.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+
+namespace hil::dds {
+
+const char* to_string(ProcessState s) {
+  switch (s) {
+    case ProcessState::kStarting: return "starting";
+    case ProcessState::kReady: return "ready";
+    case ProcessState::kRunning: return "running";
+    case ProcessState::kFinished: return "finished";
+    case ProcessState::kFailed: return "failed";
+  }
+  return "?";
+}
+
+Health::Health(Participant& p, const std::string& role, double period_s)
+    : writer_(p.writer<hil::Heartbeat>(Qos::kHeartbeat)), name_(p.name()), role_(role),
+      period_s_(period_s) {
+  thread_ = std::thread([this] { loop(); });
+}
+
+Health::~Health() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+void Health::set_state(ProcessState s) {
+  state_ = static_cast<std::uint32_t>(s);
+  publish();
+}
+
+void Health::set_message(const std::string& m) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  message_ = m.substr(0, 128);
+}
+
+void Health::publish() {
+  hil::Heartbeat hb;
+  hil::SampleHeader h;
+  h.step(step_);
+  h.sim_time_s(0.0);
+  h.source_time_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                       std::chrono::system_clock::now().time_since_epoch())
+                       .count());
+  h.source(name_.substr(0, 32));
+  hb.header(h);
+  hb.role(role_.substr(0, 32));
+  hb.pid(static_cast<std::uint32_t>(::getpid()));
+  hb.state(state_);
+  hb.endpoints_matched(matched_);
+  hb.last_step(step_);
+  hb.fault_bits(faults_);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    hb.message(message_);
+  }
+  writer_->write(hb);
+}
+
+void Health::loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stop_) {
+    lock.unlock();
+    publish();
+    lock.lock();
+    cv_.wait_for(lock, std::chrono::duration<double>(period_s_), [this] { return stop_; });
+  }
+}
+
+PeerTable::PeerTable(Participant& p) : reader_(p.reader<hil::Heartbeat>(Qos::kHeartbeat)) {}
+
+void PeerTable::poll() {
+  hil::Heartbeat hb;
+  while (reader_->take(hb)) latest_[hb.header().source().to_string()] = hb;
+}
+
+bool PeerTable::get(const std::string& source, hil::Heartbeat& out) const {
+  auto it = latest_.find(source);
+  if (it == latest_.end()) return false;
+  out = it->second;
+  return true;
+}
+
+bool PeerTable::ready(const std::string& source) const {
+  hil::Heartbeat hb;
+  if (!get(source, hb)) return false;
+  const auto s = static_cast<ProcessState>(hb.state());
+  return hb.endpoints_matched() && (s == ProcessState::kReady || s == ProcessState::kRunning);
+}
+
+}  // namespace hil::dds
