@@ -1,0 +1,94 @@
+// Actuator gateway core: command validation, watchdog, drives. No DDS, no I/O.
+//
+// Usage (one service loop iteration, both clock modes):
+//   gw.submit(cmd, now_s);              // zero or more commands received since the last advance
+//   auto s = gw.advance(dt, now_s);     // move the drives over [now_s, now_s + dt]
+//   s.step = cmd.step; s.t_s = cmd.t_s; // the caller stamps the sample
+//
+// Clock convention: `now_s` is the time at the START of the interval that advance()
+// executes, on the caller's clock (steady clock in real time, simulation time in
+// lockstep). In lockstep the service calls
+//   submit(cmd, cmd.t_s);  advance(dt, cmd.t_s);
+// so the watchdog sees 0 s since the last accepted command and never trips while one
+// valid command arrives per step, and the result depends only on the command
+// sequence (deterministic). A rejected command still gets its state: the drives
+// continue on the last accepted command.
+//
+// Watchdog: armed at the first submit() or advance() call. If at advance(now_s) the
+// last accepted command (or the arming time, before any) is more than watchdog_s
+// old, the gateway enters SAFE: gimbal setpoints go to zero (the servos ramp down
+// within accel_max), the stepper holds its microstep. SAFE is left as soon as a
+// valid command is accepted again; it becomes the active command at once.
+#pragma once
+
+#include "hil/core/types.hpp"
+#include "hil/gateway/drive_backend.hpp"
+#include "hil/gateway/params.hpp"
+
+#include <cstdint>
+#include <memory>
+
+namespace hil::gateway {
+
+class Gateway {
+ public:
+  /// Builds the gateway and its backend. Throws std::invalid_argument naming the
+  /// numbers and the key, e.g. "expected microsteps >= 1, got 0 (gateway.stepper.microsteps)".
+  explicit Gateway(const GatewayParams& p);
+  /// Same, with a caller-supplied backend (tests, other field buses). Throws
+  /// std::invalid_argument on bad params or a null backend.
+  Gateway(const GatewayParams& p, std::unique_ptr<DriveBackend> backend);
+
+  /// Validates `c` before anything reaches a drive, in this order: non-finite value
+  /// (any field, incl. t_s) -> kNotFinite; gimbal_rate_cmd size != N or wheel_speed_cmd
+  /// size not 0 or N -> kWrongSize; |gimbal rate| > gimbal.rate_max or |stepper rate| >
+  /// stepper.rate_max -> kOverLimit (policy reject) or clamped per drive and accepted
+  /// (policy clamp; kFaultGimbalRateLimit in the next state, counted in clamped());
+  /// c.step <= last accepted step -> kStale (the first command may have step 0).
+  /// Accepted: becomes the active command, feeds the watchdog, leaves SAFE; returns
+  /// true. Rejected: counted by reason, kFaultCommandRejected in the next state, the
+  /// active command is unchanged; returns false and sets *why. Never throws.
+  /// wheel_speed_cmd is checked but not executed: GCMG wheels run at nominal speed.
+  bool submit(const ActuatorCommandData& c, double now_s, RejectReason* why = nullptr);
+
+  /// Moves the drives over dt with the active command (zero rates in SAFE or before
+  /// the first accepted command), after evaluating the watchdog at now_s (see top).
+  /// Returns gimbal angles at the end of the interval, mean achieved rates, stepper
+  /// angle/rate/microsteps, wheel speeds, fault bits, safe flag and counters;
+  /// step and t_s are left 0 for the caller to stamp. dt <= 0 or non-finite: the drives
+  /// do not move. Never throws.
+  ActuatorStateData advance(double dt, double now_s);
+
+  /// The state returned by the last advance() (initial position before any).
+  const ActuatorStateData& last() const { return last_; }
+  /// The last accepted command (after clamping); gimbal_rate_cmd is all zero, size N,
+  /// before any command was accepted.
+  const ActuatorCommandData& active_command() const { return active_; }
+  /// True once a command has been accepted.
+  bool has_command() const { return has_command_; }
+  /// True while in SAFE.
+  bool safe() const { return safe_; }
+  /// Accepted commands that had to be clamped (policy clamp).
+  std::uint64_t clamped() const { return clamped_; }
+  const GatewayParams& params() const { return p_; }
+  const DriveBackend& backend() const { return *backend_; }
+
+ private:
+  void arm(double now_s);
+
+  GatewayParams p_;
+  std::unique_ptr<DriveBackend> backend_;
+  ActuatorCommandData active_;
+  ActuatorStateData last_;
+  bool has_command_ = false;
+  bool armed_ = false;
+  bool safe_ = false;
+  double last_accept_s_ = 0.0;   // caller's clock; arming time before any command
+  bool rejected_since_advance_ = false;
+  bool clamped_since_advance_ = false;
+  std::uint64_t clamped_ = 0;
+  std::uint64_t accepted_ = 0;
+  std::uint64_t rejected_[static_cast<int>(RejectReason::kCount)] = {0, 0, 0, 0};
+};
+
+}  // namespace hil::gateway
