@@ -37,7 +37,8 @@ struct Issue {
   std::string key;       ///< dotted key path, e.g. "controller.gains.kp" or "gateway.drives[2].sign"
   std::string expected;  ///< what was expected, e.g. "number in [0, 10] s"
   std::string found;     ///< what was found, e.g. "-3", "missing", "a sequence", "unknown key"
-  /// "FILE: KEY: expected EXPECTED, found FOUND"
+  /// "FILE: KEY: expected EXPECTED, found FOUND" ("FILE: expected ..." when key
+  /// is empty, for problems of the whole file).
   std::string str() const;
 };
 
@@ -58,10 +59,14 @@ struct Range {
 };
 
 class Document;
+struct DocState;  // shared by a Document and all its Nodes (defined in config.cpp)
 
 /// A view on one YAML mapping (or the root) that records what was read.
 /// Cheap to copy. All accessors are const and never throw; on a problem they
-/// record an Issue and return the default (or 0 / empty for required keys).
+/// record an Issue and return the default (or 0 / empty for required keys;
+/// required sequences return size_min zeros so indexing stays safe).
+/// A node whose own absence or wrong type was already reported (a failed
+/// child()) records no further "missing" issues for the keys below it.
 class Node {
  public:
   /// Dotted path of this node ("" for the root).
@@ -81,6 +86,7 @@ class Node {
   std::string text(const std::string& key) const;  // required
   std::string text(const std::string& key, const std::string& def) const;
   /// A string that must be one of `allowed` ("expected one of sim | modbus, found 'simm'").
+  /// On a problem the required form returns allowed.front(), so callers stay on a valid branch.
   std::string choice(const std::string& key, const std::vector<std::string>& allowed) const;
   std::string choice(const std::string& key, const std::string& def,
                      const std::vector<std::string>& allowed) const;
@@ -91,7 +97,7 @@ class Node {
   std::vector<double> numbers(const std::string& key, const std::vector<double>& def,
                               std::size_t size_min, std::size_t size_max, Range r = {},
                               const std::string& unit = "") const;
-  /// Fixed-size vector, e.g. vec<3>("omega0_deg_s").
+  /// Fixed-size vector, e.g. vector("omega0_deg_s", 3).
   Eigen::VectorXd vector(const std::string& key, std::size_t size, Range r = {},
                          const std::string& unit = "") const;  // required
   Eigen::VectorXd vector(const std::string& key, const Eigen::VectorXd& def, Range r = {},
@@ -106,6 +112,8 @@ class Node {
   /// keys with defaults from it gives the defaults and records nothing.
   Node optional_child(const std::string& key) const;
   /// Elements of a required sequence of mappings (size bounds as for numbers).
+  /// Always returns between size_min and size_max nodes; fillers for missing
+  /// elements are absent nodes that report nothing.
   std::vector<Node> list(const std::string& key, std::size_t size_min, std::size_t size_max) const;
 
   /// Record a problem found by the component itself (cross-field checks), e.g.
@@ -117,10 +125,11 @@ class Node {
 
  private:
   friend class Document;
-  Node(std::shared_ptr<struct DocState> doc, std::shared_ptr<YAML::Node> node, std::string path);
-  std::shared_ptr<struct DocState> doc_;
+  Node(std::shared_ptr<DocState> doc, std::shared_ptr<YAML::Node> node, std::string path);
+  std::shared_ptr<DocState> doc_;
   std::shared_ptr<YAML::Node> node_;  // null when absent
   std::string path_;
+  bool quiet_ = false;  // absence already reported: required reads below stay silent
 };
 
 /// One loaded YAML file.
