@@ -1,6 +1,7 @@
 # hil::core: sample types and attitude math shared by every core (no I/O).
 add_library(hil_core
   src/attitude.cpp
+  src/cluster.cpp
 )
 add_library(hil::core ALIAS hil_core)
 target_include_directories(hil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -88,6 +88,8 @@ struct ControllerStatusData {
   bool gimbal_rate_saturated = false;  ///< P1 eq. 87 scaling active
   bool stepper_rate_saturated = false; ///< stepper rate clipped
   bool stepper_angle_limited = false;  ///< stepper held at a soft angle limit
+  bool damped_inverse = false;     ///< R R^T numerically singular: a tiny damping was added to invert it
+  bool invalid_state = false;      ///< state of the wrong size or not finite: zero command sent
 };
 
 /// Desired attitude; takes effect from t_from_s.

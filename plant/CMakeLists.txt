@@ -1,0 +1,8 @@
+# hil::plant: GCMG spacecraft dynamics core (no DDS, no I/O).
+add_library(hil_plant
+  src/gcmg_plant.cpp
+)
+add_library(hil::plant ALIAS hil_plant)
+target_include_directories(hil_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hil_plant PUBLIC hil::core)
+hil_warnings(hil_plant)
