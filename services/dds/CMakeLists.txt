@@ -4,6 +4,8 @@ add_library(hil_dds
   src/dds_config.cpp
   src/health.cpp
   src/shutdown.cpp
+  src/run_config.cpp
+  src/app.cpp
 )
 add_library(hil::dds ALIAS hil_dds)
 target_include_directories(hil_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <limits>
 
 namespace hil::dds {
 
@@ -79,7 +80,11 @@ PeerTable::PeerTable(Participant& p) : reader_(p.reader<hil::Heartbeat>(Qos::kHe
 
 void PeerTable::poll() {
   hil::Heartbeat hb;
-  while (reader_->take(hb)) latest_[hb.header().source().to_string()] = hb;
+  while (reader_->take(hb)) {
+    const std::string src = hb.header().source().to_string();
+    latest_[src] = hb;
+    heard_[src] = std::chrono::steady_clock::now();
+  }
 }
 
 bool PeerTable::get(const std::string& source, hil::Heartbeat& out) const {
@@ -87,6 +92,12 @@ bool PeerTable::get(const std::string& source, hil::Heartbeat& out) const {
   if (it == latest_.end()) return false;
   out = it->second;
   return true;
+}
+
+double PeerTable::silence_s(const std::string& source) const {
+  auto it = heard_.find(source);
+  if (it == heard_.end()) return std::numeric_limits<double>::infinity();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second).count();
 }
 
 bool PeerTable::ready(const std::string& source) const {

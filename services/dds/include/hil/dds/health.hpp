@@ -6,6 +6,7 @@
 #include "hil/dds/participant.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <map>
@@ -59,10 +60,13 @@ class PeerTable {
   bool get(const std::string& source, hil::Heartbeat& out) const;
   /// True when `source` was heard with endpoints matched and state ready or running.
   bool ready(const std::string& source) const;
+  /// Seconds since `source` was last heard (infinity if never).
+  double silence_s(const std::string& source) const;
 
  private:
   std::unique_ptr<Reader<hil::Heartbeat>> reader_;
   std::map<std::string, hil::Heartbeat> latest_;
+  std::map<std::string, std::chrono::steady_clock::time_point> heard_;
 };
 
 }  // namespace hil::dds

@@ -1,0 +1,6 @@
+add_executable(hil-plant
+  main.cpp
+  plant_service.cpp
+)
+target_link_libraries(hil-plant PRIVATE hil::plant hil::dds hil::convert)
+hil_warnings(hil-plant)

@@ -1,0 +1,173 @@
+#include "plant_service.hpp"
+
+#include "hil/convert/convert.hpp"
+#include "hil/dds/app.hpp"
+#include "hil/dds/health.hpp"
+#include "hil/dds/shutdown.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+namespace hil::plant {
+
+using namespace std::chrono;
+using dds::ProcessState;
+
+struct PlantService::Endpoints {
+  std::unique_ptr<dds::Writer<hil::PlantState>> state;
+  std::unique_ptr<dds::Reader<hil::ActuatorState>> actuators;
+  std::unique_ptr<dds::Reader<hil::ActuatorCommand>> commands;  // observed, to name a silent peer
+  std::unique_ptr<dds::Health> health;
+  std::unique_ptr<dds::PeerTable> peers;
+};
+
+PlantService::PlantService(dds::Participant& p, GcmgPlant& plant, const RunConfig& run,
+                           std::vector<std::string> peers)
+    : p_(p), plant_(plant), run_(run), peers_(std::move(peers)) {}
+
+PlantService::~PlantService() = default;
+
+int PlantService::fail(const std::string& message) {
+  std::fprintf(stderr, "hil-plant: %s\n", message.c_str());
+  ep_->health->set_message(message);
+  ep_->health->set_state(ProcessState::kFailed);
+  std::this_thread::sleep_for(milliseconds(300));  // let peers see the failed heartbeat
+  return 2;
+}
+
+// Waits until every endpoint of this process matched its expected peers and every
+// peer reports the same. Matching is one-sided in Fast DDS (a writer may count a
+// reader before the reader counts it), so both sides are checked before step 0.
+bool PlantService::wait_for_peers() {
+  auto& ep = *ep_;
+  const auto deadline = steady_clock::now() + duration<double>(run_.start_timeout_s);
+  const int n_state = app::readers_of("plant_state", peers_, p_.name());
+  const int n_act = app::writers_of("actuator_state", peers_, p_.name());
+  const int n_cmd = app::writers_of("actuator_command", peers_, p_.name());
+  for (;;) {
+    ep.peers->poll();
+    const bool own = ep.state->matched() >= n_state && ep.actuators->matched() >= n_act &&
+                     ep.commands->matched() >= n_cmd;
+    ep.health->set_matched(own);
+    std::string missing;
+    for (const auto& peer : peers_) {
+      if (peer == p_.name()) continue;
+      if (!ep.peers->ready(peer)) missing += (missing.empty() ? "" : ", ") + peer;
+    }
+    if (own && missing.empty()) return true;
+    if (shutdown_requested()) return false;
+    if (steady_clock::now() > deadline) {
+      if (missing.empty()) missing = "(own endpoints not matched)";
+      fail("peers not ready after " + std::to_string(run_.start_timeout_s) + " s: " + missing);
+      return false;
+    }
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+}
+
+int PlantService::run() {
+  ep_ = std::make_unique<Endpoints>();
+  auto& ep = *ep_;
+  const auto q = run_.clock == ClockMode::kLockstep ? dds::Qos::kStream : dds::Qos::kLatest;
+  ep.state = p_.writer<hil::PlantState>(q);
+  ep.actuators = p_.reader<hil::ActuatorState>(q);
+  ep.commands = p_.reader<hil::ActuatorCommand>(q);
+  ep.health = std::make_unique<dds::Health>(p_, "plant");
+  ep.peers = std::make_unique<dds::PeerTable>(p_);
+  ep.health->set_state(ProcessState::kStarting);
+  int rc = 0;
+  if (!wait_for_peers()) {
+    rc = shutdown_requested() ? 130 : 2;
+  } else {
+    ep.health->set_state(ProcessState::kRunning);
+    rc = run_.clock == ClockMode::kLockstep ? run_lockstep() : run_realtime();
+  }
+  if (rc == 0) {
+    // Every reader must have the final sample before we go.
+    ep.state->wait_acked(seconds(5));
+    ep.health->set_state(ProcessState::kFinished);
+    std::this_thread::sleep_for(milliseconds(300));
+  }
+  return rc;
+}
+
+int PlantService::run_lockstep() {
+  auto& ep = *ep_;
+  const long n = run_.steps();
+  long last_cmd_step = -1;
+  std::uint64_t refused = 0;
+  for (long k = 0; k <= n; ++k) {
+    PlantStateData s = plant_.state();
+    s.final_sample = (k == n);
+    ep.state->write(convert::to_idl(s, p_.name()));
+    ep.health->set_step(static_cast<std::uint64_t>(k));
+    if (s.final_sample) break;
+    // Wait for the gateway's answer to step k; nothing skipped, nothing reused.
+    const auto deadline = steady_clock::now() + duration<double>(run_.step_timeout_s);
+    for (;;) {
+      hil::ActuatorCommand cmd;
+      while (ep.commands->take(cmd))
+        last_cmd_step = std::max(last_cmd_step, static_cast<long>(cmd.header().step()));
+      hil::ActuatorState m;
+      if (ep.actuators->take(m, milliseconds(5))) {
+        ActuatorStateData a;
+        std::string why;
+        if (!convert::from_idl(m, a, &why)) {
+          ++refused;
+          return fail("refused actuator state for step " + std::to_string(m.header().step()) + ": " + why);
+        }
+        if (static_cast<long>(a.step) < k) continue;  // duplicate of an answered step
+        if (static_cast<long>(a.step) > k)
+          return fail("gateway answered step " + std::to_string(a.step) + " while the plant is at step " +
+                      std::to_string(k));
+        if (!plant_.step(a, &why)) return fail("actuator state for step " + std::to_string(k) + ": " + why);
+        break;
+      }
+      if (shutdown_requested()) return 130;
+      if (steady_clock::now() > deadline) {
+        const std::string who = last_cmd_step < k ? "controller" : "gateway";
+        return fail(who + " did not answer step " + std::to_string(k) + " (t = " +
+                    std::to_string(s.t_s) + " s) within " + std::to_string(run_.step_timeout_s) + " s");
+      }
+    }
+  }
+  return 0;
+}
+
+int PlantService::run_realtime() {
+  auto& ep = *ep_;
+  const long n = run_.steps();
+  const auto period = duration_cast<steady_clock::duration>(duration<double>(run_.dt_s));
+  auto next = steady_clock::now();
+  ActuatorStateData latest;
+  latest.gimbal_rate = Eigen::VectorXd::Zero(plant_.state().gimbal_angle.size());
+  for (long k = 0; k <= n; ++k) {
+    PlantStateData s = plant_.state();
+    s.final_sample = (k == n);
+    ep.state->write(convert::to_idl(s, p_.name()));
+    ep.health->set_step(static_cast<std::uint64_t>(k));
+    if (s.final_sample) break;
+    hil::ActuatorCommand cmd;
+    while (ep.commands->take(cmd)) {
+    }
+    // Hold the latest actuator state; re-sync angles whenever a new one arrives.
+    hil::ActuatorState m;
+    bool fresh = false;
+    while (ep.actuators->take(m)) {
+      ActuatorStateData a;
+      if (convert::from_idl(m, a) && a.gimbal_angle.size() == latest.gimbal_rate.size()) {
+        latest = a;
+        fresh = true;
+      }
+    }
+    if (fresh) plant_.sync_actuators(latest.gimbal_angle, latest.stepper_angle);
+    plant_.advance(latest.gimbal_rate, latest.stepper_rate, run_.dt_s);
+    if (shutdown_requested()) return 130;
+    next += period;
+    std::this_thread::sleep_until(next);
+  }
+  return 0;
+}
+
+}  // namespace hil::plant

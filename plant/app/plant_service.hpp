@@ -1,0 +1,38 @@
+// hil-plant's DDS wiring: publishes PlantState, integrates on the ActuatorState it
+// receives. In lockstep the plant is the clock; in realtime it runs at dt on the
+// wall clock holding the latest actuator state.
+#pragma once
+
+#include "hil/dds/participant.hpp"
+#include "hil/dds/run_config.hpp"
+#include "hil/plant/gcmg_plant.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hil::plant {
+
+class PlantService {
+ public:
+  PlantService(dds::Participant& p, GcmgPlant& plant, const RunConfig& run,
+               std::vector<std::string> peers);
+  ~PlantService();
+  /// Runs to the end of the scenario. 0 done, 2 a peer failed or fell silent, 130 signal.
+  int run();
+
+ private:
+  int run_lockstep();
+  int run_realtime();
+  bool wait_for_peers();
+  int fail(const std::string& message);
+
+  dds::Participant& p_;
+  GcmgPlant& plant_;
+  RunConfig run_;
+  std::vector<std::string> peers_;
+  struct Endpoints;
+  std::unique_ptr<Endpoints> ep_;
+};
+
+}  // namespace hil::plant

@@ -1,0 +1,45 @@
+// What every hil executable shares: command line, configuration loading with a
+// readable refusal, and the expected topology of a run (who must match whom
+// before the first lockstep step).
+#pragma once
+
+#include "hil/config/config.hpp"
+
+#include <string>
+#include <vector>
+
+namespace hil::app {
+
+struct Args {
+  std::string config;               ///< --config FILE (scenario or per-process file)
+  std::string name;                 ///< --name NAME (process name on the heartbeat topic)
+  std::vector<std::string> peers;   ///< --peers a,b,c: processes taking part in the run
+};
+
+/// Parses `--config FILE [--name NAME] [--peers plant,controller,gateway]`.
+/// Prints usage and exits(2) on a bad command line or --help.
+Args parse(int argc, char** argv, const std::string& default_name);
+
+/// Loads a configuration file; on refusal prints every issue and exits(1).
+hil::config::Document load(const std::string& file);
+/// Finishes a document (unknown keys); on refusal prints every issue and exits(1).
+void finish(const hil::config::Document& doc);
+
+/// Endpoint kinds in a run and which roles write or read them.
+/// `role` of a process is its name without a trailing "-suffix" ("recorder-2" -> "recorder").
+std::string role_of(const std::string& name);
+/// Number of peers in `peers` (other than `self`) that read the topic `topic` ("plant_state", ...).
+int readers_of(const std::string& topic, const std::vector<std::string>& peers, const std::string& self);
+/// Number of peers in `peers` (other than `self`) that write the topic.
+int writers_of(const std::string& topic, const std::vector<std::string>& peers, const std::string& self);
+
+}  // namespace hil::app
+
+#include <exception>
+#include <functional>
+
+namespace hil::app {
+/// Runs a process body; an exception escaping it (a core refusing its params, DDS
+/// refusing to start) is printed as "NAME: what" and exits 1 instead of aborting.
+int guarded(const std::string& name, const std::function<int()>& body);
+}  // namespace hil::app

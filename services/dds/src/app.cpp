@@ -1,0 +1,132 @@
+#include "hil/dds/app.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace hil::app {
+
+namespace {
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+// Who writes and who reads each topic, by role. One table for every process.
+struct Edges {
+  std::set<std::string> writers, readers;
+};
+const std::map<std::string, Edges>& topology() {
+  static const std::map<std::string, Edges> t = {
+      {"plant_state", {{"plant"}, {"controller", "recorder"}}},
+      {"actuator_command", {{"controller"}, {"gateway", "plant"}}},
+      {"actuator_state", {{"gateway"}, {"plant", "recorder"}}},
+      {"controller_status", {{"controller"}, {"recorder"}}},
+  };
+  return t;
+}
+
+int count(const std::string& topic, const std::vector<std::string>& peers, const std::string& self,
+          bool readers) {
+  auto it = topology().find(topic);
+  if (it == topology().end()) return 0;
+  const auto& set = readers ? it->second.readers : it->second.writers;
+  int n = 0;
+  for (const auto& p : peers)
+    if (p != self && set.count(role_of(p))) ++n;
+  return n;
+}
+
+[[noreturn]] void usage(const std::string& prog, int code) {
+  std::fprintf(code ? stderr : stdout,
+               "usage: %s --config FILE [--name NAME] [--peers plant,controller,gateway]\n"
+               "  --config FILE  scenario or per-process YAML file\n"
+               "  --name NAME    process name on the heartbeat topic (default %s)\n"
+               "  --peers LIST   processes of the run, matched before the first step\n"
+               "environment: HIL_DOMAIN_ID overrides dds.domain_id\n",
+               prog.c_str(), prog.c_str());
+  std::exit(code);
+}
+
+}  // namespace
+
+std::string role_of(const std::string& name) {
+  const auto dash = name.find('-');
+  return dash == std::string::npos ? name : name.substr(0, dash);
+}
+
+int readers_of(const std::string& topic, const std::vector<std::string>& peers, const std::string& self) {
+  return count(topic, peers, self, true);
+}
+int writers_of(const std::string& topic, const std::vector<std::string>& peers, const std::string& self) {
+  return count(topic, peers, self, false);
+}
+
+Args parse(int argc, char** argv, const std::string& default_name) {
+  Args a;
+  a.name = default_name;
+  a.peers = {"plant", "controller", "gateway"};
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s: %s needs a value\n", default_name.c_str(), k.c_str());
+        usage(default_name, 2);
+      }
+      return argv[++i];
+    };
+    if (k == "--config") a.config = value();
+    else if (k == "--name") a.name = value();
+    else if (k == "--peers") a.peers = split(value());
+    else if (k == "-h" || k == "--help") usage(default_name, 0);
+    else {
+      std::fprintf(stderr, "%s: unknown argument '%s'\n", default_name.c_str(), k.c_str());
+      usage(default_name, 2);
+    }
+  }
+  if (a.config.empty()) {
+    std::fprintf(stderr, "%s: --config FILE is required\n", default_name.c_str());
+    usage(default_name, 2);
+  }
+  return a;
+}
+
+hil::config::Document load(const std::string& file) {
+  try {
+    return hil::config::Document::load(file);
+  } catch (const hil::config::ConfigError& e) {
+    std::cerr << e.what() << std::endl;
+    std::exit(1);
+  }
+}
+
+void finish(const hil::config::Document& doc) {
+  try {
+    doc.finish();
+  } catch (const hil::config::ConfigError& e) {
+    std::cerr << e.what() << std::endl;
+    std::exit(1);
+  }
+}
+
+}  // namespace hil::app
+
+namespace hil::app {
+int guarded(const std::string& name, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    std::cerr << "hil-" << name << ": " << e.what() << std::endl;
+    return 1;
+  }
+}
+}  // namespace hil::app
