@@ -50,9 +50,10 @@ foreach(component plant controller actuator_gateway)
     add_subdirectory(${component})
   endif()
 endforeach()
-# The thin DDS services of each component (main.cpp + wiring), in */app.
+# The thin DDS services of each component (main.cpp + wiring), in */app
+# (actuator_gateway/CMakeLists.txt adds its own).
 if(HIL_WITH_DDS)
-  foreach(component plant controller actuator_gateway)
+  foreach(component plant controller)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/app/CMakeLists.txt)
       add_subdirectory(${component}/app)
     endif()

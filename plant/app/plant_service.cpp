@@ -53,7 +53,11 @@ bool PlantService::wait_for_peers() {
     std::string missing;
     for (const auto& peer : peers_) {
       if (peer == p_.name()) continue;
-      if (!ep.peers->ready(peer)) missing += (missing.empty() ? "" : ", ") + peer;
+      if (ep.peers->ready(peer)) continue;
+      hil::Heartbeat hb;
+      const bool heard = ep.peers->get(peer, hb);
+      missing += (missing.empty() ? "" : ", ") + peer +
+                 (heard ? " (heard, its endpoints not matched yet)" : " (never heard)");
     }
     if (own && missing.empty()) return true;
     if (shutdown_requested()) return false;

@@ -1,0 +1,6 @@
+add_executable(hil-gateway
+  main.cpp
+  gateway_service.cpp
+)
+target_link_libraries(hil-gateway PRIVATE hil::gateway hil::dds hil::convert)
+hil_warnings(hil-gateway)

@@ -1,0 +1,117 @@
+#include "gateway_service.hpp"
+
+#include "hil/convert/convert.hpp"
+#include "hil/dds/app.hpp"
+#include "hil/dds/health.hpp"
+#include "hil/dds/shutdown.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+namespace hil::gateway {
+
+using namespace std::chrono;
+using dds::ProcessState;
+
+struct GatewayService::Endpoints {
+  std::unique_ptr<dds::Reader<hil::ActuatorCommand>> command;
+  std::unique_ptr<dds::Writer<hil::ActuatorState>> state;
+  std::unique_ptr<dds::Health> health;
+  std::unique_ptr<dds::PeerTable> peers;
+};
+
+GatewayService::GatewayService(dds::Participant& p, Gateway& gw, const RunConfig& run,
+                               std::vector<std::string> peers)
+    : p_(p), gw_(gw), run_(run), peers_(std::move(peers)) {}
+
+GatewayService::~GatewayService() = default;
+
+int GatewayService::fail(const std::string& message) {
+  std::fprintf(stderr, "hil-gateway: %s\n", message.c_str());
+  ep_->health->set_message(message);
+  ep_->health->set_state(ProcessState::kFailed);
+  std::this_thread::sleep_for(milliseconds(300));
+  return 2;
+}
+
+int GatewayService::plant_gone() {
+  ep_->peers->poll();
+  hil::Heartbeat hb;
+  const std::string plant = "plant";
+  if (!ep_->peers->get(plant, hb)) return 0;
+  const auto s = static_cast<ProcessState>(hb.state());
+  if (s == ProcessState::kFinished) return 1;
+  if (s == ProcessState::kFailed) return fail("plant failed: " + hb.message().to_string());
+  if (ep_->peers->silence_s(plant) > std::max(3.0, run_.step_timeout_s))
+    return fail("plant silent for " + std::to_string(ep_->peers->silence_s(plant)) + " s");
+  return 0;
+}
+
+void GatewayService::publish(const ActuatorStateData& s) {
+  ep_->state->write(convert::to_idl(s, p_.name()));
+  ep_->health->set_step(s.step);
+  ep_->health->set_faults(s.fault_bits);
+}
+
+int GatewayService::run() {
+  ep_ = std::make_unique<Endpoints>();
+  const auto q = run_.clock == ClockMode::kLockstep ? dds::Qos::kStream : dds::Qos::kLatest;
+  ep_->command = p_.reader<hil::ActuatorCommand>(q);
+  ep_->state = p_.writer<hil::ActuatorState>(q);
+  ep_->health = std::make_unique<dds::Health>(p_, "gateway");
+  ep_->peers = std::make_unique<dds::PeerTable>(p_);
+  const int rc = loop();
+  if (rc == 0) ep_->health->set_state(ProcessState::kFinished);
+  return rc;
+}
+
+int GatewayService::loop() {
+  auto& ep = *ep_;
+  const int n_cmd = app::writers_of("actuator_command", peers_, p_.name());
+  const int n_state = app::readers_of("actuator_state", peers_, p_.name());
+  const bool lockstep = run_.clock == ClockMode::kLockstep;
+  const double period_s = run_.gateway_period_s;
+  const auto t0 = steady_clock::now();
+  auto next = t0;
+  bool ready = false;
+  for (;;) {
+    if (shutdown_requested()) return 130;
+    if (!ready) {
+      ready = ep.command->matched() >= n_cmd && ep.state->matched() >= n_state;
+      ep.health->set_matched(ready);
+      if (ready) ep.health->set_state(ProcessState::kReady);
+    }
+    hil::ActuatorCommand m;
+    if (lockstep) {
+      // One answer per command, on simulation time (deterministic, see gateway.hpp).
+      while (ep.command->take(m, milliseconds(5))) {
+        const ActuatorCommandData c = convert::from_idl(m);
+        RejectReason why{};
+        const bool ok = gw_.submit(c, c.t_s, &why);
+        // A stale or duplicate command answers nothing: the drives must not move twice for one step.
+        if (!ok && why == RejectReason::kStale) continue;
+        ActuatorStateData s = gw_.advance(run_.dt_s, c.t_s);
+        s.step = c.step;
+        s.t_s = c.t_s;
+        publish(s);
+      }
+    } else {
+      const double now = duration<double>(steady_clock::now() - t0).count();
+      while (ep.command->take(m)) gw_.submit(convert::from_idl(m), now);
+      ActuatorStateData s = gw_.advance(period_s, now);
+      s.step = gw_.has_command() ? gw_.active_command().step : 0;
+      s.t_s = gw_.has_command() ? gw_.active_command().t_s : 0.0;
+      publish(s);
+      next += duration_cast<steady_clock::duration>(duration<double>(period_s));
+      std::this_thread::sleep_until(next);
+    }
+    if (const int gone = plant_gone()) {
+      ep.state->wait_acked(seconds(2));
+      return gone == 1 ? 0 : gone;
+    }
+  }
+}
+
+}  // namespace hil::gateway

@@ -1,0 +1,24 @@
+// hil-gateway: the actuator gateway (command checks, watchdog, drives) as a DDS process.
+#include "gateway_service.hpp"
+
+#include "hil/dds/app.hpp"
+#include "hil/dds/shutdown.hpp"
+
+int main(int argc, char** argv) {
+  hil::install_shutdown_handlers();
+  const auto args = hil::app::parse(argc, argv, "gateway");
+  return hil::app::guarded("gateway", [&] {
+    const auto doc = hil::app::load(args.config);
+    const auto run = hil::loadRunConfig(doc.root());
+    const auto dds = hil::dds::loadDdsConfig(doc.root());
+    const auto params = hil::gateway::loadGatewayParams(doc.root());
+    // The plant and controller check the cluster section; the gateway reads only its size.
+    doc.ignore_sections({"cluster", "spacecraft", "plant", "controller", "expect"});
+    hil::app::finish(doc);
+
+    hil::gateway::Gateway gateway(params);
+    hil::dds::Participant participant(dds, args.name);
+    hil::gateway::GatewayService service(participant, gateway, run, args.peers);
+    return service.run();
+  });
+}
