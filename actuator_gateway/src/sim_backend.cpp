@@ -13,9 +13,11 @@ double servo(double& rate, double cmd, double a_max, double dt) {
   const double diff = cmd - rate;
   const double t_reach = std::abs(diff) / a_max;  // 0 for a_max = inf (ideal)
   double mean;
-  if (t_reach <= dt) {
+  // The slack lets a ramp of exactly k * a_max * dt end on the setpoint despite rounding.
+  if (t_reach <= dt * (1.0 + 1e-9)) {
     // Ramp for t_reach at the mean of the two rates, then hold the setpoint.
-    mean = (0.5 * (rate + cmd) * t_reach + cmd * (dt - t_reach)) / dt;
+    const double t_r = std::min(t_reach, dt);
+    mean = (0.5 * (rate + cmd) * t_r + cmd * (dt - t_r)) / dt;
     rate = cmd;
   } else {
     const double end = rate + std::copysign(a_max * dt, diff);
@@ -89,7 +91,6 @@ void SimDriveBackend::cycle(double dt) {
   }
 
   // Stepper: accumulate the commanded motion in microsteps, emit the whole ones.
-  const std::int64_t start = ms_;
   if (stepper_cmd_ != 0.0) {
     carry_ += stepper_cmd_ * dt / microstep_;
     const std::int64_t n = whole_microsteps(carry_);
@@ -104,9 +105,11 @@ void SimDriveBackend::cycle(double dt) {
     }
     ms_ = target;
   }
+  const double angle_start = out_.stepper_angle;
   out_.stepper_microsteps = ms_;
   out_.stepper_angle = static_cast<double>(ms_) * microstep_ + p_.stepper.home_offset;
-  out_.stepper_rate = static_cast<double>(ms_ - start) * microstep_ / dt;
+  // Exactly what the plant sees: the rate that carries the reported angle from start to end.
+  out_.stepper_rate = (out_.stepper_angle - angle_start) / dt;
 }
 
 }  // namespace hil::gateway

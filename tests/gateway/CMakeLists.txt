@@ -1,0 +1,11 @@
+# Actuator gateway core, DDS-free: command validation, watchdog, drive models.
+hil_test(gateway_core_tests
+  SOURCES test_gateway.cpp test_stepper.cpp test_gimbal.cpp
+  LIBS hil::gateway
+)
+# The YAML loader against the strict config reader and the shipped scenario.
+hil_test(gateway_config_tests
+  SOURCES test_params.cpp
+  LIBS hil::gateway hil::config
+)
+target_compile_definitions(gateway_config_tests PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

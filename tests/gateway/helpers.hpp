@@ -1,0 +1,57 @@
+// Shared builders for the gateway tests.
+#pragma once
+
+#include "hil/gateway/gateway.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace gwtest {
+
+constexpr double kDeg = hil::gateway::detail::kDeg;
+
+inline hil::gateway::GatewayParams params() {
+  hil::gateway::GatewayParams p;  // defaults: N = 4, 60 deg/s drives, 1.8 deg / 256, +-180 deg
+  p.gimbal_angle_init = Eigen::VectorXd::Zero(4);
+  return p;
+}
+
+inline hil::ActuatorCommandData cmd(std::uint64_t step, const Eigen::VectorXd& gimbal, double stepper = 0.0,
+                                    double dt = 0.01) {
+  hil::ActuatorCommandData c;
+  c.step = step;
+  c.t_s = static_cast<double>(step) * dt;
+  c.gimbal_rate_cmd = gimbal;
+  c.stepper_rate_cmd = stepper;
+  return c;
+}
+
+inline hil::ActuatorCommandData cmd(std::uint64_t step, double gimbal_all, double stepper = 0.0,
+                                    double dt = 0.01) {
+  return cmd(step, Eigen::VectorXd::Constant(4, gimbal_all), stepper, dt);
+}
+
+/// Sim drives that remember every setpoint the gateway wrote.
+class SpyBackend final : public hil::gateway::DriveBackend {
+ public:
+  struct Write {
+    Eigen::VectorXd gimbal;
+    double stepper;
+  };
+  explicit SpyBackend(const hil::gateway::GatewayParams& p, std::vector<Write>* log) : sim_(p), log_(log) {}
+  void write_rates(const Eigen::VectorXd& g, double s) override {
+    log_->push_back({g, s});
+    sim_.write_rates(g, s);
+  }
+  void cycle(double dt) override { sim_.cycle(dt); }
+  const hil::gateway::DriveReadout& read() const override { return sim_.read(); }
+
+ private:
+  hil::gateway::SimDriveBackend sim_;
+  std::vector<Write>* log_;
+};
+
+}  // namespace gwtest
