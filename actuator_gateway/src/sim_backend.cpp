@@ -27,8 +27,8 @@ double servo(double& rate, double cmd, double a_max, double dt) {
   return mean;
 }
 
-// Whole microsteps to emit from an accumulated fraction: round half towards zero,
-// so a carry of exactly +-0.5 stays put instead of toggling while holding.
+// Whole microsteps to emit from an accumulated fraction, rounding half towards zero:
+// a pulse is only sent once the command is more than half a microstep ahead.
 std::int64_t whole_microsteps(double c) {
   return static_cast<std::int64_t>(c >= 0.0 ? std::ceil(c - 0.5) : std::floor(c + 0.5));
 }

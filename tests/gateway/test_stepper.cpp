@@ -175,6 +175,25 @@ TEST(gatewayStepper, ReversalReturnsExactlyToTheStart) {
   }
 }
 
+TEST(gatewayStepper, ExactlyHalfAMicrostepWaitsForTheNextHalf) {
+  // Binary-exact numbers: 1/1024 rad microsteps, dt = 1/16 s, 1/128 rad/s = 0.5 microstep per step.
+  GatewayParams p = params();
+  p.stepper.step_angle = 1.0 / 1024.0;
+  p.stepper.microsteps = 1;
+  const double dt = 1.0 / 16.0;
+  Gateway gw(p);
+  ASSERT_TRUE(gw.submit(cmd(0, 0.0, 1.0 / 128.0, dt), 0.0));
+  EXPECT_EQ(gw.advance(dt, 0.0).stepper_microsteps, 0);  // a tie is not yet a pulse
+  const auto& sim = dynamic_cast<const SimDriveBackend&>(gw.backend());
+  EXPECT_EQ(sim.stepper_carry(), 0.5);
+  ASSERT_TRUE(gw.submit(cmd(1, 0.0, 1.0 / 128.0, dt), dt));
+  EXPECT_EQ(gw.advance(dt, dt).stepper_microsteps, 1);
+  EXPECT_EQ(sim.stepper_carry(), 0.0);
+  ASSERT_TRUE(gw.submit(cmd(2, 0.0, -1.0 / 128.0, dt), 2 * dt));
+  EXPECT_EQ(gw.advance(dt, 2 * dt).stepper_microsteps, 1);  // -0.5: a tie the other way
+  EXPECT_EQ(sim.stepper_carry(), -0.5);
+}
+
 TEST(gatewayStepper, InitialAngleIsRoundedToAMicrostep) {
   GatewayParams p = params();
   p.stepper_angle_init = 10.001 * kDeg;
