@@ -4,6 +4,7 @@
 #include "hil/dds/app.hpp"
 #include "hil/dds/health.hpp"
 #include "hil/dds/shutdown.hpp"
+#include "hil/gateway/lockstep.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -87,15 +88,9 @@ int GatewayService::loop() {
     if (lockstep) {
       // One answer per command, on simulation time (deterministic, see gateway.hpp).
       while (ep.command->take(m, milliseconds(5))) {
-        const ActuatorCommandData c = convert::from_idl(m);
-        RejectReason why{};
-        const bool ok = gw_.submit(c, c.t_s, &why);
+        ActuatorStateData s;
         // A stale or duplicate command answers nothing: the drives must not move twice for one step.
-        if (!ok && why == RejectReason::kStale) continue;
-        ActuatorStateData s = gw_.advance(run_.dt_s, c.t_s);
-        s.step = c.step;
-        s.t_s = c.t_s;
-        publish(s);
+        if (execute_lockstep(gw_, convert::from_idl(m), run_.dt_s, s)) publish(s);
       }
     } else {
       const double now = duration<double>(steady_clock::now() - t0).count();

@@ -1,0 +1,5 @@
+# Operator tools: the runner library and the `hil` command line.
+if(HIL_WITH_DDS)
+  add_subdirectory(runner)
+  add_subdirectory(hil)
+endif()

@@ -1,0 +1,10 @@
+# hil::runner: scenario loading, the in-process run, records and their figures.
+add_library(hil_runner
+  src/scenario.cpp
+  src/in_process.cpp
+  src/record.cpp
+)
+add_library(hil::runner ALIAS hil_runner)
+target_include_directories(hil_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hil_runner PUBLIC hil::plant hil::controller hil::gateway hil::dds hil::config)
+hil_warnings(hil_runner)

@@ -1,0 +1,28 @@
+// A whole run described by one scenario file: every process's parameters, read
+// with the same loaders the processes use, so `hil run` refuses a bad file before
+// it starts anything.
+#pragma once
+
+#include "hil/controller/gcmg_controller.hpp"
+#include "hil/dds/dds_config.hpp"
+#include "hil/dds/run_config.hpp"
+#include "hil/gateway/params.hpp"
+#include "hil/plant/gcmg_plant.hpp"
+
+#include <string>
+
+namespace hil::runner {
+
+struct Scenario {
+  std::string file;
+  RunConfig run;
+  dds::DdsConfig dds;
+  plant::PlantParams plant;
+  controller::ControllerParams controller;
+  gateway::GatewayParams gateway;
+};
+
+/// Loads and checks a scenario; throws hil::config::ConfigError listing every problem.
+Scenario loadScenario(const std::string& file);
+
+}  // namespace hil::runner

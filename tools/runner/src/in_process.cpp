@@ -1,0 +1,29 @@
+#include "hil/runner/in_process.hpp"
+
+#include "hil/gateway/lockstep.hpp"
+
+namespace hil::runner {
+
+Record run_in_process(const Scenario& s) {
+  plant::GcmgPlant plant(s.plant);
+  controller::GcmgController ctrl(s.controller);
+  gateway::Gateway gw(s.gateway);
+  Record rec;
+  const long n = s.run.steps();
+  rec.rows.reserve(static_cast<std::size_t>(n + 1));
+  for (long k = 0; k <= n; ++k) {
+    Row row;
+    row.state = plant.state();
+    row.state.final_sample = (k == n);
+    const ActuatorCommandData cmd = ctrl.compute(row.state, &row.status);
+    row.has_status = true;
+    rec.rows.push_back(row);
+    if (k == n) break;
+    ActuatorStateData a;
+    gateway::execute_lockstep(gw, cmd, s.run.dt_s, a);  // always fresh: one command per step
+    plant.step(a);
+  }
+  return rec;
+}
+
+}  // namespace hil::runner

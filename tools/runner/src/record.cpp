@@ -1,0 +1,161 @@
+#include "hil/runner/record.hpp"
+
+#include "hil/core/attitude.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+namespace hil::runner {
+
+namespace {
+
+constexpr double kRad2Deg = 180.0 / 3.14159265358979323846;
+
+std::string g17(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+
+std::string fixed(double x, int prec) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*f", prec, x);
+  return buf;
+}
+
+}  // namespace
+
+Summary summarize(const Record& r, const Eigen::Vector4d& target_q, double dt_s) {
+  Summary s;
+  if (r.rows.empty()) return s;
+  const Eigen::Vector3d target_euler = att::euler321(target_q) * kRad2Deg;
+  s.steps = static_cast<long>(r.rows.size()) - 1;
+  s.duration_s = r.rows.back().state.t_s;
+  s.min_euler_deg.setConstant(std::numeric_limits<double>::infinity());
+  s.max_euler_deg.setConstant(-std::numeric_limits<double>::infinity());
+  s.min_manipulability_R = s.min_manipulability_A = std::numeric_limits<double>::infinity();
+  double last_outside = -1;
+  for (const Row& row : r.rows) {
+    const auto& st = row.state;
+    const Eigen::Vector3d e = att::euler321(st.q_BN) * kRad2Deg;
+    s.min_euler_deg = s.min_euler_deg.cwiseMin(e);
+    s.max_euler_deg = s.max_euler_deg.cwiseMax(e);
+    s.max_abs_omega_deg_s = s.max_abs_omega_deg_s.cwiseMax(st.omega_B.cwiseAbs() * kRad2Deg);
+    if ((e - target_euler).cwiseAbs().maxCoeff() >= 1.0) last_outside = st.t_s;
+    if (row.has_status) {
+      if (row.status.manipulability_R < s.min_manipulability_R) {
+        s.min_manipulability_R = row.status.manipulability_R;
+        s.min_manipulability_R_t_s = st.t_s;
+      }
+      if (row.status.manipulability_A < s.min_manipulability_A) {
+        s.min_manipulability_A = row.status.manipulability_A;
+        s.min_manipulability_A_t_s = st.t_s;
+      }
+      if (row.status.gimbal_rate_saturated) s.gimbal_saturated_s += dt_s;
+      if (row.status.stepper_rate_saturated) s.stepper_saturated_s += dt_s;
+    }
+  }
+  const Row& last = r.rows.back();
+  const Eigen::Vector4d qe = att::error(target_q, last.state.q_BN);
+  s.final_attitude_error_deg = 2.0 * std::acos(std::min(1.0, std::abs(qe[0]))) * kRad2Deg;
+  s.final_euler_error_deg = att::euler321(last.state.q_BN) * kRad2Deg - target_euler;
+  s.settle_1deg_s = last_outside < s.duration_s ? last_outside + dt_s : -1;
+  s.final_gimbal_deg = last.state.gimbal_angle * kRad2Deg;
+  s.final_theta_z_deg = last.state.stepper_angle * kRad2Deg;
+  if (last.has_status) {
+    s.final_manipulability_R = last.status.manipulability_R;
+    s.final_manipulability_A = last.status.manipulability_A;
+  }
+  return s;
+}
+
+void write_csv(std::ostream& os, const Record& r) {
+  const long n = r.rows.empty() ? 0 : r.rows.front().state.gimbal_angle.size();
+  os << "step,t_s,q0,q1,q2,q3,roll_deg,pitch_deg,yaw_deg,omega_x_deg_s,omega_y_deg_s,omega_z_deg_s";
+  for (long i = 1; i <= n; ++i) os << ",gimbal_" << i << "_deg";
+  for (long i = 1; i <= n; ++i) os << ",gimbal_rate_" << i << "_deg_s";
+  os << ",theta_z_deg,theta_z_rate_deg_s,h_x_Nms,h_y_Nms,h_z_Nms"
+        ",torque_cmd_x_Nm,torque_cmd_y_Nm,torque_cmd_z_Nm,manipulability,manipulability_A,sigma_min"
+        ",gimbal_rate_saturated,stepper_rate_saturated\n";
+  for (const Row& row : r.rows) {
+    const auto& st = row.state;
+    const Eigen::Vector3d e = att::euler321(st.q_BN) * kRad2Deg;
+    os << st.step << ',' << g17(st.t_s);
+    for (int i = 0; i < 4; ++i) os << ',' << g17(st.q_BN[i]);
+    for (int i = 0; i < 3; ++i) os << ',' << g17(e[i]);
+    for (int i = 0; i < 3; ++i) os << ',' << g17(st.omega_B[i] * kRad2Deg);
+    for (long i = 0; i < n; ++i) os << ',' << g17(st.gimbal_angle[i] * kRad2Deg);
+    for (long i = 0; i < n; ++i)
+      os << ',' << g17(i < st.gimbal_rate.size() ? st.gimbal_rate[i] * kRad2Deg : 0.0);
+    os << ',' << g17(st.stepper_angle * kRad2Deg) << ',' << g17(st.stepper_rate * kRad2Deg);
+    for (int i = 0; i < 3; ++i) os << ',' << g17(st.h_cluster_B[i]);
+    const auto& c = row.status;
+    for (int i = 0; i < 3; ++i) os << ',' << g17(c.torque_cmd_B[i]);
+    os << ',' << g17(c.manipulability_R) << ',' << g17(c.manipulability_A) << ',' << g17(c.sigma_min)
+       << ',' << (c.gimbal_rate_saturated ? 1 : 0) << ',' << (c.stepper_rate_saturated ? 1 : 0) << '\n';
+  }
+}
+
+void write_summary_json(std::ostream& os, const Summary& s, const std::string& scenario,
+                        const std::string& mode) {
+  auto vec = [](const Eigen::VectorXd& v) {
+    std::string out = "[";
+    for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + g17(v[i]);
+    return out + "]";
+  };
+  os << "{\n"
+     << "  \"scenario\": \"" << scenario << "\",\n"
+     << "  \"mode\": \"" << mode << "\",\n"
+     << "  \"duration_s\": " << g17(s.duration_s) << ",\n"
+     << "  \"steps\": " << s.steps << ",\n"
+     << "  \"final_attitude_error_deg\": " << g17(s.final_attitude_error_deg) << ",\n"
+     << "  \"final_euler_error_deg\": " << vec(s.final_euler_error_deg) << ",\n"
+     << "  \"min_euler_deg\": " << vec(s.min_euler_deg) << ",\n"
+     << "  \"max_euler_deg\": " << vec(s.max_euler_deg) << ",\n"
+     << "  \"settle_1deg_s\": " << g17(s.settle_1deg_s) << ",\n"
+     << "  \"max_abs_omega_deg_s\": " << vec(s.max_abs_omega_deg_s) << ",\n"
+     << "  \"final_gimbal_deg\": " << vec(s.final_gimbal_deg) << ",\n"
+     << "  \"final_theta_z_deg\": " << g17(s.final_theta_z_deg) << ",\n"
+     << "  \"min_manipulability_R\": " << g17(s.min_manipulability_R) << ",\n"
+     << "  \"min_manipulability_R_t_s\": " << g17(s.min_manipulability_R_t_s) << ",\n"
+     << "  \"min_manipulability_A\": " << g17(s.min_manipulability_A) << ",\n"
+     << "  \"min_manipulability_A_t_s\": " << g17(s.min_manipulability_A_t_s) << ",\n"
+     << "  \"final_manipulability_R\": " << g17(s.final_manipulability_R) << ",\n"
+     << "  \"final_manipulability_A\": " << g17(s.final_manipulability_A) << ",\n"
+     << "  \"gimbal_saturated_s\": " << g17(s.gimbal_saturated_s) << ",\n"
+     << "  \"stepper_saturated_s\": " << g17(s.stepper_saturated_s) << "\n"
+     << "}\n";
+}
+
+std::string format_table(const Summary& s, const std::string& scenario, const std::string& mode) {
+  std::ostringstream o;
+  auto line = [&](const std::string& k, const std::string& v) {
+    o << "  " << k << std::string(k.size() < 34 ? 34 - k.size() : 1, ' ') << v << "\n";
+  };
+  auto vec = [](const Eigen::VectorXd& v, int prec) {
+    std::string out = "[";
+    for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + fixed(v[i], prec);
+    return out + "]";
+  };
+  o << "Result: " << scenario << " (" << mode << ", " << s.steps << " steps, " << fixed(s.duration_s, 2)
+    << " s)\n";
+  line("final attitude error", fixed(s.final_attitude_error_deg, 3) + " deg");
+  line("final roll/pitch/yaw error", vec(s.final_euler_error_deg, 3) + " deg");
+  line("roll range", "[" + fixed(s.min_euler_deg[0], 2) + ", " + fixed(s.max_euler_deg[0], 2) + "] deg");
+  line("max pitch deviation", "[" + fixed(s.min_euler_deg[1], 3) + ", " + fixed(s.max_euler_deg[1], 3) + "] deg");
+  line("max yaw deviation", "[" + fixed(s.min_euler_deg[2], 3) + ", " + fixed(s.max_euler_deg[2], 3) + "] deg");
+  line("within 1 deg of target from", s.settle_1deg_s < 0 ? "never" : fixed(s.settle_1deg_s, 2) + " s");
+  line("max |omega| x/y/z", vec(s.max_abs_omega_deg_s, 2) + " deg/s");
+  line("final gimbal angles", vec(s.final_gimbal_deg, 2) + " deg");
+  line("final theta_z", fixed(s.final_theta_z_deg, 3) + " deg");
+  line("min manipulability (R)", fixed(s.min_manipulability_R, 4) + " at " + fixed(s.min_manipulability_R_t_s, 2) + " s");
+  line("min manipulability (A)", fixed(s.min_manipulability_A, 4) + " at " + fixed(s.min_manipulability_A_t_s, 2) + " s");
+  line("final manipulability (R / A)", fixed(s.final_manipulability_R, 4) + " / " + fixed(s.final_manipulability_A, 4));
+  line("gimbal / stepper rate saturated", fixed(s.gimbal_saturated_s, 2) + " s / " + fixed(s.stepper_saturated_s, 2) + " s");
+  return o.str();
+}
+
+}  // namespace hil::runner
