@@ -1,0 +1,6 @@
+hil_test(controller_tests
+  SOURCES test_controller.cpp test_controller_config.cpp
+  LIBS hil::controller hil::config
+)
+target_compile_definitions(controller_tests PRIVATE
+  HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../scenarios")
