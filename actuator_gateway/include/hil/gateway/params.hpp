@@ -25,7 +25,8 @@ constexpr double kDeg = kPi / 180.0;
 struct GimbalDriveParams {
   /// 60 deg/s, rad/s. Largest gimbal rate the drive accepts (|cmd| above it is over limit).
   double rate_max = 60.0 * detail::kDeg;
-  /// 1e5 deg/s^2, rad/s^2. Largest rate change of the servo; +inf = ideal (rate steps at once).
+  /// 1e5 deg/s^2, rad/s^2. Largest rate change of the servo. +inf = ideal (rate steps at
+  /// once); only from code, the YAML reader takes finite numbers (use a large one).
   double accel_max = 1.0e5 * detail::kDeg;
   /// 0, counts/rev. Encoder resolution of the MEASURED angle; 0 = ideal, no quantisation.
   std::int64_t encoder_counts_per_rev = 0;
