@@ -1,0 +1,6 @@
+hil_test(physics_tests
+  SOURCES test_p1_gcmg.cpp ideal_loop.cpp
+  LIBS hil::plant hil::controller hil::config
+)
+target_compile_definitions(physics_tests PRIVATE
+  HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../scenarios")
