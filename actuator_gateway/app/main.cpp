@@ -9,7 +9,7 @@ int main(int argc, char** argv) {
   const auto args = hil::app::parse(argc, argv, "gateway");
   return hil::app::guarded("gateway", [&] {
     const auto doc = hil::app::load(args.config);
-    const auto run = hil::loadRunConfig(doc.root());
+    const auto run = hil::app::run_config(doc, args);
     const auto dds = hil::dds::loadDdsConfig(doc.root());
     const auto params = hil::gateway::loadGatewayParams(doc.root());
     // The plant and controller check the cluster section; the gateway reads only its size.

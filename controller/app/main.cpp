@@ -9,7 +9,7 @@ int main(int argc, char** argv) {
   const auto args = hil::app::parse(argc, argv, "controller");
   return hil::app::guarded("controller", [&] {
     const auto doc = hil::app::load(args.config);
-    const auto run = hil::loadRunConfig(doc.root());
+    const auto run = hil::app::run_config(doc, args);
     const auto dds = hil::dds::loadDdsConfig(doc.root());
     const auto params = hil::controller::loadControllerParams(doc.root());
     doc.ignore_sections({"spacecraft", "initial", "plant", "gateway", "expect"});

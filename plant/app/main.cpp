@@ -9,7 +9,7 @@ int main(int argc, char** argv) {
   const auto args = hil::app::parse(argc, argv, "plant");
   return hil::app::guarded("plant", [&] {
     const auto doc = hil::app::load(args.config);
-    const auto run = hil::loadRunConfig(doc.root());
+    const auto run = hil::app::run_config(doc, args);
     const auto dds = hil::dds::loadDdsConfig(doc.root());
     const auto params = hil::plant::loadPlantParams(doc.root());
     doc.ignore_sections({"controller", "gateway", "expect"});

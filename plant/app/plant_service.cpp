@@ -166,7 +166,15 @@ int PlantService::run_realtime() {
       }
     }
     if (fresh) plant_.sync_actuators(latest.gimbal_angle, latest.stepper_angle);
-    plant_.advance(latest.gimbal_rate, latest.stepper_rate, run_.dt_s);
+    // Hold the latest rates over this step: the drives are where the last
+    // measurement plus rate * dt puts them (exact for held rates).
+    const PlantStateData& now = plant_.state();
+    ActuatorStateData held = latest;
+    held.step = now.step;
+    held.gimbal_angle = now.gimbal_angle + latest.gimbal_rate * run_.dt_s;
+    held.stepper_angle = now.stepper_angle + latest.stepper_rate * run_.dt_s;
+    std::string why;
+    if (!plant_.step(held, &why)) return fail("realtime step " + std::to_string(k) + ": " + why);
     if (shutdown_requested()) return 130;
     next += period;
     std::this_thread::sleep_until(next);

@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <algorithm>
 #include <map>
 #include <thread>
 
@@ -37,6 +38,7 @@ struct Options {
   bool in_process = false;
   bool reverse_start = false;
   int domain = -1;
+  std::string clock;  // overrides run.clock for every process
 };
 
 void usage(FILE* f) {
@@ -46,6 +48,7 @@ void usage(FILE* f) {
                "  --in-process    run the three cores wired directly, without DDS\n"
                "  --domain N      DDS domain for this run (default: dds.domain_id of the scenario)\n"
                "  --bin DIR       where hil-plant, hil-controller, hil-gateway are (default: beside hil)\n"
+               "  --clock MODE    lockstep | realtime: overrides run.clock of the scenario\n"
                "  --reverse-start start gateway, controller, plant in that order (start order is free)\n");
 }
 
@@ -69,7 +72,6 @@ int run_distributed(const runner::Scenario& sc, const Options& o, runner::Record
   dds::DdsConfig dcfg = sc.dds;
   if (o.domain >= 0) dcfg.domain_id = o.domain;
   const bool lockstep = sc.run.clock == ClockMode::kLockstep;
-  const auto q = lockstep ? dds::Qos::kStream : dds::Qos::kLatest;
   const std::vector<std::string> peers = {"plant", "controller", "gateway", "recorder"};
 
   dds::Participant part(dcfg, "recorder");
@@ -77,7 +79,6 @@ int run_distributed(const runner::Scenario& sc, const Options& o, runner::Record
   auto states = part.reader<hil::PlantState>(dds::Qos::kStream);
   auto status = part.reader<hil::ControllerStatus>(dds::Qos::kStream);
   auto actuators = part.reader<hil::ActuatorState>(dds::Qos::kStream);
-  (void)q;
   dds::Health health(part, "recorder");
   health.set_state(dds::ProcessState::kStarting);
 
@@ -88,6 +89,8 @@ int run_distributed(const runner::Scenario& sc, const Options& o, runner::Record
       {o.bin_dir + "/hil-controller", "--config", sc.file, "--peers", peer_list},
       {o.bin_dir + "/hil-gateway", "--config", sc.file, "--peers", peer_list},
   };
+  for (auto& c : cmds)
+    if (!o.clock.empty()) c.insert(c.end(), {"--clock", o.clock});
   if (o.reverse_start) std::reverse(cmds.begin(), cmds.end());
   std::vector<Child> children;
   for (const auto& c : cmds) {
@@ -219,6 +222,13 @@ int run_command(int argc, char** argv) {
     else if (a == "--domain") o.domain = std::atoi(value().c_str());
     else if (a == "--bin") o.bin_dir = value();
     else if (a == "--reverse-start") o.reverse_start = true;
+    else if (a == "--clock") {
+      o.clock = value();
+      if (o.clock != "lockstep" && o.clock != "realtime") {
+        std::fprintf(stderr, "hil run: --clock expects lockstep or realtime, got '%s'\n", o.clock.c_str());
+        return 2;
+      }
+    }
     else if (a == "-h" || a == "--help") {
       usage(stdout);
       return 0;
@@ -248,6 +258,7 @@ int run_command(int argc, char** argv) {
     std::cerr << "hil run: " << o.scenario << ": " << e.what() << std::endl;
     return 1;
   }
+  if (!o.clock.empty()) sc.run.clock = o.clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
   install_shutdown_handlers();
   const std::string mode = o.in_process ? "in-process"
                            : sc.run.clock == ClockMode::kLockstep ? "lockstep, 3 processes"

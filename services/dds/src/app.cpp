@@ -48,10 +48,11 @@ int count(const std::string& topic, const std::vector<std::string>& peers, const
 
 [[noreturn]] void usage(const std::string& prog, int code) {
   std::fprintf(code ? stderr : stdout,
-               "usage: %s --config FILE [--name NAME] [--peers plant,controller,gateway]\n"
+               "usage: %s --config FILE [--name NAME] [--peers plant,controller,gateway] [--clock MODE]\n"
                "  --config FILE  scenario or per-process YAML file\n"
                "  --name NAME    process name on the heartbeat topic (default %s)\n"
                "  --peers LIST   processes of the run, matched before the first step\n"
+               "  --clock MODE   lockstep | realtime, overrides run.clock\n"
                "environment: HIL_DOMAIN_ID overrides dds.domain_id\n",
                prog.c_str(), prog.c_str());
   std::exit(code);
@@ -87,6 +88,14 @@ Args parse(int argc, char** argv, const std::string& default_name) {
     if (k == "--config") a.config = value();
     else if (k == "--name") a.name = value();
     else if (k == "--peers") a.peers = split(value());
+    else if (k == "--clock") {
+      a.clock = value();
+      if (a.clock != "lockstep" && a.clock != "realtime") {
+        std::fprintf(stderr, "%s: --clock expects lockstep or realtime, got '%s'\n", default_name.c_str(),
+                     a.clock.c_str());
+        std::exit(2);
+      }
+    }
     else if (k == "-h" || k == "--help") usage(default_name, 0);
     else {
       std::fprintf(stderr, "%s: unknown argument '%s'\n", default_name.c_str(), k.c_str());
@@ -107,6 +116,12 @@ hil::config::Document load(const std::string& file) {
     std::cerr << e.what() << std::endl;
     std::exit(1);
   }
+}
+
+RunConfig run_config(const hil::config::Document& doc, const Args& args) {
+  RunConfig r = loadRunConfig(doc.root());
+  if (!args.clock.empty()) r.clock = args.clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
+  return r;
 }
 
 void finish(const hil::config::Document& doc) {

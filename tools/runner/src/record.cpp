@@ -65,10 +65,13 @@ Summary summarize(const Record& r, const Eigen::Vector4d& target_q, double dt_s)
   s.settle_1deg_s = last_outside < s.duration_s ? last_outside + dt_s : -1;
   s.final_gimbal_deg = last.state.gimbal_angle * kRad2Deg;
   s.final_theta_z_deg = last.state.stepper_angle * kRad2Deg;
-  if (last.has_status) {
-    s.final_manipulability_R = last.status.manipulability_R;
-    s.final_manipulability_A = last.status.manipulability_A;
-  }
+  // In realtime the last state may have no answer yet: take the last status there is.
+  for (auto it = r.rows.rbegin(); it != r.rows.rend(); ++it)
+    if (it->has_status) {
+      s.final_manipulability_R = it->status.manipulability_R;
+      s.final_manipulability_A = it->status.manipulability_A;
+      break;
+    }
   return s;
 }
 
