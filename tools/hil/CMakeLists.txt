@@ -1,7 +1,6 @@
 add_executable(hil
   main.cpp
   run_command.cpp
-  process.cpp
 )
 target_link_libraries(hil PRIVATE hil::runner hil::dds hil::convert)
 hil_warnings(hil)

@@ -1,6 +1,6 @@
 #include "run_command.hpp"
 
-#include "process.hpp"
+#include "hil/runner/process.hpp"
 
 #include "hil/config/config.hpp"
 #include "hil/convert/convert.hpp"
@@ -27,6 +27,10 @@
 namespace hil::tools {
 
 namespace fs = std::filesystem;
+using runner::Child;
+using runner::poll;
+using runner::spawn;
+using runner::terminate_all;
 using namespace std::chrono;
 
 namespace {

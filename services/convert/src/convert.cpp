@@ -200,6 +200,8 @@ ControllerStatus to_idl(const ControllerStatusData& s, const std::string& source
   m.gimbal_rate_saturated(s.gimbal_rate_saturated);
   m.stepper_rate_saturated(s.stepper_rate_saturated);
   m.stepper_angle_limited(s.stepper_angle_limited);
+  m.damped_inverse(s.damped_inverse);
+  m.invalid_state(s.invalid_state);
   return m;
 }
 
@@ -216,6 +218,8 @@ bool from_idl(const ControllerStatus& m, ControllerStatusData& out, std::string*
   out.gimbal_rate_saturated = m.gimbal_rate_saturated();
   out.stepper_rate_saturated = m.stepper_rate_saturated();
   out.stepper_angle_limited = m.stepper_angle_limited();
+  out.damped_inverse = m.damped_inverse();
+  out.invalid_state = m.invalid_state();
   return true;
 }
 

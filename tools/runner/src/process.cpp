@@ -1,6 +1,7 @@
-#include "process.hpp"
+#include "hil/runner/process.hpp"
 
 #include <csignal>
+#include <fcntl.h>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -11,15 +12,30 @@
 #include <chrono>
 #include <thread>
 
-namespace hil::tools {
+namespace hil::runner {
 
 Child spawn(const std::vector<std::string>& argv, const std::string& name) {
+  return spawn(argv, name, "", "");
+}
+
+Child spawn(const std::vector<std::string>& argv, const std::string& name, const std::string& out_file,
+            const std::string& err_file) {
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork failed for " + name);
   if (pid == 0) {
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) std::_Exit(127);  // parent already gone
+    auto redirect = [](const std::string& file, int fd) {
+      if (file.empty()) return;
+      const int f = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (f >= 0) {
+        ::dup2(f, fd);
+        ::close(f);
+      }
+    };
+    redirect(out_file, STDOUT_FILENO);
+    redirect(err_file, STDERR_FILENO);
     std::vector<char*> args;
     for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
@@ -64,4 +80,4 @@ void terminate_all(std::vector<Child>& children, double grace_s) {
     }
 }
 
-}  // namespace hil::tools
+}  // namespace hil::runner
