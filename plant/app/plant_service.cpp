@@ -14,6 +14,14 @@ namespace hil::plant {
 using namespace std::chrono;
 using dds::ProcessState;
 
+namespace {
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g s", s);
+  return buf;
+}
+}  // namespace
+
 struct PlantService::Endpoints {
   std::unique_ptr<dds::Writer<hil::PlantState>> state;
   std::unique_ptr<dds::Reader<hil::ActuatorState>> actuators;
@@ -63,7 +71,7 @@ bool PlantService::wait_for_peers() {
     if (shutdown_requested()) return false;
     if (steady_clock::now() > deadline) {
       if (missing.empty()) missing = "(own endpoints not matched)";
-      fail("peers not ready after " + std::to_string(run_.start_timeout_s) + " s: " + missing);
+      fail("peers not ready after " + seconds_text(run_.start_timeout_s) + ": " + missing);
       return false;
     }
     std::this_thread::sleep_for(milliseconds(10));
@@ -131,8 +139,8 @@ int PlantService::run_lockstep() {
       if (shutdown_requested()) return 130;
       if (steady_clock::now() > deadline) {
         const std::string who = last_cmd_step < k ? "controller" : "gateway";
-        return fail(who + " did not answer step " + std::to_string(k) + " (t = " +
-                    std::to_string(s.t_s) + " s) within " + std::to_string(run_.step_timeout_s) + " s");
+        return fail(who + " did not answer step " + std::to_string(k) + " (t = " + seconds_text(s.t_s) +
+                    ") within " + seconds_text(run_.step_timeout_s));
       }
     }
   }

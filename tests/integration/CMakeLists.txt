@@ -1,0 +1,19 @@
+# Multi-process tests: the real executables as separate processes on private domains.
+set(HIL_IT_DEFS HIL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+hil_test(test_multiprocess SOURCES test_multiprocess.cpp LIBS hil::runner yaml-cpp
+  PROPERTIES TIMEOUT 120 LABELS integration)
+target_compile_definitions(test_multiprocess PRIVATE ${HIL_IT_DEFS})
+
+hil_test(test_bad_input SOURCES test_bad_input.cpp LIBS hil::runner hil::dds hil::convert yaml-cpp
+  PROPERTIES TIMEOUT 120 LABELS integration)
+target_compile_definitions(test_bad_input PRIVATE ${HIL_IT_DEFS})
+
+# The executables must exist before these tests run.
+add_dependencies(test_multiprocess hil hil-plant hil-controller hil-gateway)
+add_dependencies(test_bad_input hil hil-plant hil-controller hil-gateway)
+
+hil_test(test_realtime SOURCES test_realtime.cpp LIBS hil::runner yaml-cpp
+  PROPERTIES TIMEOUT 150 LABELS integration RUN_SERIAL TRUE)
+target_compile_definitions(test_realtime PRIVATE ${HIL_IT_DEFS})
+add_dependencies(test_realtime hil hil-plant hil-controller hil-gateway)

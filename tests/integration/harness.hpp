@@ -1,0 +1,105 @@
+// Shared helpers of the multi-process tests: run the real executables as separate
+// processes on a test-private DDS domain, with their output captured in files.
+#pragma once
+
+#include "hil/runner/process.hpp"
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+namespace hil::test {
+
+inline std::string bin(const std::string& exe) { return std::string(HIL_BIN_DIR) + "/" + exe; }
+inline std::string source(const std::string& rel) { return std::string(HIL_SOURCE_DIR) + "/" + rel; }
+
+inline std::string read_file(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// A fresh directory under the system temp dir, removed with the object.
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "hil-test-XXXXXX").string();
+    path = ::mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  std::string operator/(const std::string& name) const { return (path / name).string(); }
+};
+
+/// The P1 scenario with text replacements applied (each `from` must occur once).
+inline std::string write_scenario(const TempDir& dir, const std::string& name,
+                                  const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string text = read_file(source("scenarios/gcmg_roll90.yaml"));
+  for (const auto& [from, to] : edits) {
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << "scenario has no '" << from << "'";
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+  }
+  const std::string file = dir / name;
+  std::ofstream(file) << text;
+  return file;
+}
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+  bool timed_out = false;
+};
+
+/// Starts a process with output in files under `dir`.
+inline runner::Child start(const TempDir& dir, const std::vector<std::string>& argv, const std::string& tag) {
+  return runner::spawn(argv, tag, dir / (tag + ".out"), dir / (tag + ".err"));
+}
+
+/// Waits for a started process (killing it after `timeout_s`).
+inline Result wait(const TempDir& dir, runner::Child& c, const std::string& tag, double timeout_s) {
+  Result r;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!runner::poll(c)) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      std::vector<runner::Child> v{c};
+      runner::terminate_all(v, 1.0);
+      c = v[0];
+      r.timed_out = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  r.code = c.status;
+  r.out = read_file(dir / (tag + ".out"));
+  r.err = read_file(dir / (tag + ".err"));
+  return r;
+}
+
+/// Runs a command to completion.
+inline Result run(const TempDir& dir, const std::vector<std::string>& argv, double timeout_s,
+                  const std::string& tag = "cmd") {
+  auto c = start(dir, argv, tag);
+  return wait(dir, c, tag, timeout_s);
+}
+
+/// summary.json is JSON, which yaml-cpp reads as YAML.
+inline YAML::Node summary(const std::string& out_dir) { return YAML::LoadFile(out_dir + "/summary.json"); }
+
+inline double num(const YAML::Node& n, const std::string& key) { return n[key].as<double>(); }
+inline double num(const YAML::Node& n, const std::string& key, int i) { return n[key][i].as<double>(); }
+
+}  // namespace hil::test

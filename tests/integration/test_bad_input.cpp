@@ -1,0 +1,160 @@
+// Bad input never gets through: bad configuration is refused by every process that
+// reads it (file, key, expected, found), bad commands are rejected, counted and
+// never reach a drive.
+#include "harness.hpp"
+
+#include "hil/convert/convert.hpp"
+#include "hil/dds/health.hpp"
+#include "hil/dds/participant.hpp"
+
+#include <cmath>
+#include <map>
+
+namespace hil::test {
+namespace {
+
+struct BadCase {
+  const char* name;
+  std::vector<std::pair<std::string, std::string>> edits;
+  std::vector<std::string> expect;        // every string must appear in stderr
+  std::vector<std::string> refused_by;    // executables that read the key
+};
+
+const std::vector<BadCase>& cases() {
+  static const std::vector<BadCase> c = {
+      {"unknown_key", {{"  kw: 3.0", "  kw: 3.0\n  kpp: 1.0"}},
+       {"controller.kpp", "unknown key"}, {"hil", "hil-controller"}},
+      {"missing_key", {{"  dt_s: 0.01                 # plant step (P1 Table 1)\n", ""}},
+       {"run.dt_s", "missing"}, {"hil", "hil-plant", "hil-controller", "hil-gateway"}},
+      {"wrong_type", {{"  kp: 1.6", "  kp: fast"}},
+       {"controller.kp", "expected", "number", "'fast'"}, {"hil", "hil-controller"}},
+      {"out_of_range", {{"  watchdog_s: 0.1", "  watchdog_s: -1.0"}},
+       {"gateway.watchdog_s", "expected", "-1"}, {"hil", "hil-gateway"}},
+      {"bad_choice", {{"  backend: sim ", "  backend: simm "}},
+       {"gateway.backend", "'simm'"}, {"hil", "hil-gateway"}},
+      {"wrong_size", {{"gimbal_deg: [-70.0, 0.0, 75.0, 0.0]", "gimbal_deg: [-70.0, 0.0, 75.0]"}},
+       {"initial.gimbal_deg", "found 3"}, {"hil", "hil-plant", "hil-gateway"}},
+      {"several_at_once",
+       {{"  kw: 3.0", "  kw: 3.0\n  kpp: 1.0"}, {"  kp: 1.6", "  kp: fast"}, {"  watchdog_s: 0.1", "  watchdog_s: -1.0"}},
+       {"controller.kpp", "controller.kp:", "gateway.watchdog_s", "3 problems"}, {"hil"}},
+      {"syntax_error", {{"  kp: 1.6", "  kp: [1.6"}}, {"line"}, {"hil", "hil-plant", "hil-controller", "hil-gateway"}},
+  };
+  return c;
+}
+
+std::vector<std::string> command(const std::string& exe, const std::string& file) {
+  if (exe == "hil") return {bin("hil"), "run", file, "--domain", "110"};
+  return {bin(exe), "--config", file};
+}
+
+TEST(BadConfiguration, EveryReaderRefusesWithFileKeyExpectedFound) {
+  for (const auto& c : cases()) {
+    TempDir dir;
+    const auto file = write_scenario(dir, std::string(c.name) + ".yaml", c.edits);
+    for (const auto& exe : c.refused_by) {
+      ::setenv("HIL_DOMAIN_ID", "110", 1);
+      const auto r = run(dir, command(exe, file), 30, exe);
+      ::unsetenv("HIL_DOMAIN_ID");
+      EXPECT_EQ(r.code, 1) << c.name << " / " << exe << ": " << r.err;
+      EXPECT_NE(r.err.find(file), std::string::npos) << c.name << " / " << exe << " names no file: " << r.err;
+      for (const auto& e : c.expect)
+        EXPECT_NE(r.err.find(e), std::string::npos) << c.name << " / " << exe << " lacks '" << e << "': " << r.err;
+    }
+  }
+}
+
+TEST(BadConfiguration, MissingFileIsRefused) {
+  TempDir dir;
+  for (const std::string exe : {"hil", "hil-plant", "hil-controller", "hil-gateway"}) {
+    const auto r = run(dir, command(exe, dir / "nope.yaml"), 30, exe);
+    EXPECT_EQ(r.code, 1) << exe;
+    EXPECT_NE(r.err.find("cannot open"), std::string::npos) << exe << ": " << r.err;
+  }
+}
+
+// The test plays the controller against the real hil-plant and hil-gateway and
+// sends every kind of bad command. Each is rejected, counted by reason, and the
+// drives go on with the last accepted command: no bad value reaches them.
+TEST(BadCommands, RejectedCountedAndNeverReachTheDrives) {
+  TempDir dir;
+  // A near-ideal servo (the rate steps within nanoseconds) so achieved = commanded.
+  const auto file = write_scenario(dir, "short.yaml", {{"duration_s: 20.0", "duration_s: 0.2"},
+                                                       {"accel_max_deg_s2: 100000.0", "accel_max_deg_s2: 1.0e12"}});
+  const int domain = 111;
+  ::setenv("HIL_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+  auto pl = start(dir, {bin("hil-plant"), "--config", file}, "pl");
+  auto gw = start(dir, {bin("hil-gateway"), "--config", file}, "gw");
+  ::unsetenv("HIL_DOMAIN_ID");
+
+  dds::DdsConfig cfg;
+  cfg.domain_id = domain;
+  dds::Participant part(cfg, "controller");
+  auto states = part.reader<hil::PlantState>(dds::Qos::kStream);
+  auto commands = part.writer<hil::ActuatorCommand>(dds::Qos::kStream);
+  auto actuators = part.reader<hil::ActuatorState>(dds::Qos::kStream);
+  dds::Health health(part, "controller");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!(states->matched() >= 1 && commands->matched() >= 2 && actuators->matched() >= 1)) {
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "no match with hil-plant / hil-gateway";
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // writer-side matching of our reader
+  health.set_matched(true);
+  health.set_state(dds::ProcessState::kReady);
+
+  const Eigen::Vector4d early(0.1, -0.05, 0.02, 0.0), late(0.2, 0.1, -0.1, 0.05);
+  std::map<std::uint64_t, Eigen::VectorXd> sent;  // accepted-to-be rates by step
+  for (;;) {
+    hil::PlantState m;
+    ASSERT_TRUE(states->take(m, std::chrono::seconds(10))) << "plant stopped publishing";
+    const std::uint64_t k = m.header().step();
+    ActuatorCommandData c;
+    c.step = k;
+    c.t_s = m.header().sim_time_s();
+    c.gimbal_rate_cmd = k < 5 ? early : late;
+    c.stepper_rate_cmd = 0.01;
+    if (k == 5) c.gimbal_rate_cmd[1] = std::nan("");            // not finite
+    if (k == 6) c.gimbal_rate_cmd = Eigen::Vector3d(0.1, 0.1, 0.1);  // wrong size
+    if (k == 7) c.gimbal_rate_cmd[0] = 2.0;                       // over the 60 deg/s drive limit
+    if (k == 8) {                                                 // a stale copy of accepted step 4 first
+      ActuatorCommandData stale = c;
+      stale.step = 4;
+      commands->write(convert::to_idl(stale, "controller"));
+    }
+    if (k < 5 || k > 7) sent[k] = c.gimbal_rate_cmd;
+    commands->write(convert::to_idl(c, "controller"));
+    if (m.final_sample()) break;
+  }
+  const auto rp = wait(dir, pl, "pl", 20), rg = wait(dir, gw, "gw", 20);
+  EXPECT_EQ(rp.code, 0) << rp.err;
+  EXPECT_EQ(rg.code, 0) << rg.err;
+
+  std::map<std::uint64_t, ActuatorStateData> got;
+  hil::ActuatorState am;
+  while (actuators->take(am, std::chrono::milliseconds(200))) {
+    ActuatorStateData a;
+    ASSERT_TRUE(convert::from_idl(am, a));
+    got[a.step] = a;
+  }
+  // Steps 0..20 (the final state is answered too): one answer each, none for the stale copy.
+  ASSERT_EQ(got.size(), 21u);
+  const auto& last = got.rbegin()->second;
+  EXPECT_EQ(last.rejected[static_cast<int>(RejectReason::kNotFinite)], 1u);
+  EXPECT_EQ(last.rejected[static_cast<int>(RejectReason::kWrongSize)], 1u);
+  EXPECT_EQ(last.rejected[static_cast<int>(RejectReason::kOverLimit)], 1u);
+  EXPECT_EQ(last.rejected[static_cast<int>(RejectReason::kStale)], 1u);
+  EXPECT_EQ(last.commands_accepted, 18u);
+  for (const auto& [k, a] : got) {
+    ASSERT_EQ(a.gimbal_rate.size(), 4);
+    EXPECT_TRUE(a.gimbal_rate.allFinite()) << "step " << k;
+    EXPECT_LE(a.gimbal_rate.cwiseAbs().maxCoeff(), 60.0 * 3.14159265358979 / 180.0) << "step " << k;
+    // Drives realise the accepted command; after a rejection, the previous one.
+    const Eigen::VectorXd expected = (k >= 5 && k <= 7) ? sent.at(4) : sent.at(k);
+    EXPECT_LT((a.gimbal_rate - expected).cwiseAbs().maxCoeff(), 1e-6) << "step " << k;
+    const bool rejected_here = k >= 5 && k <= 8;
+    EXPECT_EQ((a.fault_bits & kFaultCommandRejected) != 0, rejected_here) << "step " << k;
+  }
+}
+
+}  // namespace
+}  // namespace hil::test

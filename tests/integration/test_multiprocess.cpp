@@ -1,0 +1,143 @@
+// The spine end to end: plant, controller and gateway as three processes over DDS.
+#include "harness.hpp"
+
+#include <cerrno>
+#include <regex>
+#include <signal.h>
+
+namespace hil::test {
+namespace {
+
+const std::string kScenario = source("scenarios/gcmg_roll90.yaml");
+
+std::vector<pid_t> started_pids(const std::string& err) {
+  std::vector<pid_t> pids;
+  const std::regex re("\\(pid ([0-9]+)\\)");
+  for (std::sregex_iterator it(err.begin(), err.end(), re), end; it != end; ++it)
+    pids.push_back(static_cast<pid_t>(std::stol((*it)[1])));
+  return pids;
+}
+
+bool alive(pid_t pid) { return ::kill(pid, 0) == 0 || errno != ESRCH; }
+
+/// Waits until `hil run`'s stderr names its children.
+std::vector<pid_t> wait_for_children(const TempDir& dir, const std::string& tag) {
+  for (int i = 0; i < 500; ++i) {
+    auto pids = started_pids(read_file(dir / (tag + ".err")));
+    if (pids.size() == 3) return pids;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return {};
+}
+
+TEST(Lockstep, ThreeProcessesReproduceP1AndEqualTheInProcessRun) {
+  TempDir dir;
+  const auto dist = run(dir, {bin("hil"), "run", kScenario, "--domain", "101", "--out", dir / "dist"}, 90, "dist");
+  ASSERT_EQ(dist.code, 0) << dist.err;
+  EXPECT_NE(dist.out.find("Result: gcmg_roll90 (lockstep, 3 processes"), std::string::npos) << dist.out;
+  const auto inproc = run(dir, {bin("hil"), "run", kScenario, "--in-process", "--out", dir / "inproc"}, 60, "in");
+  ASSERT_EQ(inproc.code, 0) << inproc.err;
+
+  // Distribution changes nothing: the same numbers to the last digit.
+  const std::string a = read_file(dir / "dist/timeseries.csv"), b = read_file(dir / "inproc/timeseries.csv");
+  ASSERT_GT(a.size(), 100000u);
+  EXPECT_TRUE(a == b) << "timeseries.csv differs between 3 processes and in-process";
+
+  // P1 GCMG figures (Figure 7/8 text; tolerances of the spine issue).
+  const auto s = summary(dir / "dist");
+  EXPECT_NEAR(num(s, "max_abs_omega_deg_s", 0), 18.7, 0.3);
+  EXPECT_NEAR(num(s, "final_euler_error_deg", 0), 0.55, 0.05);
+  EXPECT_GT(num(s, "settle_1deg_s"), 17.0);
+  EXPECT_LT(num(s, "settle_1deg_s"), 18.6);
+  const double paper_gimbals[4] = {2.3, 4.9, 128.5, -54.0};
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(num(s, "final_gimbal_deg", i), paper_gimbals[i], 1.0) << "gimbal " << i + 1;
+  EXPECT_NEAR(num(s, "final_theta_z_deg"), -90.0, 0.2);
+  EXPECT_NEAR(num(s, "min_manipulability_R"), 0.466, 0.005);
+  EXPECT_NEAR(num(s, "min_manipulability_R_t_s"), 2.15, 0.02);
+  EXPECT_EQ(s["steps"].as<int>(), 2000);
+}
+
+TEST(Lockstep, StartOrderDoesNotChangeTheResult) {
+  TempDir dir;
+  const auto rev = run(dir, {bin("hil"), "run", kScenario, "--domain", "102", "--reverse-start", "--out", dir / "rev"}, 90);
+  ASSERT_EQ(rev.code, 0) << rev.err;
+  const auto inproc = run(dir, {bin("hil"), "run", kScenario, "--in-process", "--out", dir / "in"}, 60, "in");
+  ASSERT_EQ(inproc.code, 0);
+  EXPECT_TRUE(read_file(dir / "rev/timeseries.csv") == read_file(dir / "in/timeseries.csv"));
+}
+
+TEST(Lockstep, ProcessesStartedByHandFindEachOther) {
+  TempDir dir;
+  ::setenv("HIL_DOMAIN_ID", "103", 1);
+  auto gw = start(dir, {bin("hil-gateway"), "--config", kScenario}, "gw");
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  auto pl = start(dir, {bin("hil-plant"), "--config", kScenario}, "pl");
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  auto ct = start(dir, {bin("hil-controller"), "--config", kScenario}, "ct");
+  ::unsetenv("HIL_DOMAIN_ID");
+  const auto rp = wait(dir, pl, "pl", 60), rc = wait(dir, ct, "ct", 20), rg = wait(dir, gw, "gw", 20);
+  EXPECT_EQ(rp.code, 0) << rp.err;
+  EXPECT_EQ(rc.code, 0) << rc.err;
+  EXPECT_EQ(rg.code, 0) << rg.err;
+}
+
+// A process that stops answering in lockstep is named in a clear error.
+void silent_peer(const std::string& victim, const std::string& domain) {
+  TempDir dir;
+  const auto file = write_scenario(dir, "long.yaml",
+                                   {{"duration_s: 20.0", "duration_s: 600.0"}, {"step_timeout_s: 5.0", "step_timeout_s: 1.0"}});
+  ::setenv("HIL_DOMAIN_ID", domain.c_str(), 1);
+  auto pl = start(dir, {bin("hil-plant"), "--config", file}, "pl");
+  auto ct = start(dir, {bin("hil-controller"), "--config", file}, "ct");
+  auto gw = start(dir, {bin("hil-gateway"), "--config", file}, "gw");
+  ::unsetenv("HIL_DOMAIN_ID");
+  // Let the run get going (60000 steps take far longer than this).
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  runner::Child& v = victim == "controller" ? ct : gw;
+  ASSERT_FALSE(runner::poll(v)) << victim << " ended early";
+  ::kill(v.pid, SIGSTOP);
+  const auto rp = wait(dir, pl, "pl", 20);
+  ::kill(v.pid, SIGCONT);
+  EXPECT_EQ(rp.code, 2) << rp.err;
+  EXPECT_NE(rp.err.find(victim + " did not answer step"), std::string::npos) << rp.err;
+  EXPECT_NE(rp.err.find("within 1 s"), std::string::npos) << rp.err;
+  // The survivors see the plant's failure and end too.
+  const auto rc = wait(dir, ct, "ct", 20), rg = wait(dir, gw, "gw", 20);
+  EXPECT_FALSE(rc.timed_out);
+  EXPECT_FALSE(rg.timed_out);
+}
+
+TEST(Lockstep, SilentControllerIsNamed) { silent_peer("controller", "104"); }
+TEST(Lockstep, SilentGatewayIsNamed) { silent_peer("gateway", "105"); }
+
+TEST(HilRun, InterruptEndsEveryProcess) {
+  TempDir dir;
+  const auto file = write_scenario(dir, "long.yaml", {{"duration_s: 20.0", "duration_s: 600.0"}});
+  auto c = start(dir, {bin("hil"), "run", file, "--domain", "106"}, "run");
+  const auto pids = wait_for_children(dir, "run");
+  ASSERT_EQ(pids.size(), 3u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ::kill(c.pid, SIGINT);
+  const auto r = wait(dir, c, "run", 15);
+  EXPECT_FALSE(r.timed_out);
+  EXPECT_EQ(r.code, 130) << r.err;
+  for (pid_t p : pids) EXPECT_FALSE(alive(p)) << "orphan pid " << p;
+}
+
+TEST(HilRun, DeadControllerStopsTheRun) {
+  TempDir dir;
+  const auto file = write_scenario(dir, "long.yaml", {{"duration_s: 20.0", "duration_s: 600.0"}});
+  auto c = start(dir, {bin("hil"), "run", file, "--domain", "107"}, "run");
+  const auto pids = wait_for_children(dir, "run");
+  ASSERT_EQ(pids.size(), 3u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ::kill(pids[1], SIGKILL);  // started in the order plant, controller, gateway
+  const auto r = wait(dir, c, "run", 20);
+  EXPECT_FALSE(r.timed_out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("hil-controller exited with code 137"), std::string::npos) << r.err;
+  for (pid_t p : pids) EXPECT_FALSE(alive(p)) << "orphan pid " << p;
+}
+
+}  // namespace
+}  // namespace hil::test
