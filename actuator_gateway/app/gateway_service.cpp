@@ -30,24 +30,11 @@ GatewayService::GatewayService(dds::Participant& p, Gateway& gw, const RunConfig
 GatewayService::~GatewayService() = default;
 
 int GatewayService::fail(const std::string& message) {
-  std::fprintf(stderr, "hil-gateway: %s\n", message.c_str());
-  ep_->health->set_message(message);
-  ep_->health->set_state(ProcessState::kFailed);
-  std::this_thread::sleep_for(milliseconds(300));
-  return 2;
+  return dds::report_failure(*ep_->health, "gateway", message);
 }
 
 int GatewayService::plant_gone() {
-  ep_->peers->poll();
-  hil::Heartbeat hb;
-  const std::string plant = "plant";
-  if (!ep_->peers->get(plant, hb)) return 0;
-  const auto s = static_cast<ProcessState>(hb.state());
-  if (s == ProcessState::kFinished) return 1;
-  if (s == ProcessState::kFailed) return fail("plant failed: " + hb.message().to_string());
-  if (ep_->peers->silence_s(plant) > std::max(3.0, run_.step_timeout_s))
-    return fail("plant silent for " + std::to_string(ep_->peers->silence_s(plant)) + " s");
-  return 0;
+  return dds::watch_plant(*ep_->peers, *ep_->health, "gateway", std::max(3.0, run_.step_timeout_s));
 }
 
 void GatewayService::publish(const ActuatorStateData& s) {

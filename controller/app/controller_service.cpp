@@ -31,26 +31,11 @@ ControllerService::ControllerService(dds::Participant& p, GcmgController& ctrl, 
 ControllerService::~ControllerService() = default;
 
 int ControllerService::fail(const std::string& message) {
-  std::fprintf(stderr, "hil-controller: %s\n", message.c_str());
-  ep_->health->set_message(message);
-  ep_->health->set_state(ProcessState::kFailed);
-  std::this_thread::sleep_for(milliseconds(300));
-  return 2;
+  return dds::report_failure(*ep_->health, "controller", message);
 }
 
 int ControllerService::plant_gone() {
-  ep_->peers->poll();
-  hil::Heartbeat hb;
-  const std::string plant = "plant";
-  if (!ep_->peers->get(plant, hb)) return 0;
-  heard_plant_ = true;
-  const auto s = static_cast<ProcessState>(hb.state());
-  if (s == ProcessState::kFinished) return 1;
-  if (s == ProcessState::kFailed) return fail("plant failed: " + hb.message().to_string());
-  // The plant publishes its heartbeat from its own thread even while it waits.
-  if (ep_->peers->silence_s(plant) > std::max(3.0, run_.step_timeout_s))
-    return fail("plant silent for " + std::to_string(ep_->peers->silence_s(plant)) + " s");
-  return 0;
+  return dds::watch_plant(*ep_->peers, *ep_->health, "controller", std::max(3.0, run_.step_timeout_s));
 }
 
 bool ControllerService::answer(const hil::PlantState& m) {

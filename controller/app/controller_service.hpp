@@ -33,7 +33,6 @@ class ControllerService {
   std::vector<std::string> peers_;
   struct Endpoints;
   std::unique_ptr<Endpoints> ep_;
-  bool heard_plant_ = false;
   std::uint64_t refused_ = 0;
 };
 

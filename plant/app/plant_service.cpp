@@ -37,11 +37,7 @@ PlantService::PlantService(dds::Participant& p, GcmgPlant& plant, const RunConfi
 PlantService::~PlantService() = default;
 
 int PlantService::fail(const std::string& message) {
-  std::fprintf(stderr, "hil-plant: %s\n", message.c_str());
-  ep_->health->set_message(message);
-  ep_->health->set_state(ProcessState::kFailed);
-  std::this_thread::sleep_for(milliseconds(300));  // let peers see the failed heartbeat
-  return 2;
+  return dds::report_failure(*ep_->health, "plant", message);
 }
 
 // Waits until every endpoint of this process matched its expected peers and every

@@ -6,27 +6,16 @@
 
 #include <cmath>
 #include <sstream>
+#include "hil/core/format.hpp"
+
 #include <stdexcept>
 
 namespace hil::plant {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
-}
-
-std::string vec(const Eigen::MatrixXd& v) {
-  std::ostringstream o;
-  o.precision(10);
-  o << "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) o << (i ? ", " : "") << v(i);
-  o << "]";
-  return o.str();
-}
+using core::num;
+using core::vec;
 
 [[noreturn]] void refuse(const std::string& what) {
   throw std::invalid_argument("GcmgPlant: " + what);

@@ -1,6 +1,7 @@
 # hil::core: sample types and attitude math shared by every core (no I/O).
 add_library(hil_core
   src/attitude.cpp
+  src/format.cpp
   src/cluster.cpp
 )
 add_library(hil::core ALIAS hil_core)

@@ -1,4 +1,5 @@
 #include "hil/core/cluster.hpp"
+#include "hil/core/format.hpp"
 
 #include "hil/core/types.hpp"
 
@@ -14,13 +15,6 @@ namespace hil::core {
 namespace {
 
 constexpr double kPi = 180.0 * att::kDeg;
-
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
-}
 
 [[noreturn]] void refuse(const char* where, const std::string& what) {
   throw std::invalid_argument(std::string(where) + ": " + what);

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <limits>
 
 namespace hil::dds {
@@ -105,6 +106,28 @@ bool PeerTable::ready(const std::string& source) const {
   if (!get(source, hb)) return false;
   const auto s = static_cast<ProcessState>(hb.state());
   return hb.endpoints_matched() && (s == ProcessState::kReady || s == ProcessState::kRunning);
+}
+
+int report_failure(Health& health, const std::string& process, const std::string& message) {
+  std::fprintf(stderr, "hil-%s: %s\n", process.c_str(), message.c_str());
+  health.set_message(message);
+  health.set_state(ProcessState::kFailed);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  return 2;
+}
+
+int watch_plant(PeerTable& peers, Health& health, const std::string& process, double silence_limit_s) {
+  peers.poll();
+  hil::Heartbeat hb;
+  const std::string plant = "plant";
+  if (!peers.get(plant, hb)) return 0;
+  const auto s = static_cast<ProcessState>(hb.state());
+  if (s == ProcessState::kFinished) return 1;
+  if (s == ProcessState::kFailed) return report_failure(health, process, "plant failed: " + hb.message().to_string());
+  // The plant publishes its heartbeat from its own thread even while it waits.
+  if (peers.silence_s(plant) > silence_limit_s)
+    return report_failure(health, process, "plant silent for " + std::to_string(peers.silence_s(plant)) + " s");
+  return 0;
 }
 
 }  // namespace hil::dds

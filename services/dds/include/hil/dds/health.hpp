@@ -69,4 +69,14 @@ class PeerTable {
   std::map<std::string, std::chrono::steady_clock::time_point> heard_;
 };
 
+/// A fatal condition of a service: "hil-PROCESS: message" on stderr, the message
+/// and state failed on the heartbeat, then a short linger so peers see it.
+/// Returns the exit code for it (2).
+int report_failure(Health& health, const std::string& process, const std::string& message);
+
+/// The plant as a peer sees it: 0 keep going, 1 the run finished, 2 the plant
+/// failed or was silent longer than `silence_limit_s` (reported through
+/// report_failure). A plant never heard yet counts as keep going.
+int watch_plant(PeerTable& peers, Health& health, const std::string& process, double silence_limit_s);
+
 }  // namespace hil::dds
