@@ -260,6 +260,8 @@ TEST(convert, ControllerStatusRoundTripIsExact) {
   in.gimbal_rate_saturated = true;
   in.stepper_rate_saturated = false;
   in.stepper_angle_limited = true;
+  in.damped_inverse = false;
+  in.invalid_state = true;
   const ControllerStatus m = to_idl(in, "controller");
   for (const ControllerStatus& mm : {m, cdr_round_trip<ControllerStatusPubSubType>(m)}) {
     ControllerStatusData out;
@@ -274,16 +276,22 @@ TEST(convert, ControllerStatusRoundTripIsExact) {
     EXPECT_TRUE(out.gimbal_rate_saturated);
     EXPECT_FALSE(out.stepper_rate_saturated);
     EXPECT_TRUE(out.stepper_angle_limited);
+    EXPECT_FALSE(out.damped_inverse);
+    EXPECT_TRUE(out.invalid_state);
   }
   // The other flags, inverted, land in their own fields.
   in.gimbal_rate_saturated = false;
   in.stepper_rate_saturated = true;
   in.stepper_angle_limited = false;
+  in.damped_inverse = true;
+  in.invalid_state = false;
   ControllerStatusData out;
   ASSERT_TRUE(from_idl(to_idl(in, "controller"), out));
   EXPECT_FALSE(out.gimbal_rate_saturated);
   EXPECT_TRUE(out.stepper_rate_saturated);
   EXPECT_FALSE(out.stepper_angle_limited);
+  EXPECT_TRUE(out.damped_inverse);
+  EXPECT_FALSE(out.invalid_state);
 }
 
 TEST(convert, ControllerStatusPassesNonFiniteDiagnostics) {

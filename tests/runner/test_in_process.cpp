@@ -1,0 +1,58 @@
+// run_in_process on the shipped P1 scenario: deterministic and on target.
+#include "hil/runner/in_process.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <sstream>
+#include <string>
+
+namespace {
+
+const std::string kScenario = std::string(HIL_SOURCE_DIR) + "/scenarios/gcmg_roll90.yaml";
+constexpr double kRad2Deg = 180.0 / 3.14159265358979323846;
+
+hil::runner::Scenario scenario() {
+  ::unsetenv("HIL_DOMAIN_ID");  // not used by the in-process run; keeps the file's values
+  return hil::runner::loadScenario(kScenario);
+}
+
+std::string csv(const hil::runner::Record& r) {
+  std::ostringstream os;
+  hil::runner::write_csv(os, r);
+  return os.str();
+}
+
+TEST(runnerInProcess, TwoRunsGiveIdenticalCsv) {
+  const auto s = scenario();
+  const auto a = hil::runner::run_in_process(s);
+  const auto b = hil::runner::run_in_process(s);
+  ASSERT_EQ(a.rows.size(), static_cast<std::size_t>(s.run.steps() + 1));
+  const std::string ca = csv(a), cb = csv(b);
+  EXPECT_GT(ca.size(), 100000u);
+  EXPECT_TRUE(ca == cb) << "two in-process runs of one scenario differ";
+}
+
+TEST(runnerInProcess, RollsToTargetWithThetaZAtMinus90) {
+  const auto s = scenario();
+  const auto r = hil::runner::run_in_process(s);
+  ASSERT_EQ(r.rows.size(), 2001u);
+  // Steps in order, one per dt, the last flagged final.
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    ASSERT_EQ(r.rows[k].state.step, k);
+    ASSERT_TRUE(r.rows[k].has_status);
+    ASSERT_EQ(r.rows[k].state.final_sample, k + 1 == r.rows.size()) << k;
+  }
+  EXPECT_NEAR(r.rows.back().state.t_s, 20.0, 1e-9);
+  const double theta_z_deg = r.rows.back().state.stepper_angle * kRad2Deg;
+  EXPECT_NEAR(theta_z_deg, -90.0, 0.2);
+  // Nothing moves before the first target at 2 s.
+  EXPECT_EQ(r.rows[100].state.stepper_angle, 0.0);
+  const auto sum = hil::runner::summarize(r, s.controller.targets.back().q_des, s.run.dt_s);
+  EXPECT_NEAR(sum.final_theta_z_deg, theta_z_deg, 1e-12);
+  EXPECT_LT(sum.final_attitude_error_deg, 1.0);
+  EXPECT_GT(sum.settle_1deg_s, 2.0);
+  EXPECT_LT(sum.settle_1deg_s, 20.0);
+}
+
+}  // namespace
