@@ -269,7 +269,7 @@ void expect_strict_json_values(const std::string& text) {
       }
       continue;
     }
-    EXPECT_TRUE(std::regex_match(v, number)) << "not a JSON value: '" << v << "' in " << line;
+    EXPECT_TRUE(v == "null" || std::regex_match(v, number)) << "not a JSON value: '" << v << "' in " << line;
   }
 }
 
@@ -290,6 +290,9 @@ TEST(runnerRecord, SummaryJsonStaysStrictJsonWithoutAnyControllerStatus) {
   std::ostringstream os;
   hil::runner::write_summary_json(os, s, "gcmg_roll90", "realtime");
   expect_strict_json_values(os.str());
+  // A figure that does not exist is null, not a made-up number.
+  EXPECT_NE(os.str().find("\"min_manipulability_R\": null"), std::string::npos) << os.str();
+  EXPECT_NE(os.str().find("\"min_manipulability_A\": null"), std::string::npos);
 }
 
 }  // namespace

@@ -20,7 +20,7 @@ DdsConfig loadDdsConfig(const hil::config::Node& root) {
   if (const char* env = std::getenv("HIL_DOMAIN_ID")) {
     char* end = nullptr;
     const long v = std::strtol(env, &end, 10);
-    if (end && *end == '\0' && v >= 0 && v <= 232) c.domain_id = static_cast<int>(v);
+    if (end != env && *end == '\0' && v >= 0 && v <= 232) c.domain_id = static_cast<int>(v);
     else n.fail("domain_id", "HIL_DOMAIN_ID in 0..232", std::string("'") + env + "'");
   }
   return c;

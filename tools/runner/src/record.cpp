@@ -20,6 +20,9 @@ std::string g17(double x) {
   return buf;
 }
 
+/// JSON has no inf or NaN: a figure that does not exist (no controller status) is null.
+std::string json_num(double x) { return std::isfinite(x) ? g17(x) : "null"; }
+
 std::string fixed(double x, int prec) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.*f", prec, x);
@@ -62,7 +65,9 @@ Summary summarize(const Record& r, const Eigen::Vector4d& target_q, double dt_s)
   const Eigen::Vector4d qe = att::error(target_q, last.state.q_BN);
   s.final_attitude_error_deg = 2.0 * std::acos(std::min(1.0, std::abs(qe[0]))) * kRad2Deg;
   s.final_euler_error_deg = att::euler321(last.state.q_BN) * kRad2Deg - target_euler;
-  s.settle_1deg_s = last_outside < s.duration_s ? last_outside + dt_s : -1;
+  // Inside from the first row on: settled at the start.
+  if (last_outside < 0) s.settle_1deg_s = r.rows.front().state.t_s;
+  else s.settle_1deg_s = last_outside < s.duration_s ? last_outside + dt_s : -1;
   s.final_gimbal_deg = last.state.gimbal_angle * kRad2Deg;
   s.final_theta_z_deg = last.state.stepper_angle * kRad2Deg;
   // In realtime the last state may have no answer yet: take the last status there is.
@@ -106,30 +111,30 @@ void write_summary_json(std::ostream& os, const Summary& s, const std::string& s
                         const std::string& mode) {
   auto vec = [](const Eigen::VectorXd& v) {
     std::string out = "[";
-    for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + g17(v[i]);
+    for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + json_num(v[i]);
     return out + "]";
   };
   os << "{\n"
      << "  \"scenario\": \"" << scenario << "\",\n"
      << "  \"mode\": \"" << mode << "\",\n"
-     << "  \"duration_s\": " << g17(s.duration_s) << ",\n"
+     << "  \"duration_s\": " << json_num(s.duration_s) << ",\n"
      << "  \"steps\": " << s.steps << ",\n"
-     << "  \"final_attitude_error_deg\": " << g17(s.final_attitude_error_deg) << ",\n"
+     << "  \"final_attitude_error_deg\": " << json_num(s.final_attitude_error_deg) << ",\n"
      << "  \"final_euler_error_deg\": " << vec(s.final_euler_error_deg) << ",\n"
      << "  \"min_euler_deg\": " << vec(s.min_euler_deg) << ",\n"
      << "  \"max_euler_deg\": " << vec(s.max_euler_deg) << ",\n"
-     << "  \"settle_1deg_s\": " << g17(s.settle_1deg_s) << ",\n"
+     << "  \"settle_1deg_s\": " << json_num(s.settle_1deg_s) << ",\n"
      << "  \"max_abs_omega_deg_s\": " << vec(s.max_abs_omega_deg_s) << ",\n"
      << "  \"final_gimbal_deg\": " << vec(s.final_gimbal_deg) << ",\n"
-     << "  \"final_theta_z_deg\": " << g17(s.final_theta_z_deg) << ",\n"
-     << "  \"min_manipulability_R\": " << g17(s.min_manipulability_R) << ",\n"
-     << "  \"min_manipulability_R_t_s\": " << g17(s.min_manipulability_R_t_s) << ",\n"
-     << "  \"min_manipulability_A\": " << g17(s.min_manipulability_A) << ",\n"
-     << "  \"min_manipulability_A_t_s\": " << g17(s.min_manipulability_A_t_s) << ",\n"
-     << "  \"final_manipulability_R\": " << g17(s.final_manipulability_R) << ",\n"
-     << "  \"final_manipulability_A\": " << g17(s.final_manipulability_A) << ",\n"
-     << "  \"gimbal_saturated_s\": " << g17(s.gimbal_saturated_s) << ",\n"
-     << "  \"stepper_saturated_s\": " << g17(s.stepper_saturated_s) << "\n"
+     << "  \"final_theta_z_deg\": " << json_num(s.final_theta_z_deg) << ",\n"
+     << "  \"min_manipulability_R\": " << json_num(s.min_manipulability_R) << ",\n"
+     << "  \"min_manipulability_R_t_s\": " << json_num(s.min_manipulability_R_t_s) << ",\n"
+     << "  \"min_manipulability_A\": " << json_num(s.min_manipulability_A) << ",\n"
+     << "  \"min_manipulability_A_t_s\": " << json_num(s.min_manipulability_A_t_s) << ",\n"
+     << "  \"final_manipulability_R\": " << json_num(s.final_manipulability_R) << ",\n"
+     << "  \"final_manipulability_A\": " << json_num(s.final_manipulability_A) << ",\n"
+     << "  \"gimbal_saturated_s\": " << json_num(s.gimbal_saturated_s) << ",\n"
+     << "  \"stepper_saturated_s\": " << json_num(s.stepper_saturated_s) << "\n"
      << "}\n";
 }
 
