@@ -47,23 +47,27 @@ std::vector<std::string> command(const std::string& exe, const std::string& file
   return {bin(exe), "--config", file};
 }
 
-TEST(BadConfiguration, EveryReaderRefusesWithFileKeyExpectedFound) {
-  for (const auto& c : cases()) {
-    TempDir dir;
-    const auto file = write_scenario(dir, std::string(c.name) + ".yaml", c.edits);
-    for (const auto& exe : c.refused_by) {
-      ::setenv("HIL_DOMAIN_ID", "110", 1);
-      const auto r = run(dir, command(exe, file), 30, exe);
-      ::unsetenv("HIL_DOMAIN_ID");
-      EXPECT_EQ(r.code, 1) << c.name << " / " << exe << ": " << r.err;
-      EXPECT_NE(r.err.find(file), std::string::npos) << c.name << " / " << exe << " names no file: " << r.err;
-      for (const auto& e : c.expect)
-        EXPECT_NE(r.err.find(e), std::string::npos) << c.name << " / " << exe << " lacks '" << e << "': " << r.err;
-    }
+// One test per kind of bad configuration, each run against every process that reads the key.
+class BadConfiguration : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadConfiguration, EveryReaderRefusesWithFileKeyExpectedFound) {
+  const BadCase& c = GetParam();
+  TempDir dir;
+  const auto file = write_scenario(dir, std::string(c.name) + ".yaml", c.edits);
+  for (const auto& exe : c.refused_by) {
+    ::setenv("HIL_DOMAIN_ID", "110", 1);
+    const auto r = run(dir, command(exe, file), 30, exe);
+    ::unsetenv("HIL_DOMAIN_ID");
+    EXPECT_EQ(r.code, 1) << exe << ": " << r.err;
+    EXPECT_NE(r.err.find(file), std::string::npos) << exe << " names no file: " << r.err;
+    for (const auto& e : c.expect) EXPECT_NE(r.err.find(e), std::string::npos) << exe << " lacks '" << e << "': " << r.err;
   }
 }
 
-TEST(BadConfiguration, MissingFileIsRefused) {
+INSTANTIATE_TEST_SUITE_P(Kinds, BadConfiguration, ::testing::ValuesIn(cases()),
+                         [](const ::testing::TestParamInfo<BadCase>& i) { return std::string(i.param.name); });
+
+TEST(BadConfigurationFile, MissingFileIsRefused) {
   TempDir dir;
   for (const std::string exe : {"hil", "hil-plant", "hil-controller", "hil-gateway"}) {
     const auto r = run(dir, command(exe, dir / "nope.yaml"), 30, exe);
