@@ -65,3 +65,24 @@ gateway:
     microsteps: 256
     rate_max_deg_s: 60.0
     angle_limits_deg: [-180.0, 180.0]
+
+# P1's GCMG figures (section 5, Figures 7-8) with the tolerances of the paper check.
+expect:
+  source: "P1 section 5, Figures 7 and 8"
+  figures:
+    - {figure: max_abs_omega_x_deg_s, paper: 18.7, tol: 0.2, note: "Fig. 7c"}
+    - {figure: final_roll_error_deg, paper: 0.55, tol: 0.05, note: "Fig. 7a, at 20 s"}
+    - {figure: final_gimbal_1_deg, paper: 2.3, tol: 0.6, note: "Fig. 7e"}
+    - {figure: final_gimbal_2_deg, paper: 4.9, tol: 0.6, note: "Fig. 7e"}
+    - {figure: final_gimbal_3_deg, paper: 128.5, tol: 0.6, note: "Fig. 7e"}
+    - {figure: final_gimbal_4_deg, paper: -54.0, tol: 0.6, note: "Fig. 7e"}
+    - {figure: min_manipulability_R, paper: 0.466, tol: 0.005, note: "Fig. 7h"}
+    - {figure: min_manipulability_R_t_s, paper: 2.15, tol: 0.02, note: "Fig. 7h"}
+    - {figure: min_manipulability_A, paper: 0.166, tol: 0.005, note: "Fig. 7h"}
+    - {figure: min_manipulability_A_t_s, paper: 2.4, tol: 0.03, note: "Fig. 7h"}
+    - {figure: final_manipulability_A, paper: 1.22, tol: 0.005, note: "Fig. 7h, steady state"}
+    - {figure: stepper_rate_saturated_until_s, paper: 2.5, tol: 0.05, note: "Fig. 8b"}
+    - {figure: gimbal_rate_saturated_until_s, paper: 2.37, tol: 0.03, note: "Fig. 7f"}
+    - {figure: final_theta_z_deg, paper: -90.0, tol: 0.1, note: "Fig. 8a"}
+    - {figure: min_pitch_deg, paper: -1.0, tol: 0.1, note: "Fig. 7b"}
+    - {figure: max_yaw_deg, paper: 0.53, tol: 0.05, note: "Fig. 7b"}

@@ -1,6 +1,6 @@
 # hil::runner: scenario loading, summary/CSV/JSON records, the in-process run.
 hil_test(test_runner
-  SOURCES test_scenario.cpp test_record.cpp test_in_process.cpp
+  SOURCES test_scenario.cpp test_record.cpp test_in_process.cpp test_figures.cpp
   LIBS hil::runner yaml-cpp
   PROPERTIES TIMEOUT 60)
 # The scenario tests read the shipped file from the source tree.

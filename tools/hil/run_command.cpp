@@ -41,6 +41,7 @@ struct Options {
   std::string bin_dir;
   bool in_process = false;
   bool reverse_start = false;
+  bool no_check = false;  // skip the scenario's paper check
   int domain = -1;
   std::string clock;  // overrides run.clock for every process
 };
@@ -53,7 +54,10 @@ void usage(FILE* f) {
                "  --domain N      DDS domain for this run (default: dds.domain_id of the scenario)\n"
                "  --bin DIR       where hil-plant, hil-controller, hil-gateway are (default: beside hil)\n"
                "  --clock MODE    lockstep | realtime: overrides run.clock of the scenario\n"
-               "  --reverse-start start gateway, controller, plant in that order (start order is free)\n");
+               "  --reverse-start start gateway, controller, plant in that order (start order is free)\n"
+               "  --no-check      do not compare with the scenario's expected paper figures\n"
+               "exit codes: 0 done (and every expected figure within tolerance), 1 configuration refused,\n"
+               "            2 a process failed, 3 a figure missed the paper, 130 interrupted\n");
 }
 
 std::string self_dir() {
@@ -226,6 +230,7 @@ int run_command(int argc, char** argv) {
     else if (a == "--domain") o.domain = std::atoi(value().c_str());
     else if (a == "--bin") o.bin_dir = value();
     else if (a == "--reverse-start") o.reverse_start = true;
+    else if (a == "--no-check") o.no_check = true;
     else if (a == "--clock") {
       o.clock = value();
       if (o.clock != "lockstep" && o.clock != "realtime") {
@@ -303,6 +308,16 @@ int run_command(int argc, char** argv) {
       return 1;
     }
     std::printf("  %-34s%s/timeseries.csv, %s/summary.json\n", "written", o.out_dir.c_str(), o.out_dir.c_str());
+  }
+  if (!sc.expect.figures.empty() && !o.no_check) {
+    const auto rows = runner::check(sc.expect, rec, target, sc.run.dt_s);
+    std::cout << "\n" << runner::format_check(sc.expect, rows);
+    // The papers are discrete-time simulations: a wall-clock run, with its jitter, is
+    // compared for information only.
+    const bool binding = o.in_process || sc.run.clock == ClockMode::kLockstep;
+    if (!binding) std::cout << "  (realtime run: the paper check is for information only)\n";
+    for (const auto& r : rows)
+      if (!r.ok && binding) return 3;  // a figure missed the paper
   }
   return 0;
 }

@@ -4,6 +4,7 @@ add_library(hil_runner
   src/in_process.cpp
   src/record.cpp
   src/process.cpp
+  src/figures.cpp
 )
 add_library(hil::runner ALIAS hil_runner)
 target_include_directories(hil_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -13,7 +13,7 @@ Scenario loadScenario(const std::string& file) {
   s.plant = plant::loadPlantParams(doc.root());
   s.controller = controller::loadControllerParams(doc.root());
   s.gateway = gateway::loadGatewayParams(doc.root());
-  doc.ignore_sections({"expect"});
+  s.expect = loadPaperCheck(doc.root());
   doc.finish();
   return s;
 }

@@ -8,6 +8,7 @@
 #include "hil/dds/run_config.hpp"
 #include "hil/gateway/params.hpp"
 #include "hil/plant/gcmg_plant.hpp"
+#include "hil/runner/figures.hpp"
 
 #include <string>
 
@@ -20,6 +21,7 @@ struct Scenario {
   plant::PlantParams plant;
   controller::ControllerParams controller;
   gateway::GatewayParams gateway;
+  PaperCheck expect;  ///< the paper's figures this run should reproduce (may be empty)
 };
 
 /// Loads and checks a scenario; throws hil::config::ConfigError listing every problem.

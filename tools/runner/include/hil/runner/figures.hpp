@@ -1,0 +1,52 @@
+// Named figures of a run, and the paper check: a scenario may carry the paper's
+// expected figures with tolerances (`expect:` section); `hil run` prints figure,
+// paper value, this run and the verdict, and fails when a figure misses.
+#pragma once
+
+#include "hil/runner/record.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hil::config {
+class Node;
+}
+
+namespace hil::runner {
+
+/// One expected figure of the scenario's `expect.figures` list.
+struct Expectation {
+  std::string figure;  ///< a name from figure_names()
+  double paper = 0;    ///< the paper's value, in the figure's unit
+  double tol = 0;      ///< accepted |this run - paper|
+  std::string note;    ///< where the paper says it ("P1 Fig. 7c")
+};
+
+struct PaperCheck {
+  std::string source;                 ///< `expect.source`, e.g. "P1 section 5, Figures 7-8"
+  std::vector<Expectation> figures;
+};
+
+/// Every figure name a scenario may expect, with its unit ("deg/s", "s", "-").
+std::vector<std::pair<std::string, std::string>> figure_names();
+
+/// Value of a named figure for a run against `target_q`; nullopt if the run has no
+/// such figure (e.g. gimbal 5 of a 4-CMG cluster).
+std::optional<double> figure(const Record& r, const Eigen::Vector4d& target_q, double dt_s,
+                             const std::string& name);
+
+/// Reads the optional `expect` section; unknown figure names are refused with the
+/// list of known ones.
+PaperCheck loadPaperCheck(const hil::config::Node& root);
+
+struct CheckRow {
+  Expectation e;
+  std::optional<double> value;
+  bool ok = false;
+};
+
+std::vector<CheckRow> check(const PaperCheck& pc, const Record& r, const Eigen::Vector4d& target_q, double dt_s);
+std::string format_check(const PaperCheck& pc, const std::vector<CheckRow>& rows);
+
+}  // namespace hil::runner
