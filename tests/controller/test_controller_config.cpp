@@ -14,7 +14,7 @@ using hil::att::kDeg;
 TEST(ControllerConfig, ReadsTheP1Scenario) {
   const auto doc = hil::config::Document::load(std::string(HIL_SCENARIO_DIR) + "/gcmg_roll90.yaml");
   const auto p = hil::controller::loadControllerParams(doc.root());
-  doc.ignore_sections({"dds", "spacecraft", "initial", "plant", "gateway"});
+  doc.ignore_sections({"dds", "spacecraft", "initial", "plant", "gateway", "expect"});
   const auto run = doc.root().child("run");
   for (const char* k : {"name", "clock", "duration_s", "step_timeout_s", "start_timeout_s"}) run.ignore(k);
   for (const auto& i : doc.issues()) ADD_FAILURE() << i.str();

@@ -131,7 +131,7 @@ TEST(P1Gcmg, ScenarioFileIsTheSameRun) {
   const auto doc = hil::config::Document::load(std::string(HIL_SCENARIO_DIR) + "/gcmg_roll90.yaml");
   const auto pp = hil::plant::loadPlantParams(doc.root());
   const auto cp = hil::controller::loadControllerParams(doc.root());
-  doc.ignore_sections({"dds", "gateway"});
+  doc.ignore_sections({"dds", "gateway", "expect"});
   const auto run = doc.root().child("run");
   for (const char* k : {"name", "clock", "step_timeout_s", "start_timeout_s"}) run.ignore(k);
   for (const auto& i : doc.issues()) ADD_FAILURE() << i.str();

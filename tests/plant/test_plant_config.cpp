@@ -13,7 +13,7 @@ using hil::att::kDeg;
 TEST(PlantConfig, ReadsTheP1Scenario) {
   const auto doc = hil::config::Document::load(std::string(HIL_SCENARIO_DIR) + "/gcmg_roll90.yaml");
   const hil::plant::PlantParams p = hil::plant::loadPlantParams(doc.root());
-  doc.ignore_sections({"dds", "controller", "gateway"});
+  doc.ignore_sections({"dds", "controller", "gateway", "expect"});
   const auto run = doc.root().child("run");
   for (const char* k : {"name", "clock", "step_timeout_s", "start_timeout_s"}) run.ignore(k);
   for (const auto& i : doc.issues()) ADD_FAILURE() << i.str();
