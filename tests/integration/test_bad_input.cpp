@@ -86,8 +86,12 @@ TEST(BadCommands, RejectedCountedAndNeverReachTheDrives) {
                                                        {"accel_max_deg_s2: 100000.0", "accel_max_deg_s2: 1.0e12"}});
   const int domain = 111;
   ::setenv("HIL_DOMAIN_ID", std::to_string(domain).c_str(), 1);
-  auto pl = start(dir, {bin("hil-plant"), "--config", file}, "pl");
-  auto gw = start(dir, {bin("hil-gateway"), "--config", file}, "gw");
+  // The test is the controller and also a recorder: with "recorder" among the peers,
+  // the plant and the gateway wait until their writers matched the recorder's
+  // readers too, so the recorder misses nothing from step 0.
+  const std::string peers = "plant,controller,gateway,recorder";
+  auto pl = start(dir, {bin("hil-plant"), "--config", file, "--peers", peers}, "pl");
+  auto gw = start(dir, {bin("hil-gateway"), "--config", file, "--peers", peers}, "gw");
   ::unsetenv("HIL_DOMAIN_ID");
 
   dds::DdsConfig cfg;
@@ -95,16 +99,21 @@ TEST(BadCommands, RejectedCountedAndNeverReachTheDrives) {
   dds::Participant part(cfg, "controller");
   auto states = part.reader<hil::PlantState>(dds::Qos::kStream);
   auto commands = part.writer<hil::ActuatorCommand>(dds::Qos::kStream);
-  auto actuators = part.reader<hil::ActuatorState>(dds::Qos::kStream);
   dds::Health health(part, "controller");
+  dds::Participant rec(cfg, "recorder");
+  auto recorded_states = rec.reader<hil::PlantState>(dds::Qos::kStream);
+  auto actuators = rec.reader<hil::ActuatorState>(dds::Qos::kStream);
+  dds::Health rec_health(rec, "recorder");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (!(states->matched() >= 1 && commands->matched() >= 2 && actuators->matched() >= 1)) {
+  while (!(states->matched() >= 1 && commands->matched() >= 2 && actuators->matched() >= 1 &&
+           recorded_states->matched() >= 1)) {
     ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "no match with hil-plant / hil-gateway";
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // writer-side matching of our reader
   health.set_matched(true);
   health.set_state(dds::ProcessState::kReady);
+  rec_health.set_matched(true);
+  rec_health.set_state(dds::ProcessState::kReady);
 
   const Eigen::Vector4d early(0.1, -0.05, 0.02, 0.0), late(0.2, 0.1, -0.1, 0.05);
   std::map<std::uint64_t, Eigen::VectorXd> sent;  // accepted-to-be rates by step
