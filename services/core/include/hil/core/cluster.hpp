@@ -1,14 +1,19 @@
-// GCMG cluster geometry and Jacobians (P1 section 2.2: a pyramid of N single-gimbal
-// CMGs on a stepper that rotates the whole pyramid about body z).
+// CMG cluster geometry and Jacobians: N single-gimbal CMGs (3..16) with constant-speed
+// (GCMG, SGCMG) or variable-speed (VSCMG) wheels; the GCMG rides on a stepper that
+// rotates the whole cluster about body z (P1 section 2.2).
 //
 // Frames: the cluster frame C is the pyramid frame; it is rotated from the body frame
-// B by theta_z about the common z axis (P1 eq. 32), so v_B = Rz(theta_z) v_C.
-// Gimbal i (phi_i = 2 pi i / N, i = 0..N-1; P1: 0, 90, 180, 270 deg):
+// B by theta_z about the common z axis (P1 eq. 32), so v_B = Rz(theta_z) v_C (theta_z = 0
+// without a stepper). Gimbal i, pyramid (phi_i = 2 pi i / N, i = 0..N-1; P1: 0, 90, 180,
+// 270 deg):
 //   gimbal axis   g_i      = [sin b cos phi_i, sin b sin phi_i, cos b]
 //   spin at 0     s0_i     = [-sin phi_i, cos phi_i, 0]
 //   spin axis     s_i(d)   = cos d s0_i + sin d (g_i x s0_i)
 //   momentum      h_i      = h_f s_i                      (P1 eq. 30)
 //   Jacobian col  A_i      = dh_i/dd = h_f (g_i x s_i)     (P1 eq. 75, times h_f)
+// Roof arrays and configured axes (any g_i, s0_i) use the same formulas. The torque
+// direction g x s is P1's transverse axis g_t (eq. 14); P2's a_t = a_s x a_g is its
+// negative (P2 eq. 34-35, DESIGN errata).
 // No I/O, no DDS; only loadClusterParams() touches the configuration reader.
 #pragma once
 
@@ -19,26 +24,61 @@
 
 namespace hil::core {
 
+/// Which actuator the cluster is (yaml cluster.type).
+enum class ClusterType {
+  kGcmg,   ///< gcmg: SGCMGs + cluster stepper about body z, constant wheel speed (P1 section 2.2)
+  kVscmg,  ///< vscmg: variable-speed wheels, no stepper (P1 section 2.1)
+  kSgcmg,  ///< sgcmg: plain SGCMG cluster, constant wheel speed, no stepper
+};
+
+/// How the axes are given (yaml cluster.geometry).
+enum class Geometry {
+  kPyramid,  ///< pyramid of skew angle beta, phi_i = 360 i / N (P1 eq. 30)
+  kRoof,     ///< roof: CMG i on face i mod 2, faces tilted +-beta from z in the x-z plane
+  kCustom,   ///< gimbal_axes_C / spin_axes0_C given column by column (cluster.gimbals)
+};
+
 /// Cluster datasheet. Defaults are P1 Table 1 (with the J_s erratum of DESIGN.md).
 struct ClusterParams {
-  int count = 4;                          ///< number of SGCMGs N in the pyramid, - (P1: 4)
-  double skew_angle = 54.73 * att::kDeg;  ///< pyramid skew angle beta, rad (P1 Table 1: 54.73 deg)
-  double wheel_inertia = 9.5e-4;          ///< flywheel spin inertia J_s, kg m^2 (erratum: Table 1 prints 9.5e-5)
-  double wheel_speed = 1047.2;            ///< flywheel spin rate Omega, rad/s (10000 rpm, constant)
-  double stepper_inertia = 38e-4;         ///< cluster inertia about the stepper axis J_cmg_zz, kg m^2
+  ClusterType type = ClusterType::kGcmg;  ///< actuator kind (P1: gcmg)
+  int count = 4;                          ///< number of CMGs N, 3..16, - (P1: 4)
+  Geometry geometry = Geometry::kPyramid; ///< axes generated (pyramid, roof) or given (custom)
+  double skew_angle = 54.73 * att::kDeg;  ///< pyramid skew / roof face angle beta, rad (P1 Table 1: 54.73 deg)
+  Eigen::Matrix3Xd gimbal_axes_C;         ///< custom: unit gimbal axes g_i, cluster frame (3 x N)
+  Eigen::Matrix3Xd spin_axes0_C;          ///< custom: unit spin axes at delta = 0, _|_ g_i (3 x N)
+  double wheel_inertia = 9.5e-4;          ///< flywheel spin inertia J_s (P2 I_sw), kg m^2 (erratum: Table 1 prints 9.5e-5)
+  double wheel_speed = 1047.2;            ///< nominal flywheel spin rate Omega (relative to its gimbal), rad/s (10000 rpm)
+  double stepper_inertia = 38e-4;         ///< gcmg: cluster inertia about the stepper axis J_cmg_zz, kg m^2
+  // Gimbal-frame inertias of one CMG (wheel + frame, about its own centre), used by the
+  // full-order model (plant.fidelity: full_order; P1 eq. 8-15, P2 eq. 3, 16, 30-35).
+  double frame_spin_inertia = 0.0;        ///< gimbal frame about the spin axis I_sg; I_s = J_s + I_sg, kg m^2
+  double transverse_inertia = 0.0;        ///< total about the transverse axis I_t (P1 J_t), kg m^2
+  double gimbal_inertia = 0.0;            ///< total about the gimbal axis I_g (P1 J_g), kg m^2
 
   /// Flywheel momentum h_f = J_s Omega, N m s (P1 eq. 31).
   double wheel_momentum() const { return wheel_inertia * wheel_speed; }
+  /// Total spin-axis inertia I_s = J_s + I_sg, kg m^2 (P2 eq. 3).
+  double spin_inertia() const { return wheel_inertia + frame_spin_inertia; }
+  /// True for the GCMG: the cluster rotates about body z on the stepper.
+  bool has_stepper() const { return type == ClusterType::kGcmg; }
 };
+
+/// "gcmg" | "vscmg" | "sgcmg".
+const char* to_string(ClusterType t);
 
 /// Throws std::invalid_argument naming the field and the number if `p` is unusable
 /// (count outside [3, kMaxCmgs], skew angle outside (0, 90) deg, non-positive or
-/// non-finite inertias/speed). `where` prefixes the message (e.g. "GcmgPlant").
+/// non-finite inertias/speed, negative frame inertias, custom axes of the wrong size,
+/// not unit (1e-9) or not orthogonal (1e-9)). `where` prefixes the message (e.g. "GcmgPlant").
 void validate(const ClusterParams& p, const char* where);
 
-/// Reads section `cluster` of a scenario (keys: type (gcmg only), count (4),
-/// skew_angle_deg, wheel_inertia_kgm2, wheel_speed_rad_s, stepper_inertia_kgm2).
-/// Problems are recorded on the document (Document::finish() throws them).
+/// Reads section `cluster` of a scenario. Keys: type (gcmg | vscmg | sgcmg), count (4,
+/// 3..16), geometry (pyramid | roof | custom; custom when `gimbals` is given),
+/// skew_angle_deg, gimbals: [{gimbal_axis: [x, y, z], spin_axis0: [x, y, z]}, ...]
+/// (count entries, unit and orthogonal), wheel_inertia_kgm2, wheel_speed_rad_s,
+/// stepper_inertia_kgm2, frame_spin_inertia_kgm2, transverse_inertia_kgm2,
+/// gimbal_inertia_kgm2. Problems are recorded on the document with the key and the
+/// numbers (Document::finish() throws them).
 ClusterParams loadClusterParams(const hil::config::Node& root);
 
 /// Rotation of the cluster frame into the body frame by theta_z about z (P1 eq. 32).
@@ -48,7 +88,9 @@ Eigen::Matrix3d dRz(double theta_z);
 /// Manipulability sqrt(det(J J^T)) of a 3 x n Jacobian (P1 eq. 25); 0 if det <= 0.
 double manipulability(const Eigen::MatrixXd& jac);
 
-/// Geometry of one cluster; cheap to query, immutable after construction.
+/// Geometry of one cluster; cheap to query, immutable after construction. The
+/// constant-speed functions use h_f = J_s Omega_nominal; the VSCMG ones take the wheel
+/// speeds Omega (size N).
 class GcmgCluster {
  public:
   /// Throws std::invalid_argument (see validate()).
@@ -84,6 +126,22 @@ class GcmgCluster {
   /// h_GCMG = Rz h + J_zz theta_z_dot e_z, body frame, N m s (P1 eq. 32).
   Eigen::Vector3d h_cluster_B(const Eigen::VectorXd& delta, double theta_z,
                               double theta_z_dot) const;
+
+  // --- variable wheel speeds (VSCMG, P1 section 2.1); body frame, theta_z = 0 without stepper.
+  /// Transverse axes g_i x s_i(delta) as columns, cluster frame (3 x N): P1's g_t.
+  Eigen::Matrix3Xd torque_axes(const Eigen::VectorXd& delta) const;
+  /// h = sum J_s Omega_i s_i, cluster frame, N m s (P1 eq. 30-31 with h_i = J_s Omega_i).
+  Eigen::Vector3d momentum(const Eigen::VectorXd& delta, const Eigen::VectorXd& Omega) const;
+  /// C0 = [J_s s_i], body frame (3 x N): dh/dOmega (P1 eq. 13).
+  Eigen::Matrix3Xd C0(const Eigen::VectorXd& delta, double theta_z = 0.0) const;
+  /// C1 = [g_t_i J_s (Omega_i + omega_s_i)], omega_s_i = s_i . omega_B, body frame (3 x N) (P1 eq. 14).
+  Eigen::Matrix3Xd C1(const Eigen::VectorXd& delta, const Eigen::VectorXd& Omega,
+                      const Eigen::Vector3d& omega_B, double theta_z = 0.0) const;
+  /// C2 = [g_t_i J_t omega_s_i], body frame (3 x N) (P1 eq. 15; J_t = transverse_inertia).
+  Eigen::Matrix3Xd C2(const Eigen::VectorXd& delta, const Eigen::Vector3d& omega_B,
+                      double theta_z = 0.0) const;
+  /// B = [g_i J_g], body frame (3 x N) (P1 eq. 12; J_g = gimbal_inertia).
+  Eigen::Matrix3Xd B(double theta_z = 0.0) const;
 
  private:
   ClusterParams p_;
