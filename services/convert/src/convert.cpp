@@ -81,6 +81,9 @@ PlantState to_idl(const PlantStateData& s, const std::string& source) {
   m.stepper_rate_rad_s(s.stepper_rate);
   m.wheel_speed_rad_s(vec(s.wheel_speed));
   m.final_sample(s.final_sample);
+  m.measured(s.measured);
+  m.q_BN_meas(arr<4>(s.q_BN_meas));
+  m.omega_B_meas_rad_s(arr<3>(s.omega_B_meas));
   return m;
 }
 
@@ -99,6 +102,8 @@ bool from_idl(const PlantState& m, PlantStateData& out, std::string* why) {
   c.finite(m.stepper_angle_rad(), "stepper_angle_rad");
   c.finite(m.stepper_rate_rad_s(), "stepper_rate_rad_s");
   c.finite_all(m.wheel_speed_rad_s(), "wheel_speed_rad_s");
+  c.finite_all(m.q_BN_meas(), "q_BN_meas");
+  c.finite_all(m.omega_B_meas_rad_s(), "omega_B_meas_rad_s");
   if (c.ok) {
     const double qn = eig<4>(m.q_BN()).norm();
     if (std::abs(qn - 1.0) > 1e-6) c.fail("q_BN is not a unit quaternion (|q| = " + std::to_string(qn) + ")");
@@ -115,6 +120,9 @@ bool from_idl(const PlantState& m, PlantStateData& out, std::string* why) {
   out.stepper_rate = m.stepper_rate_rad_s();
   out.wheel_speed = eig(m.wheel_speed_rad_s());
   out.final_sample = m.final_sample();
+  out.measured = m.measured();
+  out.q_BN_meas = eig<4>(m.q_BN_meas());
+  out.omega_B_meas = eig<3>(m.omega_B_meas_rad_s());
   return true;
 }
 

@@ -29,6 +29,10 @@ struct PlantStateData {
   double stepper_rate = 0.0;       ///< theta_z rate held over the last interval, rad/s
   Eigen::VectorXd wheel_speed;     ///< flywheel spin rates Omega_i, rad/s (size N)
   bool final_sample = false;       ///< last sample of the run: peers finish after answering it
+  // Sensor readings (plant.sensors); a controller may use them instead of the truth above.
+  bool measured = false;           ///< true when the sensors are on and the two fields below hold readings
+  Eigen::Vector4d q_BN_meas{1, 0, 0, 0};  ///< attitude sensor reading, scalar-first
+  Eigen::Vector3d omega_B_meas = Eigen::Vector3d::Zero();  ///< gyro reading (rate + bias + noise), rad/s
 };
 
 /// Controller output for plant step `step`: SI rates the gateway must realise.
