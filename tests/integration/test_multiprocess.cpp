@@ -81,6 +81,20 @@ TEST(Lockstep, ProcessesStartedByHandFindEachOther) {
   EXPECT_EQ(rg.code, 0) << rg.err;
 }
 
+// How a bench replaces one process: each is started with a file of only its own sections.
+TEST(Lockstep, EachProcessRunsFromItsOwnFile) {
+  TempDir dir;
+  ::setenv("HIL_DOMAIN_ID", "109", 1);
+  auto ct = start(dir, {bin("hil-controller"), "--config", source("scenarios/split/controller.yaml")}, "ct");
+  auto gw = start(dir, {bin("hil-gateway"), "--config", source("scenarios/split/gateway.yaml")}, "gw");
+  auto pl = start(dir, {bin("hil-plant"), "--config", source("scenarios/split/plant.yaml")}, "pl");
+  ::unsetenv("HIL_DOMAIN_ID");
+  const auto rp = wait(dir, pl, "pl", 60), rc = wait(dir, ct, "ct", 20), rg = wait(dir, gw, "gw", 20);
+  EXPECT_EQ(rp.code, 0) << rp.err;
+  EXPECT_EQ(rc.code, 0) << rc.err;
+  EXPECT_EQ(rg.code, 0) << rg.err;
+}
+
 // A process that stops answering in lockstep is named in a clear error.
 void silent_peer(const std::string& victim, const std::string& domain) {
   TempDir dir;
