@@ -1,5 +1,7 @@
 // hil-gateway's DDS wiring: validates each ActuatorCommand in the gateway core and
-// publishes what the drives achieved. The core owns safety; this only moves samples.
+// publishes what the drives achieved; hands emergency stops to the core and puts
+// SAFE causes and rejection counts on the health topic. The core owns safety; this
+// only moves samples.
 #pragma once
 
 #include "hil/dds/participant.hpp"
@@ -23,12 +25,14 @@ class GatewayService {
   int loop();
   int plant_gone();
   int fail(const std::string& message);
+  void take_estops(double now_s);
   void publish(const ActuatorStateData& s);
 
   dds::Participant& p_;
   Gateway& gw_;
   RunConfig run_;
   std::vector<std::string> peers_;
+  std::string health_message_;
   struct Endpoints;
   std::unique_ptr<Endpoints> ep_;
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 namespace hil::gateway {
@@ -18,19 +19,29 @@ GatewayParams checked(const GatewayParams& p) {
   return p;
 }
 
-std::unique_ptr<DriveBackend> make_backend(const GatewayParams& p) {
-  // checkGatewayParams already refused every other name.
-  return std::make_unique<SimDriveBackend>(p);
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(4);
+  o << v;
+  return o.str();
 }
+
+// Faults of the drives that must bring the gateway to SAFE.
+constexpr std::uint32_t kBackendCauses =
+    kFaultBackend | kFaultDriveError | kFaultStepperLimit | kFaultStepperSlip | kFaultEncoderFrozen;
 
 }  // namespace
 
-Gateway::Gateway(const GatewayParams& p) : Gateway(p, nullptr) {}
+Gateway::Gateway(const GatewayParams& p) : Gateway(p, make_backend(checked(p))) {}
 
 Gateway::Gateway(const GatewayParams& p, std::unique_ptr<DriveBackend> backend)
-    : p_(checked(p)), backend_(backend ? std::move(backend) : make_backend(p_)) {
+    : p_(checked(p)), backend_(std::move(backend)) {
+  if (!backend_) throw std::invalid_argument("hil::gateway::Gateway: no drive backend");
   if (p_.gimbal_angle_init.size() == 0) p_.gimbal_angle_init = Eigen::VectorXd::Zero(p_.count);
+  for (int i = 0; i < p_.count; ++i) drives_.push_back(p_.drive(i));
   active_.gimbal_rate_cmd = Eigen::VectorXd::Zero(p_.count);
+  setpoint_ = Eigen::VectorXd::Zero(p_.count);
+  unseen_ = Eigen::VectorXd::Zero(p_.count);
   const DriveReadout& r = backend_->read();
   last_.gimbal_angle = r.gimbal_angle;
   last_.gimbal_rate = r.gimbal_rate;
@@ -38,6 +49,12 @@ Gateway::Gateway(const GatewayParams& p, std::unique_ptr<DriveBackend> backend)
   last_.stepper_rate = r.stepper_rate;
   last_.stepper_microsteps = r.stepper_microsteps;
   last_.wheel_speed = r.wheel_speed;
+  last_angle_ = r.gimbal_angle;
+  // A bus that failed while opening reports it in its first readout.
+  if (r.error || (r.fault_bits & kBackendCauses)) {
+    enter_safe(r.fault_bits ? r.fault_bits & kBackendCauses : kFaultBackend, r.fault);
+    backend_clean_ = false;
+  }
 }
 
 void Gateway::arm(double now_s) {
@@ -46,6 +63,25 @@ void Gateway::arm(double now_s) {
   if (!armed_ && std::isfinite(now_s)) {
     armed_ = true;
     last_accept_s_ = now_s;
+    clean_since_s_ = now_s;
+  }
+}
+
+void Gateway::enter_safe(std::uint32_t cause, const std::string& reason) {
+  if (!safe_) safe_reason_ = reason;  // the first cause is the one named
+  safe_ = true;
+  causes_ |= cause;
+  rearm_ = false;
+}
+
+void Gateway::emergency_stop(bool engaged, const std::string& reason, double now_s) {
+  arm(now_s);
+  if (engaged) {
+    estop_ = true;
+    enter_safe(kFaultEstop, "emergency stop" + (reason.empty() ? std::string() : ": " + reason));
+  } else {
+    estop_ = false;
+    rearm_ = true;
   }
 }
 
@@ -58,6 +94,10 @@ bool Gateway::submit(const ActuatorCommandData& c, double now_s, RejectReason* w
     return false;
   };
 
+  if (!p_.allowed_sources.empty() &&
+      std::find(p_.allowed_sources.begin(), p_.allowed_sources.end(), c.source) == p_.allowed_sources.end())
+    return reject(RejectReason::kUnexpectedSource);
+
   // A non-finite clock would disable the watchdog, so it is refused like a bad field.
   if (!std::isfinite(c.t_s) || !std::isfinite(c.stepper_rate_cmd) || !c.gimbal_rate_cmd.allFinite() ||
       !c.wheel_speed_cmd.allFinite() || !std::isfinite(now_s))
@@ -67,55 +107,102 @@ bool Gateway::submit(const ActuatorCommandData& c, double now_s, RejectReason* w
   if (c.gimbal_rate_cmd.size() != n || (c.wheel_speed_cmd.size() != 0 && c.wheel_speed_cmd.size() != n))
     return reject(RejectReason::kWrongSize);
 
-  const double g_max = p_.gimbal.rate_max;
+  bool gimbal_over = false;
+  for (const auto& d : drives_) gimbal_over |= std::abs(c.gimbal_rate_cmd(d.map.cmg)) > d.rate_max;
   const double s_max = p_.stepper.rate_max;
-  const bool gimbal_over = n > 0 && c.gimbal_rate_cmd.cwiseAbs().maxCoeff() > g_max;
   const bool stepper_over = std::abs(c.stepper_rate_cmd) > s_max;
-  if ((gimbal_over || stepper_over) && p_.over_limit == OverLimitPolicy::kReject)
-    return reject(RejectReason::kOverLimit);
+  const double w_max = p_.wheels.speed_max;
+  const bool wheel_over = p_.wheels.commanded && c.wheel_speed_cmd.size() == n && n > 0 &&
+                          c.wheel_speed_cmd.cwiseAbs().maxCoeff() > w_max;
+  const bool over = gimbal_over || stepper_over || wheel_over;
+  if (over && p_.over_limit == OverLimitPolicy::kReject) return reject(RejectReason::kOverLimit);
 
   if (has_command_ && c.step <= active_.step) return reject(RejectReason::kStale);
 
   active_ = c;
-  if (gimbal_over || stepper_over) {
+  if (over) {
     // Each drive saturates on its own, as the hardware would; the controller does
     // the direction-preserving common scaling (P1 eq. 87) before this point.
-    active_.gimbal_rate_cmd = c.gimbal_rate_cmd.cwiseMax(-g_max).cwiseMin(g_max);
+    for (const auto& d : drives_) {
+      double& r = active_.gimbal_rate_cmd(d.map.cmg);
+      r = std::clamp(r, -d.rate_max, d.rate_max);
+    }
     active_.stepper_rate_cmd = std::clamp(c.stepper_rate_cmd, -s_max, s_max);
+    if (wheel_over) active_.wheel_speed_cmd = c.wheel_speed_cmd.cwiseMax(-w_max).cwiseMin(w_max);
     ++clamped_;
     if (gimbal_over) clamped_since_advance_ = true;
   }
   has_command_ = true;
   ++accepted_;
+  if (in_gap_) heard_since_s_ = now_s;
+  in_gap_ = false;
   last_accept_s_ = now_s;
-  safe_ = false;
   return true;
 }
 
 ActuatorStateData Gateway::advance(double dt, double now_s) {
   arm(now_s);
   // Also trips on a non-finite clock: without time there is no proof of liveness.
-  if (!std::isfinite(now_s) || now_s - last_accept_s_ > p_.watchdog_s) safe_ = true;
+  const bool gap = !std::isfinite(now_s) || now_s - last_accept_s_ > p_.watchdog_s;
+  if (gap) {
+    in_gap_ = true;
+    if (!safe_ || !(causes_ & kFaultWatchdog)) {
+      const std::string since = has_command_ ? "no valid command for " : "no valid command yet, ";
+      enter_safe(kFaultWatchdog, "watchdog: " + since +
+                                     (std::isfinite(now_s) ? num(now_s - last_accept_s_) + " s" : "clock not finite") +
+                                     " (limit " + num(p_.watchdog_s) + " s)");
+    }
+  }
+
+  // Leave SAFE once every cause is gone and the resume rule is met.
+  bool awaiting = false;
+  if (safe_ && !gap && !estop_ && backend_clean_ && has_command_) {
+    const double since = std::max(heard_since_s_, clean_since_s_);
+    const bool go = p_.resume == ResumePolicy::kRearm ? rearm_ : now_s - since >= p_.resume_holdoff_s - 1e-12;
+    if (go) {
+      backend_->clear_faults();
+      safe_ = false;
+      causes_ = 0;
+      safe_reason_.clear();
+      rearm_ = false;
+    } else {
+      awaiting = true;
+    }
+  }
 
   const Eigen::Index n = p_.count;
-  Eigen::VectorXd gimbal_sp = Eigen::VectorXd::Zero(n);
-  double stepper_sp = 0.0;  // SAFE: the stepper holds its microstep
+  DriveSetpoints sp;
+  sp.gimbal_rate = Eigen::VectorXd::Zero(n);
   if (!safe_) {
-    gimbal_sp = active_.gimbal_rate_cmd;
-    stepper_sp = active_.stepper_rate_cmd;
+    sp.gimbal_rate = active_.gimbal_rate_cmd;
+    sp.stepper_rate = active_.stepper_rate_cmd;
+    if (p_.wheels.commanded && active_.wheel_speed_cmd.size() == n) sp.wheel_speed = active_.wheel_speed_cmd;
+  } else if (std::isfinite(dt) && dt > 0.0) {
+    // Ramp, not step: real drives may decelerate faster than the limit on a zero.
+    for (const auto& d : drives_) {
+      const int c = d.map.cmg;
+      const double step = d.accel_max * dt;
+      // The slack ends the ramp on exactly zero despite rounding in the sums.
+      sp.gimbal_rate(c) = std::abs(setpoint_(c)) <= step * (1.0 + 1e-9) ? 0.0 : setpoint_(c) - std::copysign(step, setpoint_(c));
+    }
+  } else {
+    sp.gimbal_rate = setpoint_;
   }
-  backend_->write_rates(gimbal_sp, stepper_sp);
+  backend_->write(sp);
   backend_->cycle(dt);
+  setpoint_ = sp.gimbal_rate;
   const DriveReadout& r = backend_->read();
+  check_readout(r, sp.gimbal_rate, dt, now_s);
 
-  std::uint32_t faults = kFaultNone;
-  if (safe_) faults |= kFaultWatchdog;
+  std::uint32_t faults = causes_;
+  if (awaiting) faults |= kFaultAwaitRearm;
   if (rejected_since_advance_) faults |= kFaultCommandRejected;
   if (r.stepper_limited) faults |= kFaultStepperLimit;
+  faults |= r.fault_bits;
   // Relative slack so a command exactly at the limit counts as at the limit.
-  const double at_limit = p_.gimbal.rate_max * (1.0 - 1e-12);
-  if (clamped_since_advance_ || (n > 0 && gimbal_sp.cwiseAbs().maxCoeff() >= at_limit))
-    faults |= kFaultGimbalRateLimit;
+  bool at_limit = false;
+  for (const auto& d : drives_) at_limit |= std::abs(sp.gimbal_rate(d.map.cmg)) >= d.rate_max * (1.0 - 1e-12);
+  if (clamped_since_advance_ || at_limit) faults |= kFaultGimbalRateLimit;
 
   const bool sizes_ok = r.gimbal_angle.size() == n && r.gimbal_rate.size() == n && r.wheel_speed.size() == n;
   if (r.error || !sizes_ok) faults |= kFaultBackend;
@@ -132,12 +219,61 @@ ActuatorStateData Gateway::advance(double dt, double now_s) {
   last_.t_s = 0.0;
   last_.fault_bits = faults;
   last_.safe = safe_;
+  last_.safe_reason = safe_reason_;
   last_.commands_accepted = accepted_;
   for (int i = 0; i < static_cast<int>(RejectReason::kCount); ++i) last_.rejected[i] = rejected_[i];
 
   rejected_since_advance_ = false;
   clamped_since_advance_ = false;
   return last_;
+}
+
+void Gateway::check_readout(const DriveReadout& r, const Eigen::VectorXd& gimbal_sp, double dt, double now_s) {
+  const Eigen::Index n = p_.count;
+  std::uint32_t bits = r.fault_bits & kBackendCauses;
+  std::string why = r.fault;
+  if (r.error && !bits) bits = kFaultBackend;
+  if (r.error && why.empty()) why = "drive backend error";
+  if (r.stepper_limited) {
+    bits |= kFaultStepperLimit;
+    if (why.empty()) why = "stepper soft limit reached at " + num(r.stepper_angle / detail::kDeg) + " deg";
+  }
+  const std::int64_t slip = r.stepper_pulses - r.stepper_microsteps;
+  if (p_.stepper.slip_limit > 0 && std::llabs(slip) > p_.stepper.slip_limit) {
+    bits |= kFaultStepperSlip;
+    if (why.empty())
+      why = "stepper lost " + std::to_string(slip) + " microsteps (pulses " + std::to_string(r.stepper_pulses) +
+            ", position " + std::to_string(r.stepper_microsteps) + ", limit " +
+            std::to_string(p_.stepper.slip_limit) + ")";
+  }
+  // Frozen encoder: commanded motion the encoder never shows.
+  if (!r.error && r.gimbal_angle.size() == n && last_angle_.size() == n && std::isfinite(dt) && dt > 0.0) {
+    for (std::size_t i = 0; i < drives_.size(); ++i) {
+      const int c = drives_[i].map.cmg;
+      if (r.gimbal_angle(c) != last_angle_(c)) {
+        unseen_(c) = 0.0;
+      } else {
+        unseen_(c) += std::abs(gimbal_sp(c)) * dt;
+        const double lim = drives_[i].freeze_check;
+        if (lim > 0.0 && unseen_(c) > lim) {
+          bits |= kFaultEncoderFrozen;
+          if (why.empty())
+            why = "gimbal drive " + std::to_string(i + 1) + ": encoder frozen at " +
+                  num(r.gimbal_angle(c) / detail::kDeg) + " deg while commanded " +
+                  num(unseen_(c) / detail::kDeg) + " deg";
+        }
+      }
+    }
+    last_angle_ = r.gimbal_angle;
+  }
+  if (bits) {
+    enter_safe(bits, why);
+    backend_clean_ = false;
+  } else {
+    // The hold-off counts from the first clean readout.
+    if (!backend_clean_) clean_since_s_ = std::isfinite(now_s) ? now_s : clean_since_s_;
+    backend_clean_ = true;
+  }
 }
 
 }  // namespace hil::gateway

@@ -2,9 +2,13 @@
 
 #include "hil/config/config.hpp"
 #include "hil/core/types.hpp"
+#include "hil/gateway/drive_map.hpp"
+#include "hil/gateway/registers.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <sstream>
 
 namespace hil::gateway {
@@ -12,6 +16,8 @@ namespace hil::gateway {
 namespace {
 
 using detail::kDeg;
+using hil::config::Node;
+using hil::config::Range;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Positions far beyond this would not fit an int64 microstep counter with margin.
 constexpr double kMaxMicrosteps = 1e15;
@@ -31,7 +37,90 @@ std::string rad(double v, const std::string& unit) {
 }
 
 bool valid_stepper_scale(const StepperParams& s) {
-  return s.microsteps >= 1 && std::isfinite(s.step_angle) && s.step_angle > 0.0;
+  return s.microsteps >= 1 && std::isfinite(s.step_angle) && s.step_angle > 0.0 && std::isfinite(s.gear_ratio) &&
+         s.gear_ratio > 0.0;
+}
+
+const std::vector<std::string> kUnits = {"rad_s", "deg_s", "rpm", "counts_s"};
+
+VelocityUnit unit_of(const std::string& s) {
+  if (s == "deg_s") return VelocityUnit::kDegS;
+  if (s == "rpm") return VelocityUnit::kRpm;
+  if (s == "counts_s") return VelocityUnit::kCountsS;
+  return VelocityUnit::kRadS;
+}
+
+// Mounting and scaling keys, shared by gateway.gimbal, gateway.gimbal_drives[i] and gateway.wheels.
+DriveMapParams read_map(const Node& n, const DriveMapParams& d) {
+  DriveMapParams m = d;
+  if (n.has("cmg")) m.cmg = static_cast<int>(n.integer("cmg", Range{1, static_cast<double>(kMaxCmgs)})) - 1;
+  m.sign = static_cast<int>(n.integer("sign", d.sign, Range{-1, 1}));
+  if (m.sign == 0) n.fail("sign", "+1 or -1", "0");
+  m.zero_offset = n.number("zero_offset_deg", d.zero_offset / kDeg, Range{-1e6, 1e6}, "deg") * kDeg;
+  m.gear_ratio = n.number("gear_ratio", d.gear_ratio, Range{1e-6, 1e6});
+  m.encoder_counts_per_rev = n.integer("encoder_counts_per_rev", d.encoder_counts_per_rev, Range{0, 1e12});
+  m.command_unit = unit_of(n.choice("command_unit", to_string(d.command_unit), kUnits));
+  m.command_lsb = n.number("command_lsb", d.command_lsb, Range{0.0, 1e9});
+  m.feedback_unit = unit_of(n.choice("feedback_unit", to_string(d.feedback_unit), kUnits));
+  m.feedback_lsb = n.number("feedback_lsb", d.feedback_lsb, Range{0.0, 1e9});
+  m.unit_id = static_cast<int>(n.integer("unit_id", d.unit_id, Range{0, 247}));
+  return m;
+}
+
+GimbalDriveParams read_gimbal(const Node& n, const GimbalDriveParams& d) {
+  GimbalDriveParams g = d;
+  g.rate_max = n.number("rate_max_deg_s", d.rate_max / kDeg, Range{1e-9, 1e6}, "deg/s") * kDeg;
+  g.accel_max = n.number("accel_max_deg_s2", d.accel_max / kDeg, Range{1e-9, kInf}, "deg/s^2") * kDeg;
+  g.bandwidth_hz = n.number("bandwidth_hz", d.bandwidth_hz, Range{0.0, 1e6}, "Hz");
+  g.freeze_check = n.number("freeze_check_deg", d.freeze_check / kDeg, Range{0.0, 1e6}, "deg") * kDeg;
+  g.map = read_map(n, d.map);
+  return g;
+}
+
+// An address as decimal or 0x hex (CiA 402 objects are written in hex).
+int read_address(const Node& n, const std::string& key, int def) {
+  if (!n.has(key)) return def;
+  const std::string s = n.text(key, "");
+  try {
+    std::size_t used = 0;
+    const long v = std::stol(s, &used, 0);
+    if (used == s.size() && v >= -1 && v <= 0xFFFF) return static_cast<int>(v);
+  } catch (const std::exception&) {
+  }
+  n.fail(key, "a register address in [0, 65535] (decimal or 0x hex), or -1 for none", "'" + s + "'");
+  return def;
+}
+
+RegisterObject read_object(const Node& layout, const std::string& key, const RegisterObject& d) {
+  const Node o = layout.optional_child(key);
+  RegisterObject r = d;
+  r.address = read_address(o, "address", d.address);
+  r.words = static_cast<int>(o.integer("words", d.words, Range{1, 2}));
+  r.is_signed = o.boolean("signed", d.is_signed);
+  return r;
+}
+
+void check_map(const DriveMapParams& m, const std::string& key, bool modbus, std::vector<ParamProblem>& out) {
+  auto bad = [&](const std::string& k, const std::string& e, const std::string& f) { out.push_back({key + "." + k, e, f}); };
+  if (m.sign != 1 && m.sign != -1) bad("sign", "sign +1 or -1", std::to_string(m.sign));
+  if (!std::isfinite(m.gear_ratio) || m.gear_ratio <= 0.0) bad("gear_ratio", "gear_ratio > 0", num(m.gear_ratio));
+  if (!std::isfinite(m.zero_offset)) bad("zero_offset_deg", "a finite zero offset", num(m.zero_offset));
+  if (m.encoder_counts_per_rev < 0)
+    bad("encoder_counts_per_rev", "encoder_counts_per_rev >= 0 (0 = ideal)", std::to_string(m.encoder_counts_per_rev));
+  if ((m.command_unit == VelocityUnit::kCountsS || m.feedback_unit == VelocityUnit::kCountsS) &&
+      m.encoder_counts_per_rev <= 0)
+    bad("encoder_counts_per_rev", "encoder_counts_per_rev > 0 for counts_s units", std::to_string(m.encoder_counts_per_rev));
+  if (!(m.command_lsb >= 0.0) || !std::isfinite(m.command_lsb)) bad("command_lsb", "command_lsb >= 0", num(m.command_lsb));
+  if (!(m.feedback_lsb >= 0.0) || !std::isfinite(m.feedback_lsb)) bad("feedback_lsb", "feedback_lsb >= 0", num(m.feedback_lsb));
+  if (modbus) {
+    // Registers hold integers: the drive needs a resolution and an encoder.
+    if (m.command_lsb <= 0.0) bad("command_lsb", "command_lsb > 0 with backend modbus", num(m.command_lsb));
+    if (m.feedback_lsb <= 0.0) bad("feedback_lsb", "feedback_lsb > 0 with backend modbus", num(m.feedback_lsb));
+    if (m.encoder_counts_per_rev <= 0)
+      bad("encoder_counts_per_rev", "encoder_counts_per_rev > 0 with backend modbus",
+          std::to_string(m.encoder_counts_per_rev));
+    if (m.unit_id < 1 || m.unit_id > 247) bad("unit_id", "unit_id in [1, 247]", std::to_string(m.unit_id));
+  }
 }
 
 }  // namespace
@@ -54,11 +143,21 @@ std::int64_t StepperParams::microsteps_max() const {
   return static_cast<std::int64_t>(std::floor(m + kOnMicrostep));
 }
 
+GimbalDriveParams GatewayParams::drive(int i) const {
+  GimbalDriveParams d = gimbal_drives.empty() ? gimbal : gimbal_drives[static_cast<std::size_t>(i)];
+  if (d.map.cmg < 0) d.map.cmg = i;
+  if (d.map.encoder_counts_per_rev == 0 && d.encoder_counts_per_rev > 0)
+    d.map.encoder_counts_per_rev = d.encoder_counts_per_rev;
+  if (gimbal_drives.empty()) d.map.unit_id = gimbal.map.unit_id + i;
+  return d;
+}
+
 std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
   std::vector<ParamProblem> out;
   auto bad = [&](const std::string& key, const std::string& expected, const std::string& found) {
     out.push_back({key, expected, found});
   };
+  const bool modbus = p.backend == "modbus";
 
   if (p.count < 1 || p.count > kMaxCmgs)
     bad("cluster.count", "count in [1, " + std::to_string(kMaxCmgs) + "]", std::to_string(p.count));
@@ -70,24 +169,80 @@ std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
   if (!std::isfinite(p.wheel_speed_nominal) || p.wheel_speed_nominal < 0.0)
     bad("cluster.wheel_speed_rad_s", "wheel speed >= 0 rad/s", num(p.wheel_speed_nominal) + " rad/s");
 
-  const GimbalDriveParams& g = p.gimbal;
-  if (!std::isfinite(g.rate_max) || g.rate_max <= 0.0)
-    bad("gateway.gimbal.rate_max_deg_s", "gimbal rate_max > 0", rad(g.rate_max, "/s"));
-  if (std::isnan(g.accel_max) || g.accel_max <= 0.0)
-    bad("gateway.gimbal.accel_max_deg_s2", "gimbal accel_max > 0 (inf = ideal)", rad(g.accel_max, "/s^2"));
-  if (g.encoder_counts_per_rev < 0)
-    bad("gateway.gimbal.encoder_counts_per_rev", "encoder_counts_per_rev >= 0 (0 = ideal)",
-        std::to_string(g.encoder_counts_per_rev));
+  if (!p.gimbal_drives.empty() && static_cast<int>(p.gimbal_drives.size()) != p.count)
+    bad("gateway.gimbal_drives", std::to_string(p.count) + " drives (cluster.count)",
+        std::to_string(p.gimbal_drives.size()));
+  const bool per_drive = !p.gimbal_drives.empty();
+  std::set<int> cmgs;
+  // Without a per-drive list every drive is `gimbal`: check it once.
+  const int checked_drives = per_drive ? p.count : 1;
+  for (int i = 0; p.count >= 1 && p.count <= kMaxCmgs && i < checked_drives; ++i) {
+    if (per_drive && static_cast<int>(p.gimbal_drives.size()) != p.count) break;
+    const GimbalDriveParams g = p.drive(i);
+    const std::string key = per_drive ? "gateway.gimbal_drives[" + std::to_string(i) + "]" : "gateway.gimbal";
+    if (!std::isfinite(g.rate_max) || g.rate_max <= 0.0)
+      bad(key + ".rate_max_deg_s", "gimbal rate_max > 0", rad(g.rate_max, "/s"));
+    if (std::isnan(g.accel_max) || g.accel_max <= 0.0)
+      bad(key + ".accel_max_deg_s2", "gimbal accel_max > 0 (inf = ideal)", rad(g.accel_max, "/s^2"));
+    if (!std::isfinite(g.bandwidth_hz) || g.bandwidth_hz < 0.0)
+      bad(key + ".bandwidth_hz", "bandwidth_hz >= 0 (0 = ideal)", num(g.bandwidth_hz));
+    if (!std::isfinite(g.freeze_check) || g.freeze_check < 0.0)
+      bad(key + ".freeze_check_deg", "freeze_check >= 0 (0 = off)", rad(g.freeze_check, ""));
+    if (g.encoder_counts_per_rev < 0)
+      bad("gateway.gimbal.encoder_counts_per_rev", "encoder_counts_per_rev >= 0 (0 = ideal)",
+          std::to_string(g.encoder_counts_per_rev));
+    if (g.map.cmg < 0 || g.map.cmg >= p.count)
+      bad(key + ".cmg", "a CMG in [1, " + std::to_string(p.count) + "]", std::to_string(g.map.cmg + 1));
+    else if (!cmgs.insert(g.map.cmg).second)
+      bad(key + ".cmg", "each CMG moved by exactly one drive", "CMG " + std::to_string(g.map.cmg + 1) + " twice");
+    check_map(g.map, key, modbus, out);
+    // Over the full rate the velocity register must hold the command (INT32 or INT16).
+    const DriveMapParams& m = g.map;
+    if (modbus && m.command_lsb > 0.0 && !(m.encoder_counts_per_rev <= 0 && m.command_unit == VelocityUnit::kCountsS)) {
+      const double words = p.modbus.layout.target_velocity.words;
+      const double reg_max = std::ldexp(1.0, static_cast<int>(16 * words) - 1) - 1.0;
+      const double need = g.rate_max * m.gear_ratio /
+                          (m.command_lsb * std::max(1e-300, [&] {
+                             switch (m.command_unit) {
+                               case VelocityUnit::kDegS: return kDeg;
+                               case VelocityUnit::kRpm: return 2.0 * detail::kPi / 60.0;
+                               case VelocityUnit::kCountsS:
+                                 return 2.0 * detail::kPi / static_cast<double>(m.encoder_counts_per_rev);
+                               default: return 1.0;
+                             }
+                           }()));
+      if (need > reg_max)
+        bad(key + ".command_lsb", "rate_max within the target-velocity register (" + num(reg_max) + " LSB)",
+            num(need) + " LSB at " + num(g.rate_max / kDeg) + " deg/s");
+    }
+  }
 
   const StepperParams& s = p.stepper;
   if (!std::isfinite(s.step_angle) || s.step_angle <= 0.0)
     bad("gateway.stepper.step_angle_deg", "step_angle > 0", rad(s.step_angle, ""));
   if (s.microsteps < 1)
     bad("gateway.stepper.microsteps", "microsteps >= 1", std::to_string(s.microsteps));
+  if (!std::isfinite(s.gear_ratio) || s.gear_ratio <= 0.0)
+    bad("gateway.stepper.gear_ratio", "gear_ratio > 0", num(s.gear_ratio));
   if (!std::isfinite(s.rate_max) || s.rate_max <= 0.0)
     bad("gateway.stepper.rate_max_deg_s", "stepper rate_max > 0", rad(s.rate_max, "/s"));
+  if (!std::isfinite(s.pulse_rate_max) || s.pulse_rate_max < 0.0)
+    bad("gateway.stepper.max_pulse_rate_hz", "max_pulse_rate_hz >= 0 (0 = no limit)", num(s.pulse_rate_max));
+  else if (s.pulse_rate_max > 0.0 && valid_stepper_scale(s) && s.rate_max / s.microstep_angle() > s.pulse_rate_max * (1 + 1e-12))
+    bad("gateway.stepper.rate_max_deg_s",
+        "rate_max within max_pulse_rate_hz (" + num(s.pulse_rate_max * s.microstep_angle() / kDeg) + " deg/s)",
+        num(s.rate_max / kDeg) + " deg/s = " + num(s.rate_max / s.microstep_angle()) + " pulses/s");
+  if (!std::isfinite(s.pulse_ramp) || s.pulse_ramp < 0.0)
+    bad("gateway.stepper.pulse_ramp_hz_s", "pulse_ramp_hz_s >= 0 (0 = none)", num(s.pulse_ramp));
+  if (s.slip_limit < 0)
+    bad("gateway.stepper.slip_limit_microsteps", "slip_limit_microsteps >= 0 (0 = off)", std::to_string(s.slip_limit));
+  if (s.sign != 1 && s.sign != -1) bad("gateway.stepper.sign", "sign +1 or -1", std::to_string(s.sign));
   if (!std::isfinite(s.home_offset))
     bad("gateway.stepper.home_offset_deg", "a finite home offset", rad(s.home_offset, ""));
+  if (modbus && !(s.command_lsb > 0.0 && std::isfinite(s.command_lsb)))
+    bad("gateway.stepper.command_lsb", "command_lsb > 0 pulses/s with backend modbus", num(s.command_lsb));
+  if (modbus && (s.unit_id < 1 || s.unit_id > 247))
+    bad("gateway.stepper.unit_id", "unit_id in [1, 247]", std::to_string(s.unit_id));
   const bool limits_finite = std::isfinite(s.angle_min) && std::isfinite(s.angle_max);
   if (!limits_finite || s.angle_min >= s.angle_max) {
     bad("gateway.stepper.angle_limits_deg", "finite angle_min < angle_max",
@@ -108,15 +263,32 @@ std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
           rad(p.stepper_angle_init, ""));
   }
 
+  const WheelParams& w = p.wheels;
+  if (!std::isfinite(w.speed_max) || w.speed_max <= 0.0)
+    bad("gateway.wheels.speed_max_rad_s", "speed_max > 0 rad/s", num(w.speed_max));
+  if (std::isnan(w.accel_max) || w.accel_max <= 0.0)
+    bad("gateway.wheels.accel_max_rad_s2", "wheel accel_max > 0 rad/s^2", num(w.accel_max));
+  if (w.commanded) check_map(w.map, "gateway.wheels", modbus, out);
+
   if (!std::isfinite(p.watchdog_s) || p.watchdog_s <= 0.0)
     bad("gateway.watchdog_s", "watchdog_s > 0 s", num(p.watchdog_s) + " s");
-  if (p.backend != "sim")
-    bad("gateway.backend", "backend 'sim' (the only one built; 'modbus' is planned)", "'" + p.backend + "'");
+  if (!std::isfinite(p.resume_holdoff_s) || p.resume_holdoff_s < 0.0)
+    bad("gateway.resume_holdoff_s", "resume_holdoff_s >= 0 s", num(p.resume_holdoff_s) + " s");
+  if (p.backend != "sim" && p.backend != "modbus")
+    bad("gateway.backend", "backend sim or modbus", "'" + p.backend + "'");
+  if (modbus) {
+    const ModbusParams& m = p.modbus;
+    if (m.transport != "tcp" && m.transport != "rtu")
+      bad("gateway.modbus.transport", "tcp or rtu", "'" + m.transport + "'");
+    if (m.port < 1 || m.port > 65535) bad("gateway.modbus.port", "a port in [1, 65535]", std::to_string(m.port));
+    if (!std::isfinite(m.timeout_s) || m.timeout_s <= 0.0)
+      bad("gateway.modbus.timeout_s", "timeout_s > 0 s", num(m.timeout_s) + " s");
+    for (const auto& e : check_layout(m.layout)) bad("gateway.modbus.layout", "a consistent register layout", e);
+  }
   return out;
 }
 
-GatewayParams loadGatewayParams(const hil::config::Node& root) {
-  using hil::config::Range;
+GatewayParams loadGatewayParams(const Node& root) {
   GatewayParams p;
 
   const auto cluster = root.child("cluster");
@@ -132,27 +304,34 @@ GatewayParams loadGatewayParams(const hil::config::Node& root) {
     p.gimbal_angle_init(static_cast<Eigen::Index>(i)) = g0[i] * kDeg;
   p.stepper_angle_init = initial.number("stepper_deg", 0.0, Range{-kInf, kInf}, "deg") * kDeg;
 
+  // Lockstep steps the emulated drives through their cycle registers.
+  const auto run = root.optional_child("run");
+  p.modbus.lockstep_sync = run.choice("clock", "lockstep", {"lockstep", "realtime"}) == "lockstep";
+
   const auto gw = root.child("gateway");
-  p.backend = gw.text("backend", "sim");
-  if (p.backend != "sim")
-    gw.fail("backend", "sim (the only backend built; modbus is planned)", "'" + p.backend + "'");
+  p.backend = gw.choice("backend", "sim", {"sim", "modbus"});
   p.watchdog_s = gw.number("watchdog_s", 0.1, Range{1e-6, 3600.0}, "s");
   const std::string policy = gw.choice("over_limit", "reject", {"reject", "clamp"});
   p.over_limit = policy == "clamp" ? OverLimitPolicy::kClamp : OverLimitPolicy::kReject;
+  p.resume = gw.choice("resume", "holdoff", {"holdoff", "rearm"}) == "rearm" ? ResumePolicy::kRearm
+                                                                           : ResumePolicy::kHoldoff;
+  p.resume_holdoff_s = gw.number("resume_holdoff_s", p.resume_holdoff_s, Range{0.0, 3600.0}, "s");
+  p.allowed_sources = gw.texts("allowed_sources", {});
 
-  const GimbalDriveParams gd;
   const auto g = gw.optional_child("gimbal");
-  p.gimbal.rate_max = g.number("rate_max_deg_s", gd.rate_max / kDeg, Range{1e-9, 1e6}, "deg/s") * kDeg;
-  p.gimbal.accel_max =
-      g.number("accel_max_deg_s2", gd.accel_max / kDeg, Range{1e-9, kInf}, "deg/s^2") * kDeg;
-  p.gimbal.encoder_counts_per_rev =
-      g.integer("encoder_counts_per_rev", gd.encoder_counts_per_rev, Range{0, 1e12});
+  p.gimbal = read_gimbal(g, GimbalDriveParams{});
+  if (gw.has("gimbal_drives")) {
+    for (const Node& d : gw.list("gimbal_drives", n, n)) p.gimbal_drives.push_back(read_gimbal(d, p.gimbal));
+  }
 
   const StepperParams sd;
   const auto s = gw.optional_child("stepper");
   p.stepper.step_angle = s.number("step_angle_deg", sd.step_angle / kDeg, Range{1e-9, 360.0}, "deg") * kDeg;
   p.stepper.microsteps = s.integer("microsteps", sd.microsteps, Range{1, 1e6});
+  p.stepper.gear_ratio = s.number("gear_ratio", sd.gear_ratio, Range{1e-6, 1e6});
   p.stepper.rate_max = s.number("rate_max_deg_s", sd.rate_max / kDeg, Range{1e-9, 1e6}, "deg/s") * kDeg;
+  p.stepper.pulse_rate_max = s.number("max_pulse_rate_hz", sd.pulse_rate_max, Range{0.0, 1e9}, "Hz");
+  p.stepper.pulse_ramp = s.number("pulse_ramp_hz_s", sd.pulse_ramp, Range{0.0, 1e12}, "Hz/s");
   const std::vector<double> lim = s.numbers("angle_limits_deg", {sd.angle_min / kDeg, sd.angle_max / kDeg},
                                             2, 2, Range{-1e9, 1e9}, "deg");
   if (lim.size() == 2) {
@@ -160,6 +339,57 @@ GatewayParams loadGatewayParams(const hil::config::Node& root) {
     p.stepper.angle_max = lim[1] * kDeg;
   }
   p.stepper.home_offset = s.number("home_offset_deg", sd.home_offset / kDeg, Range{-1e9, 1e9}, "deg") * kDeg;
+  p.stepper.slip_limit = s.integer("slip_limit_microsteps", sd.slip_limit, Range{0, 1e12});
+  p.stepper.sign = static_cast<int>(s.integer("sign", sd.sign, Range{-1, 1}));
+  if (p.stepper.sign == 0) s.fail("sign", "+1 or -1", "0");
+  p.stepper.command_lsb = s.number("command_lsb", sd.command_lsb, Range{0.0, 1e9});
+  p.stepper.unit_id = static_cast<int>(s.integer("unit_id", sd.unit_id, Range{0, 247}));
+
+  const WheelParams wd;
+  const auto w = gw.optional_child("wheels");
+  p.wheels.commanded = w.boolean("commanded", wd.commanded);
+  p.wheels.speed_max = w.number("speed_max_rad_s", wd.speed_max, Range{1e-9, 1e6}, "rad/s");
+  p.wheels.accel_max = w.number("accel_max_rad_s2", wd.accel_max, Range{1e-9, 1e9}, "rad/s^2");
+  p.wheels.map = read_map(w, wd.map);
+
+  const ModbusParams md;
+  const auto m = gw.optional_child("modbus");
+  p.modbus.transport = m.choice("transport", md.transport, {"tcp", "rtu"});
+  p.modbus.host = m.text("host", md.host);
+  p.modbus.port = static_cast<int>(m.integer("port", md.port, Range{1, 65535}));
+  p.modbus.device = m.text("device", md.device);
+  p.modbus.baud = static_cast<int>(m.integer("baud", md.baud, Range{300, 4e6}));
+  p.modbus.parity = m.choice("parity", md.parity, {"N", "E", "O"});
+  p.modbus.data_bits = static_cast<int>(m.integer("data_bits", md.data_bits, Range{5, 8}));
+  p.modbus.stop_bits = static_cast<int>(m.integer("stop_bits", md.stop_bits, Range{1, 2}));
+  p.modbus.timeout_s = m.number("timeout_s", md.timeout_s, Range{1e-4, 60.0}, "s");
+  p.modbus.sync_unit_id = static_cast<int>(m.integer("sync_unit_id", md.sync_unit_id, Range{1, 247}));
+  p.modbus.sync_address = read_address(m, "sync_address", md.sync_address);
+  const auto l = m.optional_child("layout");
+  RegisterLayout& lay = p.modbus.layout;
+  lay.word_order = l.choice("word_order", "high_first", {"high_first", "low_first"}) == "low_first"
+                       ? WordOrder::kLowFirst
+                       : WordOrder::kHighFirst;
+  const RegisterLayout ld;
+  lay.controlword = read_object(l, "controlword", ld.controlword);
+  lay.statusword = read_object(l, "statusword", ld.statusword);
+  lay.error_code = read_object(l, "error_code", ld.error_code);
+  lay.mode = read_object(l, "mode", ld.mode);
+  lay.target_velocity = read_object(l, "target_velocity", ld.target_velocity);
+  lay.actual_position = read_object(l, "actual_position", ld.actual_position);
+  lay.actual_velocity = read_object(l, "actual_velocity", ld.actual_velocity);
+  lay.demand_position = read_object(l, "demand_position", ld.demand_position);
+  lay.limit_min = read_object(l, "limit_min", ld.limit_min);
+  lay.limit_max = read_object(l, "limit_max", ld.limit_max);
+
+  const auto f = gw.optional_child("sim").optional_child("faults");
+  const SimFaults fd;
+  p.sim_faults.silent_from_s = f.number("silent_from_s", fd.silent_from_s, Range{-1.0, 1e9}, "s");
+  p.sim_faults.silent_drive = static_cast<int>(f.integer("silent_drive", fd.silent_drive + 1, Range{1, kMaxCmgs})) - 1;
+  p.sim_faults.slip_from_s = f.number("slip_from_s", fd.slip_from_s, Range{-1.0, 1e9}, "s");
+  p.sim_faults.slip_every = static_cast<int>(f.integer("slip_every", fd.slip_every, Range{1, 1e6}));
+  p.sim_faults.freeze_from_s = f.number("freeze_from_s", fd.freeze_from_s, Range{-1.0, 1e9}, "s");
+  p.sim_faults.frozen_drive = static_cast<int>(f.integer("frozen_drive", fd.frozen_drive + 1, Range{1, kMaxCmgs})) - 1;
 
   // Cross-field checks the reader cannot do key by key, reported in the user's degrees.
   if (lim.size() == 2 && !(lim[0] < lim[1]))
@@ -169,6 +399,14 @@ GatewayParams loadGatewayParams(const hil::config::Node& root) {
                  "an angle within gateway.stepper.angle_limits_deg [" + num(p.stepper.angle_min / kDeg) +
                      ", " + num(p.stepper.angle_max / kDeg) + "] deg",
                  num(p.stepper_angle_init / kDeg));
+  // The rest (per-drive mapping, register sizes, modbus needs) is checkGatewayParams',
+  // reported here with the same keys so a file is refused before anything starts.
+  if (p.count >= 1 && p.count <= kMaxCmgs && (p.gimbal_drives.empty() || p.gimbal_drives.size() == n))
+    for (const auto& pr : checkGatewayParams(p)) {
+      const bool loader_has_it = pr.key.rfind("initial.", 0) == 0 || pr.key.rfind("cluster.", 0) == 0 ||
+                                 pr.key == "gateway.stepper.angle_limits_deg";
+      if (!loader_has_it) root.fail(pr.key, pr.expected, pr.found);
+    }
   return p;
 }
 

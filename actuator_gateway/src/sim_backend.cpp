@@ -7,109 +7,108 @@ namespace hil::gateway {
 
 namespace {
 
-// Rate servo over one cycle: accelerate at a_max towards the setpoint, then hold it.
-// Returns the mean rate over dt and updates `rate` to the rate at the end of the cycle.
-double servo(double& rate, double cmd, double a_max, double dt) {
-  const double diff = cmd - rate;
-  const double t_reach = std::abs(diff) / a_max;  // 0 for a_max = inf (ideal)
-  double mean;
-  // The slack lets a ramp of exactly k * a_max * dt end on the setpoint despite rounding.
-  if (t_reach <= dt * (1.0 + 1e-9)) {
-    // Ramp for t_reach at the mean of the two rates, then hold the setpoint.
-    const double t_r = std::min(t_reach, dt);
-    mean = (0.5 * (rate + cmd) * t_r + cmd * (dt - t_r)) / dt;
-    rate = cmd;
-  } else {
-    const double end = rate + std::copysign(a_max * dt, diff);
-    mean = 0.5 * (rate + end);
-    rate = end;
-  }
-  return mean;
+std::vector<GimbalDriveParams> all_drives(const GatewayParams& p) {
+  std::vector<GimbalDriveParams> d;
+  for (int i = 0; i < p.count; ++i) d.push_back(p.drive(i));
+  return d;
 }
 
-// Whole microsteps to emit from an accumulated fraction, rounding half towards zero:
-// a pulse is only sent once the command is more than half a microstep ahead.
-std::int64_t whole_microsteps(double c) {
-  return static_cast<std::int64_t>(c >= 0.0 ? std::ceil(c - 0.5) : std::floor(c + 0.5));
-}
+// Started means: at or after a fault time that is set (>= 0).
+bool active(double from_s, double t) { return from_s >= 0.0 && t >= from_s; }
 
 }  // namespace
 
 SimDriveBackend::SimDriveBackend(const GatewayParams& p)
-    : p_(p),
-      microstep_(p.stepper.microstep_angle()),
-      encoder_quantum_(p.gimbal.encoder_counts_per_rev > 0
-                           ? 2.0 * detail::kPi / static_cast<double>(p.gimbal.encoder_counts_per_rev)
-                           : 0.0),
-      ms_min_(p.stepper.microsteps_min()),
-      ms_max_(p.stepper.microsteps_max()) {
+    : p_(p), drives_(all_drives(p)), stepper_(p.stepper, p.stepper_angle_init), stepper_map_(p.stepper) {
   const Eigen::Index n = p.count;
+  for (const auto& d : drives_) {
+    maps_.emplace_back(d.map);
+    servos_.emplace_back(d.accel_max, d.bandwidth_hz);
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    wheels_.emplace_back(p.wheels.accel_max, 0.0);
+    wheels_.back().set_rate(p.wheel_speed_nominal);
+  }
   rate_cmd_ = Eigen::VectorXd::Zero(n);
-  rate_ = Eigen::VectorXd::Zero(n);
+  wheel_cmd_ = Eigen::VectorXd::Constant(n, p.wheel_speed_nominal);
   angle_ = p.gimbal_angle_init.size() == n ? p.gimbal_angle_init : Eigen::VectorXd::Zero(n);
-  // The hardware sits on a whole microstep: the nearest one inside the soft limits.
-  const double m0 = (p.stepper_angle_init - p.stepper.home_offset) / microstep_;
-  ms_ = std::clamp(static_cast<std::int64_t>(std::llround(m0)), ms_min_, ms_max_);
 
   out_.gimbal_angle = Eigen::VectorXd::Zero(n);
-  for (Eigen::Index i = 0; i < n; ++i) out_.gimbal_angle(i) = measure(angle_(i));
+  for (std::size_t i = 0; i < drives_.size(); ++i) {
+    const int c = drives_[i].map.cmg;
+    out_.gimbal_angle(c) = maps_[i].measure(angle_(c));
+  }
   out_.gimbal_rate = Eigen::VectorXd::Zero(n);
-  out_.stepper_microsteps = ms_;
-  out_.stepper_angle = static_cast<double>(ms_) * microstep_ + p.stepper.home_offset;
+  out_.stepper_microsteps = stepper_.position();
+  out_.stepper_pulses = stepper_.pulses();
+  out_.stepper_angle = stepper_map_.angle(stepper_.position());
   out_.wheel_speed = Eigen::VectorXd::Constant(n, p.wheel_speed_nominal);
 }
 
-double SimDriveBackend::measure(double angle) const {
-  if (encoder_quantum_ <= 0.0) return angle;
-  return std::round(angle / encoder_quantum_) * encoder_quantum_;
-}
-
-void SimDriveBackend::write_rates(const Eigen::VectorXd& gimbal_rate, double stepper_rate) {
+void SimDriveBackend::write(const DriveSetpoints& s) {
   // Anything malformed stops the drive it is meant for (the gateway never sends it).
-  for (Eigen::Index i = 0; i < rate_cmd_.size(); ++i) {
-    const double r = i < gimbal_rate.size() ? gimbal_rate(i) : 0.0;
-    rate_cmd_(i) = std::isfinite(r) ? std::clamp(r, -p_.gimbal.rate_max, p_.gimbal.rate_max) : 0.0;
+  for (Eigen::Index c = 0; c < rate_cmd_.size(); ++c) {
+    const double r = c < s.gimbal_rate.size() ? s.gimbal_rate(c) : 0.0;
+    rate_cmd_(c) = std::isfinite(r) ? r : 0.0;
   }
-  stepper_cmd_ = std::isfinite(stepper_rate) ? std::clamp(stepper_rate, -p_.stepper.rate_max, p_.stepper.rate_max)
-                                             : 0.0;
+  for (std::size_t i = 0; i < drives_.size(); ++i) {
+    const int c = drives_[i].map.cmg;
+    rate_cmd_(c) = std::clamp(rate_cmd_(c), -drives_[i].rate_max, drives_[i].rate_max);
+  }
+  stepper_cmd_ = std::isfinite(s.stepper_rate) ? std::clamp(s.stepper_rate, -p_.stepper.rate_max, p_.stepper.rate_max)
+                                               : 0.0;
+  if (s.wheel_speed.size() == wheel_cmd_.size() && s.wheel_speed.allFinite())
+    wheel_cmd_ = s.wheel_speed.cwiseMax(-p_.wheels.speed_max).cwiseMin(p_.wheels.speed_max);
 }
 
 void SimDriveBackend::cycle(double dt) {
   out_.stepper_limited = false;
   out_.error = false;
+  out_.fault_bits = 0;
+  out_.fault.clear();
   if (!std::isfinite(dt) || dt <= 0.0) {
     out_.gimbal_rate.setZero();
     out_.stepper_rate = 0.0;
     return;
   }
+  const SimFaults& f = p_.sim_faults;
+  if (active(f.slip_from_s, t_)) stepper_.lose_steps(f.slip_every);
 
-  for (Eigen::Index i = 0; i < angle_.size(); ++i) {
-    const double mean = servo(rate_(i), rate_cmd_(i), p_.gimbal.accel_max, dt);
-    angle_(i) += mean * dt;
-    out_.gimbal_rate(i) = mean;
-    out_.gimbal_angle(i) = measure(angle_(i));
-  }
-
-  // Stepper: accumulate the commanded motion in microsteps, emit the whole ones.
-  if (stepper_cmd_ != 0.0) {
-    carry_ += stepper_cmd_ * dt / microstep_;
-    const std::int64_t n = whole_microsteps(carry_);
-    carry_ -= static_cast<double>(n);
-    const std::int64_t wanted = ms_ + n;
-    const std::int64_t target = std::clamp(wanted, ms_min_, ms_max_);
-    // Stop exactly on the limit; whatever the command asks beyond it (whole
-    // microsteps or the remainder) is dropped, not carried, so it cannot wind up.
-    if (wanted != target || (target == ms_max_ && carry_ > 0.0) || (target == ms_min_ && carry_ < 0.0)) {
-      carry_ = 0.0;
-      out_.stepper_limited = true;
+  for (std::size_t i = 0; i < drives_.size(); ++i) {
+    const int c = drives_[i].map.cmg;
+    const double mean = servos_[i].step(rate_cmd_(c), dt);
+    angle_(c) += mean * dt;
+    const bool silent = active(f.silent_from_s, t_) && static_cast<int>(i) == f.silent_drive;
+    const bool frozen = active(f.freeze_from_s, t_) && static_cast<int>(i) == f.frozen_drive;
+    if (silent) {
+      // It still moves on its last setpoint, but nothing comes back: the readout keeps
+      // its last values and says so.
+      out_.error = true;
+      out_.fault_bits |= kFaultBackend;
+      if (out_.fault.empty()) out_.fault = "gimbal drive " + std::to_string(i + 1) + " not answering";
+      continue;
     }
-    ms_ = target;
+    // A frozen encoder also freezes the velocity measured from it.
+    if (frozen) {
+      out_.gimbal_rate(c) = 0.0;
+      continue;
+    }
+    out_.gimbal_rate(c) = mean;
+    out_.gimbal_angle(c) = maps_[i].measure(angle_(c));
   }
+  for (Eigen::Index c = 0; c < wheel_cmd_.size(); ++c) {
+    wheels_[static_cast<std::size_t>(c)].step(wheel_cmd_(c), dt);
+    out_.wheel_speed(c) = wheels_[static_cast<std::size_t>(c)].rate();
+  }
+
+  out_.stepper_limited = stepper_.step(stepper_cmd_, dt);
   const double angle_start = out_.stepper_angle;
-  out_.stepper_microsteps = ms_;
-  out_.stepper_angle = static_cast<double>(ms_) * microstep_ + p_.stepper.home_offset;
+  out_.stepper_microsteps = stepper_.position();
+  out_.stepper_pulses = stepper_.pulses();
+  out_.stepper_angle = stepper_map_.angle(stepper_.position());
   // Exactly what the plant sees: the rate that carries the reported angle from start to end.
   out_.stepper_rate = (out_.stepper_angle - angle_start) / dt;
+  t_ += dt;
 }
 
 }  // namespace hil::gateway

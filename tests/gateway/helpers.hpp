@@ -42,9 +42,9 @@ class SpyBackend final : public hil::gateway::DriveBackend {
     double stepper;
   };
   explicit SpyBackend(const hil::gateway::GatewayParams& p, std::vector<Write>* log) : sim_(p), log_(log) {}
-  void write_rates(const Eigen::VectorXd& g, double s) override {
-    log_->push_back({g, s});
-    sim_.write_rates(g, s);
+  void write(const hil::gateway::DriveSetpoints& s) override {
+    log_->push_back({s.gimbal_rate, s.stepper_rate});
+    sim_.write(s);
   }
   void cycle(double dt) override { sim_.cycle(dt); }
   const hil::gateway::DriveReadout& read() const override { return sim_.read(); }

@@ -297,6 +297,7 @@ TEST(gatewayLockstep, RejectedCommandKeepsTheDrivesOnTheLastAcceptedOne) {
 
 TEST(gatewayWatchdog, CommandLossEntersSafeRampsDownHoldsStepperAndResumes) {
   GatewayParams p = params();
+  p.resume_holdoff_s = 0.0;  // resume at the first valid command (hold-off: gatewaySafe tests)
   p.gimbal.accel_max = 5.0;  // rad/s^2: 0.05 rad/s per 10 ms step
   const double a_dt = p.gimbal.accel_max * kDt;
   Gateway gw(p);
@@ -340,7 +341,6 @@ TEST(gatewayWatchdog, CommandLossEntersSafeRampsDownHoldsStepperAndResumes) {
   // A valid command leaves SAFE at once and drives the gimbals again.
   t += kDt;
   ASSERT_TRUE(gw.submit(cmd(k, 0.1, 0.0), t));
-  EXPECT_FALSE(gw.safe());
   const auto s = gw.advance(kDt, t);
   EXPECT_FALSE(s.safe);
   EXPECT_FALSE(s.fault_bits & hil::kFaultWatchdog);
@@ -390,8 +390,14 @@ TEST(gatewayConstruct, RefusalsNameTheKeyAndTheNumbers) {
   }
   {
     GatewayParams p = params();
+    p.backend = "profibus";
+    expect_refused(p, "gateway.backend", "'profibus'");
+  }
+  {
+    // Registers hold integers: a modbus drive needs its resolution.
+    GatewayParams p = params();
     p.backend = "modbus";
-    expect_refused(p, "gateway.backend", "'modbus'");
+    expect_refused(p, "gateway.gimbal.command_lsb", "command_lsb > 0 with backend modbus, got 0");
   }
   {
     GatewayParams p = params();

@@ -108,7 +108,7 @@ TEST(gatewayParamsLoad, OptionalKeysAreRead) {
   EXPECT_DOUBLE_EQ(p.watchdog_s, 0.25);
   EXPECT_EQ(p.over_limit, OverLimitPolicy::kClamp);
   EXPECT_DOUBLE_EQ(p.gimbal.accel_max, 500 * kDeg);
-  EXPECT_EQ(p.gimbal.encoder_counts_per_rev, 8192);
+  EXPECT_EQ(p.drive(0).map.encoder_counts_per_rev, 8192);
   EXPECT_EQ(p.stepper.microsteps, 16);
   EXPECT_DOUBLE_EQ(p.stepper.home_offset, 1.5 * kDeg);
 }
@@ -120,7 +120,8 @@ TEST(gatewayParamsLoad, BadValuesAreRecordedWithTheirKeys) {
     const char* key;
   };
   const Case cases[] = {
-      {"  backend: sim\n", "  backend: modbus\n", "gateway.backend"},
+      {"  backend: sim\n", "  backend: modbus\n", "gateway.gimbal.command_lsb"},
+      {"  backend: sim\n", "  backend: profibus\n", "gateway.backend"},
       {"    microsteps: 256\n", "    microsteps: 0\n", "gateway.stepper.microsteps"},
       {"  watchdog_s: 0.1\n", "  watchdog_s: 0\n", "gateway.watchdog_s"},
       {"  watchdog_s: 0.1\n", "  watchdog_s: 0.1\n  over_limit: ignore\n", "gateway.over_limit"},

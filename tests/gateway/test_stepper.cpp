@@ -15,18 +15,27 @@ namespace {
 constexpr double kDt = 0.01;
 constexpr double kMu = 1.8 * kDeg / 256.0;  // default microstep angle
 
-// Lockstep driver for the stepper alone (gimbals at rest).
+// The stepper drive model alone (gimbals at rest), as the gateway drives it each step.
+// Limits put the whole gateway in SAFE (gatewayStepperLimit below); here the drive's
+// own accounting at and away from a limit is what is tested.
 struct StepperRig {
-  explicit StepperRig(const GatewayParams& p) : gw(p) {}
-  hil::ActuatorStateData step(double stepper_rate) {
-    const double t = static_cast<double>(k) * kDt;
-    EXPECT_TRUE(gw.submit(cmd(k, 0.0, stepper_rate), t)) << "step " << k;
-    ++k;
-    return gw.advance(kDt, t);
+  explicit StepperRig(const GatewayParams& p) : drive(p) {
+    last.stepper_microsteps = drive.read().stepper_microsteps;
+    last.stepper_angle = drive.read().stepper_angle;
   }
-  double carry() const { return dynamic_cast<const SimDriveBackend&>(gw.backend()).stepper_carry(); }
-  Gateway gw;
-  std::uint64_t k = 0;
+  hil::ActuatorStateData step(double stepper_rate) {
+    drive.write_rates(Eigen::VectorXd::Zero(4), stepper_rate);
+    drive.cycle(kDt);
+    const auto& r = drive.read();
+    last.stepper_microsteps = r.stepper_microsteps;
+    last.stepper_angle = r.stepper_angle;
+    last.stepper_rate = r.stepper_rate;
+    last.fault_bits = r.stepper_limited ? hil::kFaultStepperLimit : 0u;
+    return last;
+  }
+  double carry() const { return drive.stepper_carry(); }
+  SimDriveBackend drive;
+  hil::ActuatorStateData last;
 };
 
 GatewayParams wide_limits() {
@@ -93,7 +102,7 @@ TEST(gatewayStepper, SlowCommandEmitsSingleMicrostepsAndHoldsOnZero) {
     const auto s = rig.step(r);
     EXPECT_NEAR(static_cast<double>(s.stepper_microsteps), 0.3 * k, 0.5 + 1e-9);
   }
-  const std::int64_t held = rig.gw.last().stepper_microsteps;
+  const std::int64_t held = rig.last.stepper_microsteps;
   EXPECT_EQ(held, 30);
   for (int k = 0; k < 100; ++k) {
     const auto s = rig.step(0.0);
@@ -117,8 +126,8 @@ TEST(gatewayStepper, StopsExactlyAtTheUpperLimitAndReversesAway) {
     EXPECT_EQ(static_cast<bool>(s.fault_bits & hil::kFaultStepperLimit), reached) << "step " << k;
   }
   ASSERT_TRUE(reached);
-  EXPECT_NEAR(rig.gw.last().stepper_angle, 180 * kDeg, 1e-12);
-  EXPECT_EQ(rig.gw.last().stepper_rate, 0.0);
+  EXPECT_NEAR(rig.last.stepper_angle, 180 * kDeg, 1e-12);
+  EXPECT_EQ(rig.last.stepper_rate, 0.0);
   EXPECT_EQ(rig.carry(), 0.0);  // nothing wound up against the limit
 
   // Commanded away: moves at once, by exactly the command (no stored push to undo).
@@ -136,9 +145,9 @@ TEST(gatewayStepper, StopsExactlyAtTheLowerLimit) {
     const auto s = rig.step(-50 * kDeg);
     ASSERT_GE(s.stepper_microsteps, -25600) << "step " << k;
   }
-  EXPECT_EQ(rig.gw.last().stepper_microsteps, -25600);
-  EXPECT_NEAR(rig.gw.last().stepper_angle, -180 * kDeg, 1e-12);
-  EXPECT_TRUE(rig.gw.last().fault_bits & hil::kFaultStepperLimit);
+  EXPECT_EQ(rig.last.stepper_microsteps, -25600);
+  EXPECT_NEAR(rig.last.stepper_angle, -180 * kDeg, 1e-12);
+  EXPECT_TRUE(rig.last.fault_bits & hil::kFaultStepperLimit);
   const auto zero = rig.step(0.0);  // resting on the limit is not a fault
   EXPECT_FALSE(zero.fault_bits & hil::kFaultStepperLimit);
   EXPECT_EQ(rig.step(50 * kDeg).stepper_microsteps, -25600 + 71);
@@ -150,7 +159,7 @@ TEST(gatewayStepper, LimitBetweenMicrostepsStopsOnTheLastOneInside) {
   p.stepper_angle_init = 175 * kDeg;
   StepperRig rig(p);
   for (int k = 0; k < 30; ++k) rig.step(50 * kDeg);
-  const auto& s = rig.gw.last();
+  const auto& s = rig.last;
   EXPECT_EQ(s.stepper_microsteps, 25599);  // floor((180 - 0.004) / (1.8/256))
   EXPECT_LE(s.stepper_angle, 180 * kDeg);
   EXPECT_GT(s.stepper_angle + kMu, 180 * kDeg);  // one more microstep would be past it
@@ -158,20 +167,20 @@ TEST(gatewayStepper, LimitBetweenMicrostepsStopsOnTheLastOneInside) {
   EXPECT_TRUE(s.fault_bits & hil::kFaultStepperLimit);
 
   for (int k = 0; k < 800; ++k) rig.step(-50 * kDeg);  // 400 deg of command: past -180
-  EXPECT_EQ(rig.gw.last().stepper_microsteps, -25600);  // ceil((-180 - 0.004) / (1.8/256))
-  EXPECT_GE(rig.gw.last().stepper_angle, -180 * kDeg);
+  EXPECT_EQ(rig.last.stepper_microsteps, -25600);  // ceil((-180 - 0.004) / (1.8/256))
+  EXPECT_GE(rig.last.stepper_angle, -180 * kDeg);
 }
 
 TEST(gatewayStepper, ReversalReturnsExactlyToTheStart) {
   const GatewayParams p = params();
   StepperRig rig(p);
   for (double r : {50 * kDeg, 37 * kDeg, 3.3 * kDeg}) {
-    const std::int64_t start = rig.gw.last().stepper_microsteps;
+    const std::int64_t start = rig.last.stepper_microsteps;
     for (int k = 0; k < 13; ++k) EXPECT_GT(rig.step(r).stepper_rate, 0.0);
-    const std::int64_t out = rig.gw.last().stepper_microsteps;
+    const std::int64_t out = rig.last.stepper_microsteps;
     EXPECT_NEAR(static_cast<double>(out - start), 13 * r * kDt / kMu, 0.5 + 1e-9);
     for (int k = 0; k < 13; ++k) EXPECT_LT(rig.step(-r).stepper_rate, 0.0);
-    EXPECT_EQ(rig.gw.last().stepper_microsteps, start) << "rate " << r / kDeg << " deg/s";
+    EXPECT_EQ(rig.last.stepper_microsteps, start) << "rate " << r / kDeg << " deg/s";
   }
 }
 
@@ -200,4 +209,33 @@ TEST(gatewayStepper, InitialAngleIsRoundedToAMicrostep) {
   Gateway gw(p);
   EXPECT_EQ(gw.last().stepper_microsteps, std::llround(10.001 / 0.00703125));
   expect_on_microstep(gw.last(), p);
+}
+
+// At the gateway a soft limit is a backend fault: SAFE, named, and left only once the
+// cause is gone and the resume rule is met (here: hold-off 0, a command away from it).
+TEST(gatewayStepperLimit, ReachingALimitIsSafeWithTheAngleNamed) {
+  GatewayParams p = params();
+  p.stepper_angle_init = 179.5 * kDeg;
+  p.resume_holdoff_s = 0.0;
+  Gateway gw(p);
+  std::uint64_t k = 0;
+  hil::ActuatorStateData s;
+  for (; k < 10 && !gw.safe(); ++k) {
+    ASSERT_TRUE(gw.submit(cmd(k, 0.0, 50 * kDeg), k * kDt));
+    s = gw.advance(kDt, k * kDt);
+  }
+  ASSERT_TRUE(s.safe);
+  EXPECT_EQ(s.stepper_microsteps, 25600);  // exactly on the limit, never one past
+  EXPECT_TRUE(s.fault_bits & hil::kFaultStepperLimit);
+  EXPECT_NE(s.safe_reason.find("stepper soft limit reached at 180 deg"), std::string::npos) << s.safe_reason;
+  // SAFE holds the stepper even though the command still pushes.
+  ASSERT_TRUE(gw.submit(cmd(k, 0.0, 50 * kDeg), k * kDt));
+  s = gw.advance(kDt, k * kDt);
+  ++k;
+  EXPECT_EQ(s.stepper_rate, 0.0);
+  // The cause is gone (nothing pushes in SAFE): the next command, away, moves at once.
+  ASSERT_TRUE(gw.submit(cmd(k, 0.0, -50 * kDeg), k * kDt));
+  s = gw.advance(kDt, k * kDt);
+  EXPECT_FALSE(s.safe) << s.safe_reason;
+  EXPECT_EQ(s.stepper_microsteps, 25600 - 71);
 }

@@ -142,6 +142,7 @@ ActuatorCommandData from_idl(const ActuatorCommand& m) {
   c.gimbal_rate_cmd = eig(m.gimbal_rate_cmd_rad_s());
   c.stepper_rate_cmd = m.stepper_rate_cmd_rad_s();
   c.wheel_speed_cmd = eig(m.wheel_speed_cmd_rad_s());
+  c.source = m.header().source().to_string();
   return c;
 }
 
@@ -162,7 +163,9 @@ ActuatorState to_idl(const ActuatorStateData& s, const std::string& source) {
   r.wrong_size(s.rejected[static_cast<int>(RejectReason::kWrongSize)]);
   r.over_limit(s.rejected[static_cast<int>(RejectReason::kOverLimit)]);
   r.stale(s.rejected[static_cast<int>(RejectReason::kStale)]);
+  r.unexpected_source(s.rejected[static_cast<int>(RejectReason::kUnexpectedSource)]);
   m.rejected(r);
+  m.safe_reason(s.safe_reason.substr(0, 96));
   return m;
 }
 
@@ -194,6 +197,8 @@ bool from_idl(const ActuatorState& m, ActuatorStateData& out, std::string* why) 
   out.rejected[static_cast<int>(RejectReason::kWrongSize)] = m.rejected().wrong_size();
   out.rejected[static_cast<int>(RejectReason::kOverLimit)] = m.rejected().over_limit();
   out.rejected[static_cast<int>(RejectReason::kStale)] = m.rejected().stale();
+  out.rejected[static_cast<int>(RejectReason::kUnexpectedSource)] = m.rejected().unexpected_source();
+  out.safe_reason = m.safe_reason().to_string();
   return true;
 }
 

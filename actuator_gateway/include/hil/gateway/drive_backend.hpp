@@ -1,18 +1,32 @@
 // Drive backends: what the gateway talks to below the safety logic.
 //
-// The gateway validates commands, runs the watchdog and decides the rate setpoints;
-// a backend only realises setpoints and reports what the drives did. `sim` models
-// the drives in software; a field-bus backend would send the setpoints and read the
-// drives' registers in cycle().
+// The gateway validates commands, runs the watchdog and decides the setpoints; a
+// backend only realises setpoints and reports what the drives did. `sim` models the
+// drives in software (drive_models.hpp); `modbus` (modbus_backend.hpp) sends the
+// setpoints to real drives (or hil-drive-sim) and reads their registers in cycle().
+// Backends never throw after construction: faults go into the readout.
 #pragma once
 
+#include "hil/core/types.hpp"
+#include "hil/gateway/drive_map.hpp"
+#include "hil/gateway/drive_models.hpp"
 #include "hil/gateway/params.hpp"
 
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
 
 namespace hil::gateway {
+
+/// Setpoints of one cycle, per CMG in SI units.
+struct DriveSetpoints {
+  Eigen::VectorXd gimbal_rate;  ///< rad/s, size N
+  double stepper_rate = 0.0;    ///< rad/s; 0 holds the stepper where it is
+  Eigen::VectorXd wheel_speed;  ///< rad/s, size N; empty = wheels hold their speed
+};
 
 /// What the drives report after one cycle.
 struct DriveReadout {
@@ -20,69 +34,76 @@ struct DriveReadout {
   Eigen::VectorXd gimbal_rate;   ///< mean achieved gimbal rates over the cycle, rad/s
   double stepper_angle = 0.0;    ///< stepper angle at the end of the cycle (whole microsteps), rad
   double stepper_rate = 0.0;     ///< (angle_end - angle_start) / dt, rad/s
-  std::int64_t stepper_microsteps = 0;  ///< absolute stepper position, microsteps
+  std::int64_t stepper_microsteps = 0;  ///< absolute stepper position (feedback), microsteps
+  std::int64_t stepper_pulses = 0;      ///< microsteps sent to the stepper (demand)
   bool stepper_limited = false;  ///< a soft limit stopped the stepper during the cycle
   Eigen::VectorXd wheel_speed;   ///< flywheel speeds, rad/s
   bool error = false;            ///< the backend could not complete the cycle
+  std::uint32_t fault_bits = 0;  ///< FaultBit set of drive faults (kFaultBackend, kFaultDriveError, ...)
+  std::string fault;             ///< the first fault of the cycle named, e.g. "gimbal drive 2 (unit 2): timeout"
 };
 
 /// Minimal driver interface. Implementations never throw after construction.
 class DriveBackend {
  public:
   virtual ~DriveBackend() = default;
-  /// Rate setpoints for the next cycle: gimbal rates (size N) and stepper rate, rad/s.
-  /// A stepper rate of 0 holds the stepper where it is.
-  virtual void write_rates(const Eigen::VectorXd& gimbal_rate, double stepper_rate) = 0;
+  /// Setpoints for the next cycle.
+  virtual void write(const DriveSetpoints& s) = 0;
   /// Run one cycle of dt seconds (sim: integrate the drive models; field bus:
   /// exchange one frame) and latch the readout. dt <= 0 or non-finite: nothing moves.
   virtual void cycle(double dt) = 0;
   /// Readout latched by the last cycle() (or the initial position before any cycle).
   virtual const DriveReadout& read() const = 0;
+  /// Clear latched drive faults (CiA 402 fault reset) before the gateway resumes.
+  virtual void clear_faults() {}
+
+  /// Gimbal and stepper rates; wheels hold their speed.
+  void write_rates(const Eigen::VectorXd& gimbal_rate, double stepper_rate) {
+    write({gimbal_rate, stepper_rate, Eigen::VectorXd()});
+  }
 };
 
-/// Software drive models.
-///
-/// Gimbal: rate servo with acceleration limit. Within a cycle the achieved rate moves
-/// towards the setpoint at accel_max and then holds it, so the angle is integrated
-/// exactly (angle += mean rate * dt). The measured angle is quantised to the encoder
-/// resolution when encoder_counts_per_rev > 0; the true angle keeps full precision.
-///
-/// Stepper: the setpoint becomes pulses. Whole microsteps are counted and the
-/// fractional remainder is carried, so the position tracks the integral of the
-/// commanded rate within half a microstep. A soft limit stops it exactly on the
-/// limit microstep (the remainder beyond it is dropped, so it does not wind up).
+/// Software drive models: rate servos (RateServo) on the gimbals and wheels, the
+/// stepper's pulse accounting (StepperModel), encoders through DriveMap::measure.
+/// Faults from GatewayParams::sim_faults are injected at their simulated time.
 class SimDriveBackend final : public DriveBackend {
  public:
   /// Expects params that passed checkGatewayParams (Gateway guarantees it).
   explicit SimDriveBackend(const GatewayParams& p);
 
-  void write_rates(const Eigen::VectorXd& gimbal_rate, double stepper_rate) override;
+  void write(const DriveSetpoints& s) override;
   void cycle(double dt) override;
   const DriveReadout& read() const override { return out_; }
 
-  /// True gimbal angles (not quantised), rad. For tests and diagnostics.
+  /// True gimbal angles per CMG (not quantised), rad. For tests and diagnostics.
   const Eigen::VectorXd& gimbal_angle_true() const { return angle_; }
   /// Fractional microsteps commanded but not yet emitted, in [-0.5, 0.5].
-  double stepper_carry() const { return carry_; }
+  double stepper_carry() const { return stepper_.carry(); }
   /// Soft limits as microstep positions.
-  std::int64_t stepper_min_microsteps() const { return ms_min_; }
-  std::int64_t stepper_max_microsteps() const { return ms_max_; }
+  std::int64_t stepper_min_microsteps() const { return stepper_.min(); }
+  std::int64_t stepper_max_microsteps() const { return stepper_.max(); }
+  /// Simulated time: the sum of the cycles' dt.
+  double time_s() const { return t_; }
 
  private:
-  double measure(double angle) const;
-
   GatewayParams p_;
-  double microstep_ = 0.0;        // rad per microstep
-  double encoder_quantum_ = 0.0;  // rad per count, 0 = ideal
-  std::int64_t ms_min_ = 0, ms_max_ = 0;
+  std::vector<GimbalDriveParams> drives_;
+  std::vector<DriveMap> maps_;
+  std::vector<RateServo> servos_;  // per drive
+  std::vector<RateServo> wheels_;  // per CMG
+  StepperModel stepper_;
+  StepperMap stepper_map_;
 
-  Eigen::VectorXd rate_cmd_;  // gimbal setpoints, rad/s
-  Eigen::VectorXd rate_;      // achieved gimbal rates at the end of the last cycle, rad/s
-  Eigen::VectorXd angle_;     // true gimbal angles, rad
-  double stepper_cmd_ = 0.0;  // rad/s
-  std::int64_t ms_ = 0;       // stepper position, microsteps
-  double carry_ = 0.0;        // microsteps
+  Eigen::VectorXd rate_cmd_;   // per CMG, rad/s
+  Eigen::VectorXd wheel_cmd_;  // per CMG, rad/s
+  double stepper_cmd_ = 0.0;   // rad/s
+  Eigen::VectorXd angle_;      // true gimbal angles per CMG, rad
+  double t_ = 0.0;
   DriveReadout out_;
 };
+
+/// The backend named by p.backend ("sim" or "modbus"). Throws std::invalid_argument
+/// on a name it does not know or a bus it cannot open (with the reason).
+std::unique_ptr<DriveBackend> make_backend(const GatewayParams& p);
 
 }  // namespace hil::gateway

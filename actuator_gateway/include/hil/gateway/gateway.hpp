@@ -1,4 +1,4 @@
-// Actuator gateway core: command validation, watchdog, drives. No DDS, no I/O.
+// Actuator gateway core: command validation, watchdog, SAFE state, drives. No DDS, no I/O.
 //
 // Usage (one service loop iteration, both clock modes):
 //   gw.submit(cmd, now_s);              // zero or more commands received since the last advance
@@ -14,11 +14,18 @@
 // sequence (deterministic). A rejected command still gets its state: the drives
 // continue on the last accepted command.
 //
-// Watchdog: armed at the first submit() or advance() call. If at advance(now_s) the
-// last accepted command (or the arming time, before any) is more than watchdog_s
-// old, the gateway enters SAFE: gimbal setpoints go to zero (the servos ramp down
-// within accel_max), the stepper holds its microstep. SAFE is left as soon as a
-// valid command is accepted again; it becomes the active command at once.
+// SAFE: entered when (a) the watchdog trips: at advance(now_s) the last accepted
+// command (or the arming time, before any) is more than watchdog_s old; (b) an
+// emergency stop is engaged; (c) the backend reports a fault (drive not answering,
+// Modbus timeout or exception, drive error code, stepper soft limit reached, lost
+// steps, frozen encoder). In SAFE each gimbal setpoint ramps to zero at its drive's
+// accel_max, the stepper holds its microstep, the wheels hold their speed, and the
+// state carries safe = true, the cause's fault bit and safe_reason.
+// SAFE is left only when every cause is gone (commands accepted again, e-stop
+// released, backend readouts clean) and then, per gateway.resume: holdoff: valid
+// commands have been accepted for resume_holdoff_s without a watchdog gap (0 = at
+// once); rearm: an emergency-stop release arrives after the cause is gone. Until then
+// the state has kFaultAwaitRearm. The active command takes over at once on leaving.
 #pragma once
 
 #include "hil/core/types.hpp"
@@ -27,36 +34,44 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace hil::gateway {
 
 class Gateway {
  public:
-  /// Builds the gateway and its backend. Throws std::invalid_argument naming the
-  /// numbers and the key, e.g. "expected microsteps >= 1, got 0 (gateway.stepper.microsteps)".
+  /// Builds the gateway and its backend (make_backend). Throws std::invalid_argument
+  /// naming the numbers and the key, e.g. "expected microsteps >= 1, got 0
+  /// (gateway.stepper.microsteps)", or why the bus could not be opened.
   explicit Gateway(const GatewayParams& p);
   /// Same, with a caller-supplied backend (tests, other field buses). Throws
   /// std::invalid_argument on bad params or a null backend.
   Gateway(const GatewayParams& p, std::unique_ptr<DriveBackend> backend);
 
-  /// Validates `c` before anything reaches a drive, in this order: non-finite value
+  /// Validates `c` before anything reaches a drive, in this order: Header.source not
+  /// in allowed_sources (when configured) -> kUnexpectedSource; non-finite value
   /// (any field, incl. t_s) -> kNotFinite; gimbal_rate_cmd size != N or wheel_speed_cmd
-  /// size not 0 or N -> kWrongSize; |gimbal rate| > gimbal.rate_max or |stepper rate| >
-  /// stepper.rate_max -> kOverLimit (policy reject) or clamped per drive and accepted
-  /// (policy clamp; kFaultGimbalRateLimit in the next state, counted in clamped());
-  /// c.step <= last accepted step -> kStale (the first command may have step 0).
-  /// Accepted: becomes the active command, feeds the watchdog, leaves SAFE; returns
-  /// true. Rejected: counted by reason, kFaultCommandRejected in the next state, the
-  /// active command is unchanged; returns false and sets *why. Never throws.
-  /// wheel_speed_cmd is checked but not executed: GCMG wheels run at nominal speed.
+  /// size not 0 or N -> kWrongSize; |gimbal rate| > its drive's rate_max, |stepper rate|
+  /// > stepper.rate_max or (commanded wheels) |wheel speed| > wheels.speed_max ->
+  /// kOverLimit (policy reject) or clamped per drive and accepted (policy clamp;
+  /// kFaultGimbalRateLimit in the next state, counted in clamped()); c.step <= last
+  /// accepted step -> kStale (the first command may have step 0).
+  /// Accepted: becomes the active command, feeds the watchdog; returns true.
+  /// Rejected: counted by reason, kFaultCommandRejected in the next state, the active
+  /// command is unchanged; returns false and sets *why. Never throws.
   bool submit(const ActuatorCommandData& c, double now_s, RejectReason* why = nullptr);
 
-  /// Moves the drives over dt with the active command (zero rates in SAFE or before
-  /// the first accepted command), after evaluating the watchdog at now_s (see top).
-  /// Returns gimbal angles at the end of the interval, mean achieved rates, stepper
-  /// angle/rate/microsteps, wheel speeds, fault bits, safe flag and counters;
-  /// step and t_s are left 0 for the caller to stamp. dt <= 0 or non-finite: the drives
-  /// do not move. Never throws.
+  /// Emergency stop: engaged -> SAFE at once (kFaultEstop, `reason`); released -> the
+  /// e-stop cause is gone, and it is the re-arm of resume: rearm. Never throws.
+  void emergency_stop(bool engaged, const std::string& reason, double now_s);
+
+  /// Moves the drives over dt with the active command (ramp to zero in SAFE or before
+  /// the first accepted command), after evaluating the watchdog and the resume rule at
+  /// now_s (see top). Returns gimbal angles at the end of the interval, mean achieved
+  /// rates, stepper angle/rate/microsteps, wheel speeds, fault bits, safe flag and
+  /// reason, counters; step and t_s are left 0 for the caller to stamp. dt <= 0 or
+  /// non-finite: the drives do not move. Never throws.
   ActuatorStateData advance(double dt, double now_s);
 
   /// The state returned by the last advance() (initial position before any).
@@ -68,6 +83,8 @@ class Gateway {
   bool has_command() const { return has_command_; }
   /// True while in SAFE.
   bool safe() const { return safe_; }
+  /// Why SAFE ("" when not).
+  const std::string& safe_reason() const { return safe_reason_; }
   /// Accepted commands that had to be clamped (policy clamp).
   std::uint64_t clamped() const { return clamped_; }
   const GatewayParams& params() const { return p_; }
@@ -75,20 +92,34 @@ class Gateway {
 
  private:
   void arm(double now_s);
+  void enter_safe(std::uint32_t cause, const std::string& reason);
+  void check_readout(const DriveReadout& r, const Eigen::VectorXd& gimbal_sp, double dt, double now_s);
 
   GatewayParams p_;
+  std::vector<GimbalDriveParams> drives_;
   std::unique_ptr<DriveBackend> backend_;
   ActuatorCommandData active_;
   ActuatorStateData last_;
   bool has_command_ = false;
   bool armed_ = false;
   bool safe_ = false;
+  std::uint32_t causes_ = 0;     // FaultBits that put the gateway in SAFE (latched)
+  std::string safe_reason_;
+  bool estop_ = false;           // engaged now
+  bool rearm_ = false;           // a release arrived since SAFE was entered
+  bool backend_clean_ = true;    // the last readout had no fault
+  double clean_since_s_ = 0.0;   // when the backend readouts became clean again
+  double heard_since_s_ = 0.0;   // first accepted command without a watchdog gap since
   double last_accept_s_ = 0.0;   // caller's clock; arming time before any command
+  bool in_gap_ = true;           // no accepted command within watchdog_s
+  Eigen::VectorXd setpoint_;     // gimbal setpoints last written, per CMG
+  Eigen::VectorXd unseen_;       // commanded motion not seen by the encoder, per CMG, rad
+  Eigen::VectorXd last_angle_;   // measured angles of the previous readout
   bool rejected_since_advance_ = false;
   bool clamped_since_advance_ = false;
   std::uint64_t clamped_ = 0;
   std::uint64_t accepted_ = 0;
-  std::uint64_t rejected_[static_cast<int>(RejectReason::kCount)] = {0, 0, 0, 0};
+  std::uint64_t rejected_[static_cast<int>(RejectReason::kCount)] = {0, 0, 0, 0, 0};
 };
 
 }  // namespace hil::gateway

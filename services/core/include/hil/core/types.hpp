@@ -42,6 +42,7 @@ struct ActuatorCommandData {
   Eigen::VectorXd gimbal_rate_cmd; ///< commanded gimbal rates, rad/s (size N)
   double stepper_rate_cmd = 0.0;   ///< commanded theta_z rate, rad/s
   Eigen::VectorXd wheel_speed_cmd; ///< commanded flywheel speeds, rad/s (size N; VSCMG)
+  std::string source;              ///< publishing process (Header.source); the gateway may check it
 };
 
 /// Bit positions of ActuatorStateData::fault_bits.
@@ -53,6 +54,10 @@ enum FaultBit : std::uint32_t {
   kFaultGimbalRateLimit = 1u << 3, ///< a gimbal drive is at its rate limit
   kFaultBackend = 1u << 4,         ///< drive backend reported an error
   kFaultEstop = 1u << 5,           ///< emergency stop requested
+  kFaultDriveError = 1u << 6,      ///< a drive reports an error (statusword fault, error code)
+  kFaultStepperSlip = 1u << 7,     ///< the stepper position disagrees with the pulses sent
+  kFaultEncoderFrozen = 1u << 8,   ///< a gimbal encoder stopped changing while the drive moves
+  kFaultAwaitRearm = 1u << 9,      ///< SAFE cause cleared; waiting for the hold-off or a re-arm
 };
 
 /// Why a command was refused before it could reach a drive.
@@ -61,7 +66,8 @@ enum class RejectReason : int {
   kWrongSize = 1,   ///< wrong number of gimbal or wheel entries
   kOverLimit = 2,   ///< a rate above the drive limit
   kStale = 3,       ///< step index older than or equal to the last accepted one
-  kCount = 4
+  kUnexpectedSource = 4,  ///< Header.source not among the configured allowed sources
+  kCount = 5
 };
 
 /// What the drives achieved while executing the command for step `step`.
@@ -77,7 +83,8 @@ struct ActuatorStateData {
   std::uint32_t fault_bits = 0;    ///< FaultBit set
   bool safe = false;               ///< gateway in SAFE state (drives brought to rest)
   std::uint64_t commands_accepted = 0;
-  std::uint64_t rejected[static_cast<int>(RejectReason::kCount)] = {0, 0, 0, 0};
+  std::uint64_t rejected[static_cast<int>(RejectReason::kCount)] = {0, 0, 0, 0, 0};
+  std::string safe_reason;         ///< why SAFE (empty when not), e.g. "watchdog: no command for 0.11 s"
 };
 
 /// Steering-law diagnostics for one step (never thrown, always reported).

@@ -22,6 +22,7 @@ HIL_TOPIC(ActuatorState, "hil/actuator_state")
 HIL_TOPIC(ControllerStatus, "hil/controller_status")
 HIL_TOPIC(AttitudeTarget, "hil/attitude_target")
 HIL_TOPIC(Heartbeat, "hil/heartbeat")
+HIL_TOPIC(EmergencyStop, "hil/emergency_stop")
 
 #undef HIL_TOPIC
 
