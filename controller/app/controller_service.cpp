@@ -24,7 +24,7 @@ struct ControllerService::Endpoints {
   std::unique_ptr<dds::PeerTable> peers;
 };
 
-ControllerService::ControllerService(dds::Participant& p, GcmgController& ctrl, const RunConfig& run,
+ControllerService::ControllerService(dds::Participant& p, Controller& ctrl, const RunConfig& run,
                                      std::vector<std::string> peers)
     : p_(p), ctrl_(ctrl), run_(run), peers_(std::move(peers)) {}
 

@@ -2,7 +2,7 @@
 // a ControllerStatus; takes AttitudeTarget commands from operators at any time.
 #pragma once
 
-#include "hil/controller/gcmg_controller.hpp"
+#include "hil/controller/controller.hpp"
 #include "hil/dds/participant.hpp"
 #include "hil/dds/run_config.hpp"
 
@@ -14,7 +14,7 @@ namespace hil::controller {
 
 class ControllerService {
  public:
-  ControllerService(dds::Participant& p, GcmgController& ctrl, const RunConfig& run,
+  ControllerService(dds::Participant& p, Controller& ctrl, const RunConfig& run,
                     std::vector<std::string> peers);
   ~ControllerService();
   /// 0 run finished, 2 the plant failed or fell silent, 130 signal.
@@ -28,7 +28,7 @@ class ControllerService {
   int plant_gone();
 
   dds::Participant& p_;
-  GcmgController& ctrl_;
+  Controller& ctrl_;
   RunConfig run_;
   std::vector<std::string> peers_;
   struct Endpoints;

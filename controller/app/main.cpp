@@ -1,6 +1,8 @@
 // hil-controller: attitude law and steering as a DDS process.
 #include "controller_service.hpp"
 
+#include "hil/controller/controller.hpp"
+
 #include "hil/dds/app.hpp"
 #include "hil/dds/shutdown.hpp"
 
@@ -15,9 +17,9 @@ int main(int argc, char** argv) {
     doc.ignore_sections({"spacecraft", "initial", "plant", "gateway", "expect"});
     hil::app::finish(doc);
 
-    hil::controller::GcmgController controller(params);
+    const auto controller = hil::controller::make_controller(params);
     hil::dds::Participant participant(dds, args.name);
-    hil::controller::ControllerService service(participant, controller, run, args.peers);
+    hil::controller::ControllerService service(participant, *controller, run, args.peers);
     return service.run();
   });
 }

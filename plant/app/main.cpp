@@ -1,4 +1,4 @@
-// hil-plant: the GCMG spacecraft plant as a DDS process.
+// hil-plant: the spacecraft plant (any model of hil::plant::make_plant) as a DDS process.
 #include "plant_service.hpp"
 
 #include "hil/dds/app.hpp"
@@ -15,9 +15,9 @@ int main(int argc, char** argv) {
     doc.ignore_sections({"controller", "gateway", "expect"});
     hil::app::finish(doc);
 
-    hil::plant::GcmgPlant plant(params);
+    const auto plant = hil::plant::make_plant(params);
     hil::dds::Participant participant(dds, args.name);
-    hil::plant::PlantService service(participant, plant, run, args.peers);
+    hil::plant::PlantService service(participant, *plant, run, args.peers);
     return service.run();
   });
 }

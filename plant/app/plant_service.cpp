@@ -30,7 +30,7 @@ struct PlantService::Endpoints {
   std::unique_ptr<dds::PeerTable> peers;
 };
 
-PlantService::PlantService(dds::Participant& p, GcmgPlant& plant, const RunConfig& run,
+PlantService::PlantService(dds::Participant& p, Plant& plant, const RunConfig& run,
                            std::vector<std::string> peers)
     : p_(p), plant_(plant), run_(run), peers_(std::move(peers)) {}
 

@@ -5,7 +5,7 @@
 
 #include "hil/dds/participant.hpp"
 #include "hil/dds/run_config.hpp"
-#include "hil/plant/gcmg_plant.hpp"
+#include "hil/plant/plant.hpp"
 
 #include <memory>
 #include <string>
@@ -15,7 +15,7 @@ namespace hil::plant {
 
 class PlantService {
  public:
-  PlantService(dds::Participant& p, GcmgPlant& plant, const RunConfig& run,
+  PlantService(dds::Participant& p, Plant& plant, const RunConfig& run,
                std::vector<std::string> peers);
   ~PlantService();
   /// Runs to the end of the scenario. 0 done, 2 a peer failed or fell silent, 130 signal.
@@ -28,7 +28,7 @@ class PlantService {
   int fail(const std::string& message);
 
   dds::Participant& p_;
-  GcmgPlant& plant_;
+  Plant& plant_;
   RunConfig run_;
   std::vector<std::string> peers_;
   struct Endpoints;

@@ -17,86 +17,22 @@ namespace {
 using core::num;
 using core::vec;
 
-[[noreturn]] void refuse(const std::string& what) {
-  throw std::invalid_argument("GcmgPlant: " + what);
-}
-
 // Validates everything before any member is built, so every refusal names a field.
 const PlantParams& checked(const PlantParams& p) {
-  core::validate(p.cluster, "GcmgPlant");
-  const Eigen::Matrix3d& J = p.inertia_B;
-  if (!J.allFinite()) refuse("inertia_B must be finite, got " + vec(J));
-  const double scale = J.cwiseAbs().maxCoeff();
-  if ((J - J.transpose()).cwiseAbs().maxCoeff() > 1e-9 * std::max(scale, 1e-300))
-    refuse("inertia_B must be symmetric, got " + vec(J) + " (row-major)");
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(J);
-  const Eigen::Vector3d m = es.eigenvalues();  // ascending
-  if (!(m[0] > 0.0))
-    refuse("inertia_B must be positive definite, principal moments " + vec(m) + " kg m^2");
-  // A rigid body's principal moments obey the triangle inequality.
-  if (m[2] > (m[0] + m[1]) * (1.0 + 1e-9))
-    refuse("inertia_B principal moments " + vec(m) +
-           " kg m^2 violate the triangle inequality J3 <= J1 + J2");
-  const int n = p.cluster.count;
-  if (p.gimbal_angle0.size() != n)
-    refuse("gimbal_angle0 needs " + std::to_string(n) + " entries (cluster.count), got " +
-           std::to_string(p.gimbal_angle0.size()));
-  if (!p.gimbal_angle0.allFinite()) refuse("gimbal_angle0 must be finite, got " + vec(p.gimbal_angle0));
-  if (!std::isfinite(p.stepper_angle0)) refuse("stepper_angle0 must be finite, got " + num(p.stepper_angle0));
-  if (!p.q0_BN.allFinite() || std::abs(p.q0_BN.norm() - 1.0) > 1e-6)
-    refuse("q0_BN must be a unit quaternion, got " + vec(p.q0_BN) + " (norm " + num(p.q0_BN.norm()) + ")");
-  if (!p.omega0_B.allFinite()) refuse("omega0_B must be finite, got " + vec(p.omega0_B));
-  if (!(p.dt_s > 0.0) || !std::isfinite(p.dt_s)) refuse("dt_s must be > 0 s, got " + num(p.dt_s));
-  if (p.substeps < 1 || p.substeps > 100000)
-    refuse("substeps must be in [1, 100000], got " + std::to_string(p.substeps));
-  if (!std::isfinite(p.duration_s)) refuse("duration_s must be finite, got " + num(p.duration_s));
+  validate(p, "GcmgPlant");
+  if (p.cluster.type != core::ClusterType::kGcmg)
+    throw std::invalid_argument(std::string("GcmgPlant: cluster.type must be gcmg, got ") +
+                                core::to_string(p.cluster.type) + " (make_plant picks the model)");
+  if (p.fidelity != Fidelity::kReduced)
+    throw std::invalid_argument("GcmgPlant: plant.fidelity must be reduced, got full_order (make_plant picks the model)");
   return p;
 }
 
 }  // namespace
 
-PlantParams loadPlantParams(const hil::config::Node& root) {
-  PlantParams p;
-  p.cluster = core::loadClusterParams(root);
-  const auto run = root.child("run");
-  p.dt_s = run.number("dt_s", 0.01, {1e-6, 10.0}, "s");
-  p.duration_s = run.number("duration_s", 20.0, {0.0, 1e9}, "s");
-
-  const auto sc = root.child("spacecraft");
-  const std::vector<double> j = sc.numbers("inertia_kgm2", {1.0, 1.0, 1.0}, 3, 9, {-1e9, 1e9}, "kg m^2");
-  if (j.size() == 3) {
-    p.inertia_B = Eigen::Vector3d(j[0], j[1], j[2]).asDiagonal();
-  } else if (j.size() == 9) {
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) p.inertia_B(r, c) = j[3 * r + c];
-  } else {
-    sc.fail("inertia_kgm2", "3 (diagonal) or 9 (row-major) numbers", std::to_string(j.size()) + " numbers");
-  }
-  const Eigen::VectorXd q0 = sc.vector("q0", Eigen::Vector4d(1, 0, 0, 0), {-1.0, 1.0});
-  if (q0.size() == 4) {
-    if (std::abs(q0.norm() - 1.0) > 1e-6)
-      sc.fail("q0", "a unit quaternion (norm 1 +- 1e-6)", "norm " + num(q0.norm()));
-    else
-      p.q0_BN = q0 / q0.norm();
-  }
-  const Eigen::VectorXd w0 = sc.vector("omega0_deg_s", Eigen::Vector3d::Zero(), {-1e4, 1e4}, "deg/s");
-  if (w0.size() == 3) p.omega0_B = w0 * att::kDeg;
-
-  const auto ini = root.child("initial");
-  const int n = p.cluster.count;
-  const Eigen::VectorXd g0 = ini.vector("gimbal_deg", static_cast<std::size_t>(n), {-1e4, 1e4}, "deg");
-  if (g0.size() == n) p.gimbal_angle0 = g0 * att::kDeg;
-  p.stepper_angle0 = ini.number("stepper_deg", 0.0, {-1e4, 1e4}, "deg") * att::kDeg;
-
-  const auto pl = root.optional_child("plant");
-  const std::string integ = pl.choice("integrator", "rk4", {"rk4", "euler_exp"});
-  p.integrator = integ == "euler_exp" ? Integrator::kEulerExp : Integrator::kRk4;
-  p.substeps = static_cast<int>(pl.integer("substeps", 1, {1, 100000}));
-  return p;
-}
-
 GcmgPlant::GcmgPlant(const PlantParams& p) : p_(checked(p)), cluster_(p.cluster) {
   J_inv_ = p_.inertia_B.inverse();
+  has_disturbance_ = p_.disturbance_torque_N != Eigen::Vector3d::Zero();
   x_.q = att::normalized(p_.q0_BN);
   x_.w = p_.omega0_B;
   x_.d = p_.gimbal_angle0;
@@ -125,12 +61,16 @@ GcmgPlant::X GcmgPlant::deriv(const X& x, const Eigen::VectorXd& d_dot, double t
   X f;
   f.q = att::derivative(x.q, x.w);
   f.w = J_inv_ * (-x.w.cross(H) - hdot);
+  // Disturbance only when configured, so the P1 run stays bit-identical to the spine.
+  if (has_disturbance_)
+    f.w += J_inv_ * (att::body_to_inertial(x.q).transpose() * p_.disturbance_torque_N);
   f.d = d_dot;
   f.th = th_dot;
   return f;
 }
 
-void GcmgPlant::advance(const Eigen::VectorXd& gimbal_rate, double stepper_rate, double dt) {
+void GcmgPlant::advance(const Eigen::VectorXd& gimbal_rate, double stepper_rate, double dt,
+                        const Eigen::VectorXd& /*wheel_speed: constant-speed wheels*/) {
   const int n = cluster_.count();
   if (gimbal_rate.size() != n || !gimbal_rate.allFinite() || !std::isfinite(stepper_rate) ||
       !(dt > 0.0) || !std::isfinite(dt))

@@ -1,5 +1,5 @@
 hil_test(controller_tests
-  SOURCES test_controller.cpp test_controller_config.cpp
+  SOURCES test_controller.cpp test_controller_config.cpp test_steering.cpp test_analysis.cpp
   LIBS hil::controller hil::config
 )
 target_compile_definitions(controller_tests PRIVATE

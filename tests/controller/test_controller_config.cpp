@@ -54,7 +54,7 @@ TEST(ControllerConfig, QuaternionTargetsAndMoorePenrose) {
 TEST(ControllerConfig, RefusesBadValuesNamingTheKey) {
   const auto doc = hil::config::Document::parse(
       "run: {dt_s: 0.01}\ncluster: {type: gcmg}\n"
-      "controller:\n  steering: sda\n  null_motion: {gamma: [1, 1]}\n"
+      "controller:\n  steering: sdb\n  null_motion: {gamma: [1, 1]}\n"
       "  stepper_angle_limits_deg: [10, -10]\n"
       "  targets:\n    - {t_s: 1.0, q: [0.5, 0.5, 0, 0]}\n    - {t_s: 2.0}\n",
       "bad.yaml");

@@ -7,13 +7,13 @@ namespace hil::physics_test {
 
 std::vector<Sample> run_ideal(const plant::PlantParams& pp, const controller::ControllerParams& cp,
                               std::uint64_t steps) {
-  plant::GcmgPlant plant(pp);
+  const auto plant = plant::make_plant(pp);
   controller::GcmgController ctrl(cp);
   std::vector<Sample> trace;
   trace.reserve(steps + 1);
   for (std::uint64_t k = 0; k <= steps; ++k) {
     Sample s;
-    s.state = plant.state();
+    s.state = plant->state();
     s.command = ctrl.compute(s.state, &s.status);
     trace.push_back(s);
     if (k == steps) break;
@@ -26,7 +26,7 @@ std::vector<Sample> run_ideal(const plant::PlantParams& pp, const controller::Co
     a.gimbal_angle = s.state.gimbal_angle + pp.dt_s * a.gimbal_rate;
     a.stepper_angle = s.state.stepper_angle + pp.dt_s * a.stepper_rate;
     std::string why;
-    if (!plant.step(a, &why)) throw std::runtime_error("ideal loop: plant refused step: " + why);
+    if (!plant->step(a, &why)) throw std::runtime_error("ideal loop: plant refused step: " + why);
   }
   return trace;
 }

@@ -5,7 +5,7 @@
 namespace hil::runner {
 
 Record run_in_process(const Scenario& s) {
-  plant::GcmgPlant plant(s.plant);
+  const auto plant = plant::make_plant(s.plant);
   controller::GcmgController ctrl(s.controller);
   gateway::Gateway gw(s.gateway);
   Record rec;
@@ -13,7 +13,7 @@ Record run_in_process(const Scenario& s) {
   rec.rows.reserve(static_cast<std::size_t>(n + 1));
   for (long k = 0; k <= n; ++k) {
     Row row;
-    row.state = plant.state();
+    row.state = plant->state();
     row.state.final_sample = (k == n);
     const ActuatorCommandData cmd = ctrl.compute(row.state, &row.status);
     row.has_status = true;
@@ -21,7 +21,7 @@ Record run_in_process(const Scenario& s) {
     if (k == n) break;
     ActuatorStateData a;
     gateway::execute_lockstep(gw, cmd, s.run.dt_s, a);  // always fresh: one command per step
-    plant.step(a);
+    plant->step(a);
   }
   return rec;
 }

@@ -3,9 +3,10 @@
 // Driven by the actuator state the gateway measured (lockstep: one ActuatorStateData
 // per step). No DDS, no I/O; loadPlantParams() only reads the configuration tree.
 //
-// Dynamics (body frame B, no external torque), with the rates held over each interval:
+// Dynamics (body frame B), with the rates held over each interval:
 //   H_B = J omega + Rz(theta_z) h(delta) + J_zz theta_z_dot e_z            (P1 eq. 32-33)
-//   J omega_dot = -omega x H_B - (Rz A delta_dot + D theta_z_dot)         (P1 eq. 35, theta_z_ddot = 0 inside)
+//   J omega_dot = -omega x H_B - (Rz A delta_dot + D theta_z_dot) + C_BN g_e_N
+//                                          (P1 eq. 35, theta_z_ddot = 0 inside; g_e: disturbance)
 //   q_dot = 1/2 q (x) [0, omega]                                          (P1 eq. 16)
 // A change of stepper rate between intervals is an impulse at the start of the interval,
 // J delta_omega = -J_zz (theta_z_dot_new - theta_z_dot_old) e_z (DESIGN errata), so the
@@ -15,6 +16,7 @@
 #include "hil/config/config.hpp"
 #include "hil/core/cluster.hpp"
 #include "hil/core/types.hpp"
+#include "hil/plant/plant.hpp"
 
 #include <Eigen/Core>
 
@@ -22,61 +24,39 @@
 
 namespace hil::plant {
 
-/// Integration scheme of the plant.
-enum class Integrator {
-  kRk4,       ///< classic RK4 over (q, omega, delta, theta_z), renormalised q (physics default)
-  kEulerExp,  ///< P1's scheme: explicit Euler on omega and angles, P1 eq. 86 on q with the updated omega
-};
-
-/// Plant datasheet. Defaults are the P1 GCMG case (Tables 1 and 3).
-struct PlantParams {
-  core::ClusterParams cluster;                                  ///< cluster geometry and inertias
-  Eigen::Matrix3d inertia_B = Eigen::Matrix3d::Identity();      ///< spacecraft inertia J in B, kg m^2 (P1: diag 1)
-  Eigen::Vector4d q0_BN{1, 0, 0, 0};                            ///< initial attitude, scalar-first (P1 q_ini)
-  Eigen::Vector3d omega0_B = Eigen::Vector3d::Zero();           ///< initial body rate, rad/s
-  Eigen::VectorXd gimbal_angle0 =                               ///< initial gimbal angles delta, rad (size N)
-      (Eigen::VectorXd(4) << -70.0, 0.0, 75.0, 0.0).finished() * att::kDeg;  // P1 Table 1
-  double stepper_angle0 = 0.0;                                  ///< initial theta_z, rad
-  Integrator integrator = Integrator::kRk4;                     ///< integration scheme
-  int substeps = 1;                                             ///< integration substeps per plant step, -
-  double dt_s = 0.01;                                           ///< plant step, s (P1 Table 1)
-  double duration_s = 20.0;                                     ///< run length, s; state().final_sample at the last step (<= 0: never)
-};
-
-/// Reads run.dt_s, run.duration_s, cluster.*, spacecraft.{inertia_kgm2 (3 diagonal or 9
-/// row-major), q0, omega0_deg_s}, initial.{gimbal_deg, stepper_deg},
-/// plant.{integrator, substeps}. Problems are recorded on the document.
-PlantParams loadPlantParams(const hil::config::Node& root);
-
-/// Spacecraft with a GCMG cluster. Holds the state at step k.
-class GcmgPlant {
+/// Spacecraft with a GCMG cluster, P1's reduced model (cluster.type gcmg, plant.fidelity
+/// reduced). Holds the state at step k. The wheels run at the nominal speed; the
+/// actuator's wheel speeds are not used.
+class GcmgPlant final : public Plant {
  public:
   /// Throws std::invalid_argument naming the field and the numbers (non-symmetric,
-  /// non-positive or non-physical inertia, gimbal vector of the wrong size, non-unit q0, ...).
+  /// singular, non-positive or non-physical inertia, gimbal vector of the wrong size,
+  /// non-unit q0, a cluster type other than gcmg, fidelity full_order, ...).
   explicit GcmgPlant(const PlantParams& p);
 
-  const PlantParams& params() const { return p_; }
-  const core::GcmgCluster& cluster() const { return cluster_; }
+  const PlantParams& params() const override { return p_; }
+  const core::GcmgCluster& cluster() const override { return cluster_; }
 
   /// State at the current step k (t_s = k dt, computed; h_cluster_B per P1 eq. 32).
-  const PlantStateData& state() const { return state_; }
+  const PlantStateData& state() const override { return state_; }
 
   /// Integrates body, gimbal angles and theta_z over dt with these rates held constant.
   /// Applies the stepper-rate impulse first. Never throws; ignores inputs of the wrong
-  /// size, non-finite inputs or dt <= 0 (step() reports those).
-  void advance(const Eigen::VectorXd& gimbal_rate, double stepper_rate, double dt);
+  /// size, non-finite inputs or dt <= 0 (step() reports those). wheel_speed is unused.
+  void advance(const Eigen::VectorXd& gimbal_rate, double stepper_rate, double dt,
+               const Eigen::VectorXd& wheel_speed = Eigen::VectorXd()) override;
 
   /// Overwrites the actuator positions with measured ones (wrong size/non-finite: ignored).
-  void sync_actuators(const Eigen::VectorXd& gimbal_angle, double stepper_angle);
+  void sync_actuators(const Eigen::VectorXd& gimbal_angle, double stepper_angle) override;
 
   /// Lockstep step: a.step must equal state().step, sizes N, all finite. Then
   /// advance(a.gimbal_rate, a.stepper_rate, dt), sync_actuators(a.gimbal_angle,
   /// a.stepper_angle) (measured at the END of the interval, authoritative) and k -> k+1.
   /// On a bad `a`: returns false with the reason in *why, state unchanged.
-  bool step(const ActuatorStateData& a, std::string* why = nullptr);
+  bool step(const ActuatorStateData& a, std::string* why = nullptr) override;
 
   /// Total angular momentum in the inertial frame, C_NB(q) H_B, N m s (invariant tests).
-  Eigen::Vector3d inertial_momentum() const;
+  Eigen::Vector3d inertial_momentum() const override;
   /// Total angular momentum in the body frame H_B, N m s.
   Eigen::Vector3d body_momentum() const;
 
@@ -94,6 +74,7 @@ class GcmgPlant {
   PlantParams p_;
   core::GcmgCluster cluster_;
   Eigen::Matrix3d J_inv_;
+  bool has_disturbance_ = false;
   X x_;
   Eigen::VectorXd gimbal_rate_;  // held over the last interval
   double stepper_rate_ = 0.0;    // held over the last interval

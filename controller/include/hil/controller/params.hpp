@@ -1,0 +1,70 @@
+// Controller datasheet and its loader (the scenario's run/cluster/controller sections).
+#pragma once
+
+#include "hil/config/config.hpp"
+#include "hil/controller/steering.hpp"
+#include "hil/core/cluster.hpp"
+#include "hil/core/types.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace hil::controller {
+
+/// Steering law (YAML controller.steering).
+enum class Steering {
+  kMoorePenrose,       ///< moore_penrose:      u = R# b (P1 eq. 42-43)
+  kGcmgNullMotion,     ///< gcmg_null_motion:   u = R# b + kappa (R# R - I) Gamma e (P1 eq. 53)
+  kVscmgWeighted,      ///< vscmg_weighted:     p_dot = R#w b + rho (R#w R - I) G e (P1 eq. 23-29)
+  kSingularityRobust,  ///< singularity_robust: u = R^T (R R^T + alpha I)^-1 b (P2 eq. 60-61)
+  kSda,                ///< sda:                u = V S_SDA# U^T b (P2 eq. 71-72)
+};
+
+/// YAML name of a steering law.
+const char* steering_name(Steering s);
+
+/// VSCMG weighted pseudo-inverse datasheet (P1 Table 2).
+struct VscmgSteeringParams {
+  double zeta = 1e-4;        ///< zeta of eq. 23, 1/(N m s)^3 (W_RW = W_RW0 exp(-zeta m), m of C1)
+  double w_rw0 = 6e5;        ///< W_RW0, wheel weight far from singularities, - (P1: 6e5)
+  double w_cmg = 10.0;       ///< W_CMG, gimbal weight, - (P1: 10)
+  double rho = 1.0;          ///< null-motion gain rho of eq. 26, 1/s (P1: 1)
+  double g_rw = 1.0;         ///< G_RW of eq. 27: 1 follows Omega_des, 0 ignores it (P1: 1)
+  double g_cmg = 0.0;        ///< G_CMG of eq. 27: 1 follows delta_des, 0 ignores it (P1: 0)
+  Eigen::VectorXd omega_des; ///< Omega_des, rad/s (size N; empty: the cluster's wheel_speed)
+};
+
+/// Controller datasheet. Defaults are the P1 GCMG case (Tables 1 and 3), no targets.
+struct ControllerParams {
+  core::ClusterParams cluster;                    ///< cluster geometry and inertias
+  double kp = 1.6;                                ///< attitude gain K_p, N m (per unit q_err_v) (P1 Table 1)
+  double kw = 3.0;                                ///< rate gain K_omega, N m s/rad (P1 Table 1)
+  Steering steering = Steering::kGcmgNullMotion;  ///< steering law
+  double kappa = 1.0;                             ///< null-motion gain kappa, 1/s (P1 Table 3)
+  Eigen::VectorXd gamma =                         ///< null-motion selection Gamma diagonal, N+1 entries of 0/1 (P1 Table 3)
+      (Eigen::VectorXd(5) << 0, 0, 0, 0, 1).finished();
+  Eigen::VectorXd gimbal_target = Eigen::VectorXd::Zero(4);  ///< delta_des, rad (size N)
+  double stepper_target = -90.0 * att::kDeg;      ///< theta_z,des, rad (P1 Table 3)
+  AvoidanceParams avoidance;                      ///< SR/SDA alpha (P2 eq. 61, 85-87); h_ref/n_ref from the cluster
+  VscmgSteeringParams vscmg;                      ///< vscmg_weighted only (P1 Table 2)
+  double gimbal_rate_max = 50.0 * att::kDeg;      ///< delta_dot_th of P1 eq. 87, rad/s
+  double stepper_rate_max = 50.0 * att::kDeg;     ///< theta_z_dot_sat, rad/s (P1 Table 1)
+  double stepper_angle_min = -180.0 * att::kDeg;  ///< theta_z lower limit, rad (P1 Table 1)
+  double stepper_angle_max = 180.0 * att::kDeg;   ///< theta_z upper limit, rad (P1 Table 1)
+  std::vector<AttitudeTargetData> targets;        ///< scheduled targets (any order); none: commands stay zero
+  double dt_s = 0.01;                             ///< control step, s (for theta_z_ddot)
+};
+
+/// Reads run.dt_s, cluster.*, controller.{kp, kw, steering, null_motion.{kappa, gamma,
+/// gimbal_target_deg, stepper_target_deg}, avoidance.{lambda0, mu, rule: eq61 | eq87,
+/// k_sigma}, vscmg.{zeta, w_rw0, w_cmg, rho, g_rw, g_cmg, omega_des_rad_s},
+/// gimbal_rate_max_deg_s, stepper_rate_max_deg_s, stepper_angle_limits_deg,
+/// targets: [{t_s, euler321_deg: [r, p, y]} | {t_s, q: [4]}]}.
+/// Problems are recorded on the document.
+ControllerParams loadControllerParams(const hil::config::Node& root);
+
+/// Attitude quaternion of 3-2-1 Euler angles [roll, pitch, yaw], rad: q = qz(yaw) qy(pitch) qx(roll).
+Eigen::Vector4d quat_from_euler321(const Eigen::Vector3d& rpy);
+
+}  // namespace hil::controller

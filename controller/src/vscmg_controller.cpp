@@ -1,0 +1,142 @@
+#include "hil/controller/vscmg_controller.hpp"
+
+#include "hil/controller/steering.hpp"
+#include "hil/core/attitude.hpp"
+#include "hil/core/format.hpp"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace hil::controller {
+
+namespace {
+
+using core::num;
+using core::vec;
+
+[[noreturn]] void refuse(const std::string& what) {
+  throw std::invalid_argument("VscmgController: " + what);
+}
+
+const ControllerParams& checked(const ControllerParams& p) {
+  core::validate(p.cluster, "VscmgController");
+  const int n = p.cluster.count;
+  const auto& v = p.vscmg;
+  if (p.steering != Steering::kVscmgWeighted)
+    refuse(std::string("steering must be vscmg_weighted, got ") + steering_name(p.steering));
+  if (!(p.kp >= 0.0) || !std::isfinite(p.kp)) refuse("kp must be >= 0 N m, got " + num(p.kp));
+  if (!(p.kw >= 0.0) || !std::isfinite(p.kw)) refuse("kw must be >= 0 N m s/rad, got " + num(p.kw));
+  if (!(v.zeta >= 0.0) || !std::isfinite(v.zeta)) refuse("vscmg.zeta must be >= 0, got " + num(v.zeta));
+  if (!(v.w_rw0 > 0.0) || !std::isfinite(v.w_rw0)) refuse("vscmg.w_rw0 must be > 0, got " + num(v.w_rw0));
+  if (!(v.w_cmg > 0.0) || !std::isfinite(v.w_cmg)) refuse("vscmg.w_cmg must be > 0, got " + num(v.w_cmg));
+  if (!(v.rho >= 0.0) || !std::isfinite(v.rho)) refuse("vscmg.rho must be >= 0 1/s, got " + num(v.rho));
+  if (!(v.g_rw >= 0.0 && v.g_rw <= 1.0)) refuse("vscmg.g_rw must be in [0, 1], got " + num(v.g_rw));
+  if (!(v.g_cmg >= 0.0 && v.g_cmg <= 1.0)) refuse("vscmg.g_cmg must be in [0, 1], got " + num(v.g_cmg));
+  if (v.omega_des.size() != 0 && v.omega_des.size() != n)
+    refuse("vscmg.omega_des needs " + std::to_string(n) + " entries, got " + std::to_string(v.omega_des.size()));
+  if (!v.omega_des.allFinite()) refuse("vscmg.omega_des must be finite, got " + vec(v.omega_des));
+  if (p.gimbal_target.size() != n)
+    refuse("gimbal_target needs " + std::to_string(n) + " entries, got " + std::to_string(p.gimbal_target.size()));
+  if (!p.gimbal_target.allFinite()) refuse("gimbal_target must be finite, got " + vec(p.gimbal_target));
+  if (!(p.gimbal_rate_max > 0.0) || !std::isfinite(p.gimbal_rate_max))
+    refuse("gimbal_rate_max must be > 0 rad/s, got " + num(p.gimbal_rate_max));
+  if (!(p.dt_s > 0.0) || !std::isfinite(p.dt_s)) refuse("dt_s must be > 0 s, got " + num(p.dt_s));
+  for (std::size_t i = 0; i < p.targets.size(); ++i)
+    if (!TargetSchedule::usable(p.targets[i]))
+      refuse("targets[" + std::to_string(i) + "] needs a finite time and a non-zero quaternion, got t " +
+             num(p.targets[i].t_from_s) + " s, q " + vec(p.targets[i].q_des));
+  return p;
+}
+
+}  // namespace
+
+Eigen::Matrix3Xd vscmg_c0(const core::GcmgCluster& c, const Eigen::VectorXd& delta) {
+  return c.spin_axes(delta) * c.params().wheel_inertia;  // P1 eq. 13
+}
+
+Eigen::Matrix3Xd vscmg_c1(const core::GcmgCluster& c, const Eigen::VectorXd& delta,
+                          const Eigen::VectorXd& omega_wheel, const Eigen::Vector3d& omega_C) {
+  const Eigen::Matrix3Xd s = c.spin_axes(delta);
+  const Eigen::Matrix3Xd& g = c.gimbal_axes();
+  Eigen::Matrix3Xd c1(3, c.count());
+  for (int i = 0; i < c.count(); ++i)  // P1 eq. 14: t_i J_s (Omega_i + omega_s_i)
+    c1.col(i) = g.col(i).cross(s.col(i)) * (c.params().wheel_inertia * (omega_wheel[i] + s.col(i).dot(omega_C)));
+  return c1;
+}
+
+VscmgController::VscmgController(const ControllerParams& p) : p_(checked(p)), cluster_(p.cluster) {
+  if (p_.vscmg.omega_des.size() == 0) p_.vscmg.omega_des = Eigen::VectorXd::Constant(p_.cluster.count, p_.cluster.wheel_speed);
+  for (const auto& t : p_.targets) set_target(t);
+}
+
+void VscmgController::set_target(const AttitudeTargetData& t) { targets_.set(t); }
+
+ActuatorCommandData VscmgController::compute(const PlantStateData& s, ControllerStatusData* status) {
+  const int n = cluster_.count();
+  ActuatorCommandData cmd;
+  cmd.step = s.step;
+  cmd.t_s = s.t_s;
+  cmd.gimbal_rate_cmd = Eigen::VectorXd::Zero(n);
+  cmd.wheel_speed_cmd = s.wheel_speed.size() == n && s.wheel_speed.allFinite() ? s.wheel_speed : p_.vscmg.omega_des;
+  ControllerStatusData st;
+  st.step = s.step;
+  st.t_s = s.t_s;
+  const auto finish = [&] {
+    if (status) *status = st;
+    return cmd;
+  };
+  const bool valid = s.gimbal_angle.size() == n && s.gimbal_angle.allFinite() && s.wheel_speed.size() == n &&
+                     s.wheel_speed.allFinite() && s.q_BN.allFinite() && s.q_BN.norm() > 1e-9 &&
+                     s.omega_B.allFinite() && std::isfinite(s.stepper_angle) && std::isfinite(s.t_s);
+  if (!valid) {
+    st.invalid_state = true;
+    return finish();
+  }
+  const Eigen::VectorXd& delta = s.gimbal_angle;
+  const Eigen::VectorXd& Om = s.wheel_speed;
+  const Eigen::Matrix3d Rz = core::Rz(s.stepper_angle);  // zero for a VSCMG cluster
+  const Eigen::Vector3d w = s.omega_B;
+  Eigen::MatrixXd R(3, 2 * n);
+  const Eigen::Matrix3Xd C1 = Rz * vscmg_c1(cluster_, delta, Om, Rz.transpose() * w);
+  R << Rz * vscmg_c0(cluster_, delta), C1;  // P1 eq. 20
+  const double m = core::manipulability(C1);  // P1 eq. 25
+  Eigen::VectorXd wdiag(2 * n);
+  wdiag << Eigen::VectorXd::Constant(n, p_.vscmg.w_rw0 * std::exp(-p_.vscmg.zeta * m)),  // P1 eq. 23
+      Eigen::VectorXd::Constant(n, p_.vscmg.w_cmg);
+  SteeringStatus ss;
+  const Eigen::MatrixXd Rp = weighted_inverse(R, wdiag, &ss);  // P1 eq. 24
+  st.sigma_min = ss.sigma_min;
+  st.manipulability_R = ss.manipulability;
+  st.manipulability_A = m;
+  st.damped_inverse = ss.damped_inverse;
+
+  const AttitudeTargetData* tgt = targets_.active(s.t_s);
+  if (!tgt) return finish();  // before the first target: wheel speeds held, gimbals still
+
+  const Eigen::Vector4d qe = att::error(tgt->q_des, s.q_BN);  // P1 eq. 18
+  const Eigen::Vector3d Tc = p_.kp * qe.tail<3>() + p_.kw * w;  // P1 eq. 17
+  st.attitude_error_B = qe.tail<3>();
+  st.torque_cmd_B = Tc;
+  const Eigen::Vector3d h = Rz * (cluster_.spin_axes(delta) * (p_.cluster.wheel_inertia * Om));
+  const Eigen::Vector3d b = Tc - w.cross(h);
+
+  Eigen::VectorXd e(2 * n), g(2 * n);
+  e << Om - p_.vscmg.omega_des, delta - p_.gimbal_target;  // P1 eq. 28-29
+  g << Eigen::VectorXd::Constant(n, p_.vscmg.g_rw), Eigen::VectorXd::Constant(n, p_.vscmg.g_cmg);  // eq. 27
+  Eigen::VectorXd pdot = Rp * b;
+  pdot += null_motion(R, Rp, p_.vscmg.rho, g, e);  // P1 eq. 26
+  if (ss.invalid || !pdot.allFinite()) {
+    st.invalid_state = true;
+    return finish();
+  }
+  Eigen::VectorXd gr = pdot.tail(n);
+  st.gimbal_rate_saturated = saturate_common(gr, p_.gimbal_rate_max);  // P1 eq. 87
+  cmd.gimbal_rate_cmd = gr;
+  cmd.wheel_speed_cmd = Om + pdot.head(n) * p_.dt_s;
+  return finish();
+}
+
+}  // namespace hil::controller

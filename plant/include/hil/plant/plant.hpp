@@ -1,0 +1,129 @@
+// Plant model library: the abstract plant every service and tool drives, its datasheet
+// and the factory that picks a model from the configuration.
+//
+// Models (cluster.type x plant.fidelity):
+//   gcmg  + reduced    GcmgPlant: P1 section 2.2 (eq. 32-35), the spine's model, unchanged
+//   gcmg  + full_order ClusterPlant with the stepper and gimbal-frame inertias
+//   vscmg + any        ClusterPlant, variable wheel speeds (P1 section 2.1, eq. 1-15)
+//   sgcmg + any        ClusterPlant, constant wheel speeds, no stepper
+// reduced: each CMG is its wheel's relative momentum J_s Omega s only (P1 eq. 30-33,
+// the "J_s >> J_t, J_g" assumption of P1 eq. 19). full_order: the CMG inertias I_s, I_t,
+// I_g of the wheel and gimbal frame take part (P2 eq. 9-16, 30-35; P1 eq. 1, 8-10).
+// Optional constant disturbance torque and sensor models (sensors.hpp) for every model.
+// No DDS, no I/O; loadPlantParams() only reads the configuration tree.
+#pragma once
+
+#include "hil/config/config.hpp"
+#include "hil/core/cluster.hpp"
+#include "hil/core/types.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace hil::plant {
+
+/// Integration scheme of the plant.
+enum class Integrator {
+  kRk4,       ///< classic RK4 over the state, renormalised q (physics default)
+  kEulerExp,  ///< P1's scheme: explicit Euler on the dynamics and angles, P1 eq. 86 on q with the updated omega
+};
+
+/// How much of each CMG's inertia the dynamics carry (plant.fidelity).
+enum class Fidelity {
+  kReduced,    ///< reduced: wheel momentum J_s Omega s only (P1 eq. 30-35)
+  kFullOrder,  ///< full_order: + I_s s s^T + I_t t t^T + I_g g g^T and I_g delta_dot g (P2 eq. 16, 33)
+};
+
+/// VSCMG wheel speed bookkeeping (plant.vscmg_wheel_model).
+enum class WheelModel {
+  kPhysical,          ///< physical: the wheels keep the speed they reach; momentum is conserved
+  /// paper_replication: P1's VSCMG figures. Each step the wheel speeds restart from
+  /// Omega_des (cluster.wheel_speed_rad_s) without any reaction on the body, then change
+  /// by Omega_dot_k dt: Omega_{k+1} = Omega_des + Omega_dot_k dt (DESIGN errata). NOT
+  /// momentum-conserving; for comparison with P1 Figures 5-6 and Table 4 only.
+  kPaperReplication,
+};
+
+/// Optional sensor models (plant.sensors); all zero and disabled by default.
+struct SensorParams {
+  bool enabled = false;                      ///< publish measured attitude and rate
+  double attitude_noise_rad = 0.0;           ///< attitude sensor noise, rad (1 sigma per axis, small rotation)
+  double gyro_noise_rad_s = 0.0;             ///< gyro white noise, rad/s (1 sigma per axis, per sample)
+  Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();  ///< constant gyro bias, body frame, rad/s
+  std::uint64_t seed = 1;                    ///< random seed: the same seed gives the same readings
+};
+
+/// Plant datasheet. Defaults are the P1 GCMG case (Tables 1 and 3).
+struct PlantParams {
+  core::ClusterParams cluster;                                  ///< cluster type, geometry and inertias
+  Eigen::Matrix3d inertia_B = Eigen::Matrix3d::Identity();      ///< spacecraft inertia J in B without the CMGs' own central inertias, kg m^2 (P1: diag 1)
+  Eigen::Vector4d q0_BN{1, 0, 0, 0};                            ///< initial attitude, scalar-first (P1 q_ini)
+  Eigen::Vector3d omega0_B = Eigen::Vector3d::Zero();           ///< initial body rate, rad/s
+  Eigen::VectorXd gimbal_angle0 =                               ///< initial gimbal angles delta, rad (size N)
+      (Eigen::VectorXd(4) << -70.0, 0.0, 75.0, 0.0).finished() * att::kDeg;  // P1 Table 1
+  double stepper_angle0 = 0.0;                                  ///< initial theta_z, rad (gcmg only)
+  Integrator integrator = Integrator::kRk4;                     ///< integration scheme
+  int substeps = 1;                                             ///< integration substeps per plant step, -
+  double dt_s = 0.01;                                           ///< plant step, s (P1 Table 1)
+  double duration_s = 20.0;                                     ///< run length, s; state().final_sample at the last step (<= 0: never)
+  Fidelity fidelity = Fidelity::kReduced;                       ///< CMG inertias in the dynamics or not
+  WheelModel vscmg_wheel_model = WheelModel::kPhysical;         ///< vscmg: physical or P1 paper replication
+  Eigen::Vector3d disturbance_torque_N = Eigen::Vector3d::Zero();  ///< constant external torque, INERTIAL frame N, N m
+  SensorParams sensors;                                         ///< optional measured attitude/rate
+};
+
+/// Reads run.dt_s, run.duration_s, cluster.* (core::loadClusterParams),
+/// spacecraft.{inertia_kgm2 (3 diagonal or 9 row-major), q0, omega0_deg_s,
+/// disturbance_torque_Nm (inertial frame)}, initial.{gimbal_deg, stepper_deg},
+/// plant.{integrator, substeps, fidelity (reduced | full_order), vscmg_wheel_model
+/// (physical | paper_replication), sensors: {attitude_noise_rad, gyro_noise_rad_s,
+/// gyro_bias_rad_s, seed}}. Problems are recorded on the document with the key and
+/// the numbers (a singular, non-symmetric or non-positive inertia, ...).
+PlantParams loadPlantParams(const hil::config::Node& root);
+
+/// Throws std::invalid_argument naming the field and the numbers if `p` is unusable
+/// for any model (non-symmetric, singular, non-positive or non-physical inertia,
+/// gimbal vector of the wrong size, non-unit q0, bad dt/substeps, bad sensors, ...).
+/// `where` prefixes the message.
+void validate(const PlantParams& p, const char* where);
+
+/// A spacecraft with a CMG cluster, driven by the measured actuator state. Holds the
+/// state at step k. Only the constructor throws; the loop never does.
+class Plant {
+ public:
+  virtual ~Plant() = default;
+
+  virtual const PlantParams& params() const = 0;
+  virtual const core::GcmgCluster& cluster() const = 0;
+
+  /// State at the current step k (t_s = k dt, computed; h_cluster_B is the cluster's
+  /// momentum in B; measured fields filled when sensors are enabled).
+  virtual const PlantStateData& state() const = 0;
+
+  /// Integrates over dt with these gimbal and stepper rates held and the wheels going
+  /// linearly to `wheel_speed` (vscmg; size N, or empty: unchanged). Never throws;
+  /// ignores inputs of the wrong size, non-finite inputs or dt <= 0.
+  virtual void advance(const Eigen::VectorXd& gimbal_rate, double stepper_rate, double dt,
+                       const Eigen::VectorXd& wheel_speed = Eigen::VectorXd()) = 0;
+
+  /// Overwrites the actuator positions with measured ones (wrong size/non-finite: ignored).
+  virtual void sync_actuators(const Eigen::VectorXd& gimbal_angle, double stepper_angle) = 0;
+
+  /// Lockstep step: a.step must equal state().step, sizes N, all finite (vscmg: also
+  /// wheel_speed of size N, > 0). Integrates over dt on the achieved rates and speeds,
+  /// takes the measured positions at the END of the interval and k -> k+1. On a bad
+  /// `a`: returns false with the reason in *why, state unchanged.
+  virtual bool step(const ActuatorStateData& a, std::string* why = nullptr) = 0;
+
+  /// Total angular momentum in the inertial frame, C_NB(q) H_B, N m s (invariant tests).
+  virtual Eigen::Vector3d inertial_momentum() const = 0;
+};
+
+/// The model for `p` (see the table at the top). Throws std::invalid_argument naming
+/// the field and the numbers if `p` is unusable.
+std::unique_ptr<Plant> make_plant(const PlantParams& p);
+
+}  // namespace hil::plant

@@ -1,0 +1,151 @@
+#include "hil/plant/plant.hpp"
+
+#include "hil/core/attitude.hpp"
+#include "hil/core/format.hpp"
+#include "hil/plant/cluster_plant.hpp"
+#include "hil/plant/gcmg_plant.hpp"
+#include "hil/plant/sensors.hpp"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hil::plant {
+
+namespace {
+
+using core::num;
+using core::vec;
+
+// Why a spacecraft inertia cannot be used, or "" (shared by the loader and validate()).
+std::string inertia_problem(const Eigen::Matrix3d& J) {
+  if (!J.allFinite()) return "must be finite, got " + vec(J);
+  const double scale = J.cwiseAbs().maxCoeff();
+  if ((J - J.transpose()).cwiseAbs().maxCoeff() > 1e-9 * std::max(scale, 1e-300))
+    return "must be symmetric, got " + vec(J) + " (row-major)";
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(J);
+  const Eigen::Vector3d m = es.eigenvalues();  // ascending
+  if (std::abs(m[0]) <= 1e-12 * std::max(scale, 1e-300))
+    return "is singular (det " + num(J.determinant()) + "), principal moments " + vec(m) + " kg m^2";
+  if (!(m[0] > 0.0)) return "must be positive definite, principal moments " + vec(m) + " kg m^2";
+  // A rigid body's principal moments obey the triangle inequality.
+  if (m[2] > (m[0] + m[1]) * (1.0 + 1e-9))
+    return "principal moments " + vec(m) + " kg m^2 violate the triangle inequality J3 <= J1 + J2";
+  return "";
+}
+
+}  // namespace
+
+void validate(const PlantParams& p, const char* where) {
+  const auto refuse = [where](const std::string& what) {
+    throw std::invalid_argument(std::string(where) + ": " + what);
+  };
+  core::validate(p.cluster, where);
+  const std::string jp = inertia_problem(p.inertia_B);
+  if (!jp.empty()) refuse("inertia_B " + jp);
+  const int n = p.cluster.count;
+  if (p.gimbal_angle0.size() != n)
+    refuse("gimbal_angle0 needs " + std::to_string(n) + " entries (cluster.count), got " +
+           std::to_string(p.gimbal_angle0.size()));
+  if (!p.gimbal_angle0.allFinite()) refuse("gimbal_angle0 must be finite, got " + vec(p.gimbal_angle0));
+  if (!std::isfinite(p.stepper_angle0)) refuse("stepper_angle0 must be finite, got " + num(p.stepper_angle0));
+  if (!p.q0_BN.allFinite() || std::abs(p.q0_BN.norm() - 1.0) > 1e-6)
+    refuse("q0_BN must be a unit quaternion, got " + vec(p.q0_BN) + " (norm " + num(p.q0_BN.norm()) + ")");
+  if (!p.omega0_B.allFinite()) refuse("omega0_B must be finite, got " + vec(p.omega0_B));
+  if (!(p.dt_s > 0.0) || !std::isfinite(p.dt_s)) refuse("dt_s must be > 0 s, got " + num(p.dt_s));
+  if (p.substeps < 1 || p.substeps > 100000)
+    refuse("substeps must be in [1, 100000], got " + std::to_string(p.substeps));
+  if (!std::isfinite(p.duration_s)) refuse("duration_s must be finite, got " + num(p.duration_s));
+  if (!p.disturbance_torque_N.allFinite())
+    refuse("disturbance_torque_N must be finite, got " + vec(p.disturbance_torque_N));
+  const SensorParams& s = p.sensors;
+  if (!(s.attitude_noise_rad >= 0.0) || !std::isfinite(s.attitude_noise_rad))
+    refuse("sensors.attitude_noise_rad must be >= 0 rad, got " + num(s.attitude_noise_rad));
+  if (!(s.gyro_noise_rad_s >= 0.0) || !std::isfinite(s.gyro_noise_rad_s))
+    refuse("sensors.gyro_noise_rad_s must be >= 0 rad/s, got " + num(s.gyro_noise_rad_s));
+  if (!s.gyro_bias_rad_s.allFinite())
+    refuse("sensors.gyro_bias_rad_s must be finite, got " + vec(s.gyro_bias_rad_s));
+}
+
+PlantParams loadPlantParams(const hil::config::Node& root) {
+  PlantParams p;
+  p.cluster = core::loadClusterParams(root);
+  const auto run = root.child("run");
+  p.dt_s = run.number("dt_s", 0.01, {1e-6, 10.0}, "s");
+  p.duration_s = run.number("duration_s", 20.0, {0.0, 1e9}, "s");
+
+  const auto sc = root.child("spacecraft");
+  const std::vector<double> j = sc.numbers("inertia_kgm2", {1.0, 1.0, 1.0}, 3, 9, {-1e9, 1e9}, "kg m^2");
+  if (j.size() == 3) {
+    p.inertia_B = Eigen::Vector3d(j[0], j[1], j[2]).asDiagonal();
+  } else if (j.size() == 9) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) p.inertia_B(r, c) = j[3 * r + c];
+  } else {
+    sc.fail("inertia_kgm2", "3 (diagonal) or 9 (row-major) numbers", std::to_string(j.size()) + " numbers");
+  }
+  if (j.size() == 3 || j.size() == 9) {
+    const std::string jp = inertia_problem(p.inertia_B);
+    if (!jp.empty()) {
+      sc.fail("inertia_kgm2", "a symmetric positive definite inertia (rigid body)", vec(p.inertia_B) + " " + jp);
+      p.inertia_B = Eigen::Matrix3d::Identity();  // constructible; the document carries the refusal
+    }
+  }
+  const Eigen::VectorXd q0 = sc.vector("q0", Eigen::Vector4d(1, 0, 0, 0), {-1.0, 1.0});
+  if (q0.size() == 4) {
+    if (std::abs(q0.norm() - 1.0) > 1e-6)
+      sc.fail("q0", "a unit quaternion (norm 1 +- 1e-6)", "norm " + num(q0.norm()));
+    else
+      p.q0_BN = q0 / q0.norm();
+  }
+  const Eigen::VectorXd w0 = sc.vector("omega0_deg_s", Eigen::Vector3d::Zero(), {-1e4, 1e4}, "deg/s");
+  if (w0.size() == 3) p.omega0_B = w0 * att::kDeg;
+  const Eigen::VectorXd tau = sc.vector("disturbance_torque_Nm", Eigen::Vector3d::Zero(), {-1e3, 1e3}, "N m");
+  if (tau.size() == 3) p.disturbance_torque_N = tau;
+
+  const auto ini = root.child("initial");
+  const int n = p.cluster.count;
+  const Eigen::VectorXd g0 = ini.vector("gimbal_deg", static_cast<std::size_t>(n), {-1e4, 1e4}, "deg");
+  if (g0.size() == n) p.gimbal_angle0 = g0 * att::kDeg;
+  p.stepper_angle0 = ini.number("stepper_deg", 0.0, {-1e4, 1e4}, "deg") * att::kDeg;
+  if (!p.cluster.has_stepper() && p.stepper_angle0 != 0.0)
+    ini.fail("stepper_deg", std::string("0 (cluster.type ") + core::to_string(p.cluster.type) + " has no stepper)",
+             num(p.stepper_angle0 / att::kDeg));
+
+  const auto pl = root.optional_child("plant");
+  const std::string integ = pl.choice("integrator", "rk4", {"rk4", "euler_exp"});
+  p.integrator = integ == "euler_exp" ? Integrator::kEulerExp : Integrator::kRk4;
+  p.substeps = static_cast<int>(pl.integer("substeps", 1, {1, 100000}));
+  const std::string fid = pl.choice("fidelity", "reduced", {"reduced", "full_order"});
+  p.fidelity = fid == "full_order" ? Fidelity::kFullOrder : Fidelity::kReduced;
+  const std::string wm = pl.choice("vscmg_wheel_model", "physical", {"physical", "paper_replication"});
+  p.vscmg_wheel_model = wm == "paper_replication" ? WheelModel::kPaperReplication : WheelModel::kPhysical;
+  if (p.vscmg_wheel_model == WheelModel::kPaperReplication && p.cluster.type != core::ClusterType::kVscmg)
+    pl.fail("vscmg_wheel_model", "physical unless cluster.type is vscmg", "'paper_replication'");
+
+  if (pl.has("sensors")) {
+    const auto se = pl.child("sensors");
+    p.sensors.enabled = true;
+    p.sensors.attitude_noise_rad = se.number("attitude_noise_rad", 0.0, {0.0, 1.0}, "rad");
+    p.sensors.gyro_noise_rad_s = se.number("gyro_noise_rad_s", 0.0, {0.0, 10.0}, "rad/s");
+    const Eigen::VectorXd b = se.vector("gyro_bias_rad_s", Eigen::Vector3d::Zero(), {-10.0, 10.0}, "rad/s");
+    if (b.size() == 3) p.sensors.gyro_bias_rad_s = b;
+    p.sensors.seed = static_cast<std::uint64_t>(se.integer("seed", 1, {0.0, 9007199254740992.0}));
+  }
+  return p;
+}
+
+std::unique_ptr<Plant> make_plant(const PlantParams& p) {
+  std::unique_ptr<Plant> model;
+  if (p.cluster.type == core::ClusterType::kGcmg && p.fidelity == Fidelity::kReduced)
+    model = std::make_unique<GcmgPlant>(p);  // the spine's model: P1 runs stay bit-identical
+  else
+    model = std::make_unique<ClusterPlant>(p);
+  if (p.sensors.enabled) return std::make_unique<SensedPlant>(std::move(model));
+  return model;
+}
+
+}  // namespace hil::plant
