@@ -3,3 +3,5 @@ if(HIL_WITH_DDS)
   add_subdirectory(runner)
   add_subdirectory(hil)
 endif()
+# Emulated drives for the gateway's modbus backend (no DDS).
+add_subdirectory(drive_sim)

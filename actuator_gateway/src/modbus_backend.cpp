@@ -164,12 +164,15 @@ bool ModbusDriveBackend::read_feedback(Drive& d, double dt, bool first) {
   const RegisterObject* objs[] = {&l.statusword, &l.error_code, &l.actual_position, &l.actual_velocity,
                                   d.kind == Kind::kStepper ? &l.demand_position : nullptr};
   int lo = 0x10000, hi = -1;
+  std::vector<const RegisterObject*> present;
   for (const auto* o : objs)
     if (o && o->address >= 0) {
+      present.push_back(o);
       lo = std::min(lo, o->address);
       hi = std::max(hi, o->address + o->words - 1);
     }
-  // One request when the objects sit close together (the usual vendor layout), else one each.
+  std::sort(present.begin(), present.end(),
+            [](const RegisterObject* a, const RegisterObject* b) { return a->address < b->address; });
   std::vector<std::uint16_t> regs(static_cast<std::size_t>(hi - lo + 1));
   auto read = [&](int addr, int count, std::uint16_t* dst) {
     modbus_set_slave(ctx_, d.unit);
@@ -183,11 +186,15 @@ bool ModbusDriveBackend::read_feedback(Drive& d, double dt, bool first) {
     }
     return true;
   };
-  if (hi - lo < 64) {
-    if (!read(lo, hi - lo + 1, regs.data())) return false;
-  } else {
-    for (const auto* o : objs)
-      if (o && o->address >= 0 && !read(o->address, o->words, regs.data() + (o->address - lo))) return false;
+  // One request per run of adjacent objects: a drive may refuse to read the gaps.
+  for (std::size_t i = 0; i < present.size();) {
+    const int start = present[i]->address;
+    int end = start + present[i]->words;
+    std::size_t j = i + 1;
+    while (j < present.size() && present[j]->address == end && end - start + present[j]->words <= 125)
+      end += present[j++]->words;
+    if (!read(start, end - start, regs.data() + (start - lo))) return false;
+    i = j;
   }
   auto value = [&](const RegisterObject& o) { return decode(o, l.word_order, regs.data() + (o.address - lo)); };
 

@@ -17,3 +17,9 @@ hil_test(test_realtime SOURCES test_realtime.cpp LIBS hil::runner yaml-cpp
   PROPERTIES TIMEOUT 150 LABELS integration RUN_SERIAL TRUE)
 target_compile_definitions(test_realtime PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_realtime hil hil-plant hil-controller hil-gateway)
+
+# The gateway against hil-drive-sim over Modbus TCP on 127.0.0.1 (domains 120-139, ports 15120-15139).
+hil_test(test_gateway_modbus SOURCES test_gateway_modbus.cpp LIBS hil::runner hil::dds hil::convert hil::gateway yaml-cpp
+  PROPERTIES TIMEOUT 120 LABELS integration)
+target_compile_definitions(test_gateway_modbus PRIVATE ${HIL_IT_DEFS})
+add_dependencies(test_gateway_modbus hil hil-plant hil-controller hil-gateway hil-drive-sim)

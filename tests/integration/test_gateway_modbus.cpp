@@ -1,0 +1,127 @@
+// The gateway's modbus backend for real: Modbus TCP on 127.0.0.1 against hil-drive-sim.
+// Domains 120-129, ports 15120-15129.
+#include "test_gateway_helpers.hpp"
+
+#include "hil/config/config.hpp"
+#include "hil/gateway/drive_map.hpp"
+#include "hil/gateway/params.hpp"
+
+#include <cmath>
+#include <set>
+
+namespace hil::test {
+namespace {
+
+constexpr double kMicrostepDeg = 1.8 / 256.0;
+
+gateway::GatewayParams params_of(const std::string& file) {
+  const auto doc = config::Document::load(file);
+  return gateway::loadGatewayParams(doc.root());
+}
+
+// The P1 GCMG case, lockstep, three processes, gateway on Modbus TCP drives: the same
+// result as the sim backend within the stepper's microstep (and far below it elsewhere).
+TEST(GatewayModbus, P1OverModbusTcpReproducesTheSimBackend) {
+  TempDir dir;
+  const auto file = modbus_scenario(dir, "mb.yaml", 15120);
+  auto drives = start_drive_sim(dir, file);
+  const auto mb = run(dir, {bin("hil"), "run", file, "--domain", "120", "--out", dir / "mb"}, 60, "mb");
+  ::kill(drives.pid, SIGTERM);
+  const auto ds = wait(dir, drives, "drives", 10);
+  ASSERT_EQ(mb.code, 0) << mb.err;
+  EXPECT_EQ(ds.code, 0) << ds.err;
+  const auto sim = run(dir, {bin("hil"), "run", source("scenarios/gcmg_roll90.yaml"), "--in-process", "--out", dir / "sim"}, 60, "sim");
+  ASSERT_EQ(sim.code, 0) << sim.err;
+
+  auto a = csv_columns(dir / "mb/timeseries.csv"), b = csv_columns(dir / "sim/timeseries.csv");
+  ASSERT_EQ(a["step"].size(), 2001u);
+  ASSERT_EQ(b["step"].size(), 2001u);
+  auto max_diff = [&](const std::string& col) {
+    double m = 0.0;
+    for (std::size_t k = 0; k < a[col].size(); ++k) m = std::max(m, std::abs(a[col][k] - b[col][k]));
+    return m;
+  };
+  // The stepper: at most one microstep apart at any step (a pulse rate register of
+  // 1 mHz can move a tie by one pulse).
+  EXPECT_LE(max_diff("theta_z_deg"), kMicrostepDeg * (1 + 1e-9));
+  // Attitude and gimbals: the register and encoder quantisation (1e-6 rad) stays far
+  // below the microstep.
+  for (const char* c : {"roll_deg", "pitch_deg", "yaw_deg", "gimbal_1_deg", "gimbal_2_deg", "gimbal_3_deg", "gimbal_4_deg"})
+    EXPECT_LT(max_diff(c), kMicrostepDeg) << c;
+  const auto s = summary(dir / "mb"), r = summary(dir / "sim");
+  EXPECT_NEAR(num(s, "max_abs_omega_deg_s", 0), num(r, "max_abs_omega_deg_s", 0), 0.01);
+  EXPECT_NEAR(num(s, "final_theta_z_deg"), num(r, "final_theta_z_deg"), kMicrostepDeg * (1 + 1e-9));
+
+  // What reached the drives: one cycle write per step, every write accepted, every
+  // gimbal velocity within the drive limit.
+  const auto p = params_of(file);
+  const auto log = drive_log(dir / "drives.csv");
+  std::size_t cycles = 0, velocities = 0;
+  for (const auto& w : log) {
+    EXPECT_TRUE(w.accepted) << w.object << " " << w.value << " at cycle " << w.cycle;
+    if (w.object == "cycle") ++cycles;
+    if (w.object == "target_velocity" && w.unit >= 1 && w.unit <= 4) {
+      ++velocities;
+      const gateway::DriveMap m(p.drive(w.unit - 1).map);
+      EXPECT_LE(std::abs(m.command_register_to_velocity(w.value)), p.drive(w.unit - 1).rate_max + 1e-6);
+    }
+  }
+  EXPECT_EQ(cycles, 2001u);  // steps 0..2000: the final state is answered too
+  EXPECT_GE(velocities, 4u * 2001u);
+}
+
+// A drive that stops answering (timeout) and a register the drive does not have
+// (Modbus exception) are faults: SAFE, with the drive and the register named.
+TEST(GatewayModbus, TimeoutAndExceptionAreFaultsNeverSilent) {
+  struct Case {
+    const char* name;
+    std::vector<std::pair<std::string, std::string>> edits;
+    const char* expect;
+    int domain, port;
+  };
+  const std::vector<Case> cases = {
+      {"timeout",
+       {{"  allowed_sources: [controller]", "  allowed_sources: [controller]\n  sim:\n    faults: {silent_drive: 3, silent_from_s: 0.1}"}},
+       "gimbal drive 3 (unit 3): reading", 121, 15121},
+      {"exception", {{"      error_code: {address: 0x603F}", "      error_code: {address: 0x5000}"}}, "Illegal data address", 122, 15122},
+  };
+  for (const auto& c : cases) {
+    TempDir dir;
+    const auto file = modbus_scenario(dir, "mb.yaml", c.port, c.edits);
+    // The emulator's drives do not have 0x5000: it serves the unedited layout.
+    const auto emu = std::string(c.name) == "exception" ? modbus_scenario(dir, "emu.yaml", c.port) : file;
+    auto drives = start_drive_sim(dir, emu);
+    ::setenv("HIL_DOMAIN_ID", std::to_string(c.domain).c_str(), 1);
+    auto pl = start(dir, {bin("hil-plant"), "--config", file}, "pl");
+    auto gw = start(dir, {bin("hil-gateway"), "--config", file}, "gw");
+    ::unsetenv("HIL_DOMAIN_ID");
+    FakeController ctl(c.domain);
+    ASSERT_TRUE(ctl.ready()) << c.name;
+    std::uint64_t last_step = 0;
+    for (int i = 0; i < 40; ++i) {
+      hil::PlantState m;
+      ASSERT_TRUE(ctl.states->take(m, std::chrono::seconds(10))) << c.name << ": plant stopped publishing";
+      ActuatorCommandData cmd;
+      cmd.step = last_step = m.header().step();
+      cmd.t_s = m.header().sim_time_s();
+      cmd.gimbal_rate_cmd = Eigen::Vector4d(0.1, 0.1, 0.1, 0.1);
+      ctl.send(cmd);
+    }
+    const auto got = ctl.drain();
+    ::kill(pl.pid, SIGTERM);
+    ::kill(gw.pid, SIGTERM);
+    ::kill(drives.pid, SIGTERM);
+    wait(dir, pl, "pl", 10);
+    wait(dir, gw, "gw", 10);
+    wait(dir, drives, "drives", 10);
+    ASSERT_FALSE(got.empty()) << c.name;
+    const auto& last = got.rbegin()->second;
+    EXPECT_TRUE(last.safe) << c.name;
+    EXPECT_TRUE(last.fault_bits & kFaultBackend) << c.name;
+    EXPECT_NE(last.safe_reason.find(c.expect), std::string::npos) << c.name << ": " << last.safe_reason;
+    EXPECT_GE(last_step, 39u);
+  }
+}
+
+}  // namespace
+}  // namespace hil::test
