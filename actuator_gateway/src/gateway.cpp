@@ -64,6 +64,7 @@ void Gateway::arm(double now_s) {
     armed_ = true;
     last_accept_s_ = now_s;
     clean_since_s_ = now_s;
+    released_s_ = now_s;
   }
 }
 
@@ -80,6 +81,8 @@ void Gateway::emergency_stop(bool engaged, const std::string& reason, double now
     estop_ = true;
     enter_safe(kFaultEstop, "emergency stop" + (reason.empty() ? std::string() : ": " + reason));
   } else {
+    // The hold-off counts from the release, as from any other cause's end.
+    if (estop_ && std::isfinite(now_s)) released_s_ = now_s;
     estop_ = false;
     rearm_ = true;
   }
@@ -157,7 +160,7 @@ ActuatorStateData Gateway::advance(double dt, double now_s) {
   // Leave SAFE once every cause is gone and the resume rule is met.
   bool awaiting = false;
   if (safe_ && !gap && !estop_ && backend_clean_ && has_command_) {
-    const double since = std::max(heard_since_s_, clean_since_s_);
+    const double since = std::max({heard_since_s_, clean_since_s_, released_s_});
     const bool go = p_.resume == ResumePolicy::kRearm ? rearm_ : now_s - since >= p_.resume_holdoff_s - 1e-12;
     if (go) {
       backend_->clear_faults();

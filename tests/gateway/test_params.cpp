@@ -140,3 +140,79 @@ TEST(gatewayParamsLoad, BadValuesAreRecordedWithTheirKeys) {
     EXPECT_THROW(doc.finish(), hil::config::ConfigError) << c.to;
   }
 }
+
+TEST(gatewayParamsLoad, PerDriveMappingModbusLayoutAndSafetyKeys) {
+  const std::string text = replaced(kMinimal, "  backend: sim\n", R"(  backend: modbus
+  resume: rearm
+  resume_holdoff_s: 0.5
+  allowed_sources: [controller, flight-computer]
+  gimbal_drives:
+    - {cmg: 2, sign: -1, zero_offset_deg: 1.5, gear_ratio: 50, encoder_counts_per_rev: 4096,
+       command_unit: rpm, command_lsb: 0.1, feedback_unit: deg_s, feedback_lsb: 0.1, unit_id: 7}
+    - {cmg: 1, encoder_counts_per_rev: 4096, command_lsb: 0.01, feedback_lsb: 0.01}
+    - {cmg: 3, encoder_counts_per_rev: 4096, command_lsb: 0.01, feedback_lsb: 0.01}
+    - {cmg: 4, encoder_counts_per_rev: 4096, command_lsb: 0.01, feedback_lsb: 0.01, rate_max_deg_s: 30}
+  modbus:
+    port: 15999
+    timeout_s: 0.02
+    layout:
+      word_order: low_first
+      target_velocity: {address: 0x2000, words: 2}
+      actual_velocity: {address: 8194, words: 2, signed: true}
+)") + "";
+  const std::string t2 = replaced(text, "    angle_limits_deg: [-180.0, 180.0]\n",
+                                  "    angle_limits_deg: [-180.0, 180.0]\n    command_lsb: 0.001\n    gear_ratio: 2\n");
+  const auto doc = Document::parse(t2, "drives.yaml");
+  const GatewayParams p = loadGatewayParams(doc.root());
+  for (const auto& i : doc.issues()) ADD_FAILURE() << i.str();
+  EXPECT_EQ(p.backend, "modbus");
+  EXPECT_EQ(p.resume, hil::gateway::ResumePolicy::kRearm);
+  EXPECT_DOUBLE_EQ(p.resume_holdoff_s, 0.5);
+  EXPECT_EQ(p.allowed_sources, (std::vector<std::string>{"controller", "flight-computer"}));
+  ASSERT_EQ(p.gimbal_drives.size(), 4u);
+  const auto d0 = p.drive(0);
+  EXPECT_EQ(d0.map.cmg, 1);
+  EXPECT_EQ(d0.map.sign, -1);
+  EXPECT_DOUBLE_EQ(d0.map.zero_offset, 1.5 * kDeg);
+  EXPECT_DOUBLE_EQ(d0.map.gear_ratio, 50.0);
+  EXPECT_EQ(d0.map.command_unit, hil::gateway::VelocityUnit::kRpm);
+  EXPECT_EQ(d0.map.feedback_unit, hil::gateway::VelocityUnit::kDegS);
+  EXPECT_EQ(d0.map.unit_id, 7);
+  EXPECT_DOUBLE_EQ(p.drive(3).rate_max, 30 * kDeg);
+  EXPECT_DOUBLE_EQ(p.drive(1).rate_max, 60 * kDeg);  // from gateway.gimbal
+  EXPECT_EQ(p.modbus.port, 15999);
+  EXPECT_EQ(p.modbus.layout.word_order, hil::gateway::WordOrder::kLowFirst);
+  EXPECT_EQ(p.modbus.layout.target_velocity.address, 0x2000);
+  EXPECT_EQ(p.modbus.layout.actual_velocity.address, 8194);
+  EXPECT_EQ(p.modbus.layout.controlword.address, 0x6040);  // default
+  EXPECT_DOUBLE_EQ(p.stepper.gear_ratio, 2.0);
+  EXPECT_DOUBLE_EQ(p.stepper.microstep_angle(), 1.8 * kDeg / 512);
+}
+
+TEST(gatewayParamsLoad, DriveMappingRefusalsNameTheDrive) {
+  struct Case {
+    const char* drives;
+    const char* key;
+  };
+  const Case cases[] = {
+      {"[{cmg: 1}, {cmg: 1}, {cmg: 3}, {cmg: 4}]", "gateway.gimbal_drives[1].cmg"},
+      {"[{cmg: 1}, {cmg: 2}, {cmg: 3}]", "gateway.gimbal_drives"},
+      {"[{cmg: 1, sign: 0}, {cmg: 2}, {cmg: 3}, {cmg: 4}]", "gateway.gimbal_drives[0].sign"},
+      {"[{cmg: 1, command_unit: counts_s}, {cmg: 2}, {cmg: 3}, {cmg: 4}]",
+       "gateway.gimbal_drives[0].encoder_counts_per_rev"},
+      {"[{cmg: 1, command_unit: furlongs}, {cmg: 2}, {cmg: 3}, {cmg: 4}]", "gateway.gimbal_drives[0].command_unit"},
+  };
+  for (const auto& c : cases) {
+    const auto doc = Document::parse(replaced(kMinimal, "  watchdog_s: 0.1\n",
+                                              std::string("  watchdog_s: 0.1\n  gimbal_drives: ") + c.drives + "\n"),
+                                     "bad.yaml");
+    loadGatewayParams(doc.root());
+    EXPECT_TRUE(has_key(doc, c.key)) << c.drives << ": no issue at " << c.key << "; "
+                                     << (doc.issues().empty() ? "" : doc.issues().front().str());
+  }
+  const auto doc = Document::parse(replaced(kMinimal, "  watchdog_s: 0.1\n",
+                                            "  watchdog_s: 0.1\n  modbus: {layout: {statusword: {address: 0x1FFFF}}}\n"),
+                                   "bad.yaml");
+  loadGatewayParams(doc.root());
+  EXPECT_TRUE(has_key(doc, "gateway.modbus.layout.statusword.address"));
+}
