@@ -6,7 +6,7 @@ namespace hil::runner {
 
 Record run_in_process(const Scenario& s) {
   const auto plant = plant::make_plant(s.plant);
-  controller::GcmgController ctrl(s.controller);
+  const auto ctrl = controller::make_controller(s.controller);
   gateway::Gateway gw(s.gateway);
   Record rec;
   const long n = s.run.steps();
@@ -15,7 +15,7 @@ Record run_in_process(const Scenario& s) {
     Row row;
     row.state = plant->state();
     row.state.final_sample = (k == n);
-    const ActuatorCommandData cmd = ctrl.compute(row.state, &row.status);
+    const ActuatorCommandData cmd = ctrl->compute(row.state, &row.status);
     row.has_status = true;
     rec.rows.push_back(row);
     if (k == n) break;
