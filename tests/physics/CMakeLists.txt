@@ -1,5 +1,5 @@
 hil_test(physics_tests
-  SOURCES test_p1_gcmg.cpp ideal_loop.cpp
+  SOURCES test_p1_gcmg.cpp ideal_loop.cpp test_p1_vscmg.cpp
   LIBS hil::plant hil::controller hil::config
 )
 target_compile_definitions(physics_tests PRIVATE
