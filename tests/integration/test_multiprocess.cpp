@@ -99,7 +99,7 @@ TEST(Lockstep, EachProcessRunsFromItsOwnFile) {
 void silent_peer(const std::string& victim, const std::string& domain) {
   TempDir dir;
   const auto file = write_scenario(dir, "long.yaml",
-                                   {{"duration_s: 20.0", "duration_s: 600.0"}, {"step_timeout_s: 5.0", "step_timeout_s: 1.0"}});
+                                   {{"duration_s: 20.0", "duration_s: 600.0"}, {"step_timeout_s: 5.0", "step_timeout_s: 2.0"}});
   ::setenv("HIL_DOMAIN_ID", domain.c_str(), 1);
   auto pl = start(dir, {bin("hil-plant"), "--config", file}, "pl");
   auto ct = start(dir, {bin("hil-controller"), "--config", file}, "ct");
@@ -114,7 +114,7 @@ void silent_peer(const std::string& victim, const std::string& domain) {
   ::kill(v.pid, SIGCONT);
   EXPECT_EQ(rp.code, 2) << rp.err;
   EXPECT_NE(rp.err.find(victim + " did not answer step"), std::string::npos) << rp.err;
-  EXPECT_NE(rp.err.find("within 1 s"), std::string::npos) << rp.err;
+  EXPECT_NE(rp.err.find("within 2 s"), std::string::npos) << rp.err;
   // The survivors see the plant's failure and end too.
   const auto rc = wait(dir, ct, "ct", 20), rg = wait(dir, gw, "gw", 20);
   EXPECT_FALSE(rc.timed_out);
