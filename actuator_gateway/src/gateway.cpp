@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -65,6 +66,7 @@ void Gateway::arm(double now_s) {
     last_accept_s_ = now_s;
     clean_since_s_ = now_s;
     released_s_ = now_s;
+    last_reset_s_ = -std::numeric_limits<double>::infinity();
   }
 }
 
@@ -159,6 +161,18 @@ ActuatorStateData Gateway::advance(double dt, double now_s) {
 
   // Leave SAFE once every cause is gone and the resume rule is met.
   bool awaiting = false;
+  if (safe_ && !gap && !estop_ && !backend_clean_ && has_command_) {
+    // A drive fault latches in the drive: once the resume rule would let the gateway
+    // go, ask for a fault reset (CiA 402), at most once per hold-off; resuming still
+    // waits for clean readouts and then the rule again.
+    const double since = std::max({heard_since_s_, released_s_, last_reset_s_});
+    const bool go = p_.resume == ResumePolicy::kRearm ? rearm_ : now_s - since >= p_.resume_holdoff_s - 1e-12;
+    if (go && now_s > last_reset_s_) {
+      backend_->clear_faults();
+      last_reset_s_ = now_s;
+    }
+    awaiting = true;
+  }
   if (safe_ && !gap && !estop_ && backend_clean_ && has_command_) {
     const double since = std::max({heard_since_s_, clean_since_s_, released_s_});
     const bool go = p_.resume == ResumePolicy::kRearm ? rearm_ : now_s - since >= p_.resume_holdoff_s - 1e-12;

@@ -390,6 +390,9 @@ GatewayParams loadGatewayParams(const Node& root) {
   p.sim_faults.slip_every = static_cast<int>(f.integer("slip_every", fd.slip_every, Range{1, 1e6}));
   p.sim_faults.freeze_from_s = f.number("freeze_from_s", fd.freeze_from_s, Range{-1.0, 1e9}, "s");
   p.sim_faults.frozen_drive = static_cast<int>(f.integer("frozen_drive", fd.frozen_drive + 1, Range{1, kMaxCmgs})) - 1;
+  p.sim_faults.error_from_s = f.number("error_from_s", fd.error_from_s, Range{-1.0, 1e9}, "s");
+  p.sim_faults.error_drive = static_cast<int>(f.integer("error_drive", fd.error_drive + 1, Range{1, kMaxCmgs})) - 1;
+  p.sim_faults.error_code = static_cast<int>(f.integer("error_code", fd.error_code, Range{1, 65535}));
 
   // Cross-field checks the reader cannot do key by key, reported in the user's degrees.
   if (lim.size() == 2 && !(lim[0] < lim[1]))

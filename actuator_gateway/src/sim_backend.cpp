@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace hil::gateway {
 
@@ -73,6 +74,10 @@ void SimDriveBackend::cycle(double dt) {
   }
   const SimFaults& f = p_.sim_faults;
   if (active(f.slip_from_s, t_)) stepper_.lose_steps(f.slip_every);
+  if (active(f.error_from_s, t_) && !error_done_) {
+    error_done_ = true;
+    error_latched_ = f.error_code;
+  }
 
   for (std::size_t i = 0; i < drives_.size(); ++i) {
     const int c = drives_[i].map.cmg;
@@ -95,6 +100,12 @@ void SimDriveBackend::cycle(double dt) {
     }
     out_.gimbal_rate(c) = mean;
     out_.gimbal_angle(c) = maps_[i].measure(angle_(c));
+  }
+  if (error_latched_) {
+    char code[16];
+    std::snprintf(code, sizeof code, "0x%04X", static_cast<unsigned>(error_latched_));
+    out_.fault_bits |= kFaultDriveError;
+    if (out_.fault.empty()) out_.fault = "gimbal drive " + std::to_string(f.error_drive + 1) + ": drive fault, error code " + code;
   }
   for (Eigen::Index c = 0; c < wheel_cmd_.size(); ++c) {
     wheels_[static_cast<std::size_t>(c)].step(wheel_cmd_(c), dt);

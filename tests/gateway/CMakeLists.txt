@@ -9,3 +9,8 @@ hil_test(gateway_config_tests
   LIBS hil::gateway hil::config
 )
 target_compile_definitions(gateway_config_tests PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# hil-drive-sim's bench (register banks, exceptions, lockstep stepping), no network.
+hil_test(drive_sim_tests
+  SOURCES test_drive_sim.cpp
+  LIBS hil::drive_sim
+)

@@ -177,3 +177,23 @@ TEST(gatewayDrives, EachDriveHasItsOwnCmgLimitAndQuantum) {
   ASSERT_FALSE(problems.empty());
   EXPECT_EQ(problems.front().str(), "expected each CMG moved by exactly one drive, got CMG 1 twice (gateway.gimbal_drives[3].cmg)");
 }
+
+TEST(gatewaySafe, DriveErrorLatchesUntilAFaultResetAfterTheHoldOff) {
+  GatewayParams p = params();
+  p.resume_holdoff_s = 0.05;
+  p.sim_faults.error_from_s = 0.095;  // from step 10 (simulated time sums dt)
+  p.sim_faults.error_drive = 1;
+  Loop l(p);
+  hil::ActuatorStateData s;
+  for (int i = 0; i < 11; ++i) s = l.step(0.2);
+  ASSERT_TRUE(s.safe);
+  EXPECT_TRUE(s.fault_bits & hil::kFaultDriveError);
+  EXPECT_EQ(s.safe_reason, "gimbal drive 2: drive fault, error code 0x7500");
+  // The hold-off since the command was heard has long passed: the reset goes out at
+  // once, the sim drive reads clean in that same cycle, and the hold-off runs again
+  // from there.
+  int safe_steps = 0;
+  for (int i = 0; i < 20 && l.gw.safe(); ++i, ++safe_steps) s = l.step(0.2);
+  EXPECT_FALSE(s.safe) << s.safe_reason;
+  EXPECT_EQ(safe_steps, 6);  // the reset and first clean readout, then 5 steps (0.05 s)
+}

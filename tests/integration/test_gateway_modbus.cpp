@@ -70,8 +70,8 @@ TEST(GatewayModbus, P1OverModbusTcpReproducesTheSimBackend) {
   EXPECT_GE(velocities, 4u * 2001u);
 }
 
-// A drive that stops answering (timeout) and a register the drive does not have
-// (Modbus exception) are faults: SAFE, with the drive and the register named.
+// A drive that stops answering (timeout), a register the drive does not have (Modbus
+// exception) and a drive's own error code are faults: SAFE, with the drive named.
 TEST(GatewayModbus, TimeoutAndExceptionAreFaultsNeverSilent) {
   struct Case {
     const char* name;
@@ -84,6 +84,9 @@ TEST(GatewayModbus, TimeoutAndExceptionAreFaultsNeverSilent) {
        {{"  allowed_sources: [controller]", "  allowed_sources: [controller]\n  sim:\n    faults: {silent_drive: 3, silent_from_s: 0.1}"}},
        "gimbal drive 3 (unit 3): reading", 121, 15121},
       {"exception", {{"      error_code: {address: 0x603F}", "      error_code: {address: 0x5000}"}}, "Illegal data address", 122, 15122},
+      {"drive_error",
+       {{"  allowed_sources: [controller]", "  allowed_sources: [controller]\n  sim:\n    faults: {error_drive: 2, error_from_s: 0.1, error_code: 29952}"}},
+       "gimbal drive 2 (unit 2): drive fault, error code 0x7500", 123, 15123},
   };
   for (const auto& c : cases) {
     TempDir dir;
@@ -98,7 +101,7 @@ TEST(GatewayModbus, TimeoutAndExceptionAreFaultsNeverSilent) {
     FakeController ctl(c.domain);
     ASSERT_TRUE(ctl.ready()) << c.name;
     std::uint64_t last_step = 0;
-    for (int i = 0; i < 40; ++i) {
+    for (int i = 0; i < 60; ++i) {
       hil::PlantState m;
       ASSERT_TRUE(ctl.states->take(m, std::chrono::seconds(10))) << c.name << ": plant stopped publishing";
       ActuatorCommandData cmd;
@@ -114,12 +117,16 @@ TEST(GatewayModbus, TimeoutAndExceptionAreFaultsNeverSilent) {
     wait(dir, pl, "pl", 10);
     wait(dir, gw, "gw", 10);
     wait(dir, drives, "drives", 10);
-    ASSERT_FALSE(got.empty()) << c.name;
-    const auto& last = got.rbegin()->second;
+    ASSERT_EQ(got.size(), 60u) << c.name;
+    const auto& last = got.at(30);
     EXPECT_TRUE(last.safe) << c.name;
-    EXPECT_TRUE(last.fault_bits & kFaultBackend) << c.name;
+    EXPECT_TRUE(last.fault_bits & (std::string(c.name) == "drive_error" ? kFaultDriveError : kFaultBackend)) << c.name;
     EXPECT_NE(last.safe_reason.find(c.expect), std::string::npos) << c.name << ": " << last.safe_reason;
-    EXPECT_GE(last_step, 39u);
+    EXPECT_EQ(last_step, 59u);
+    // A drive error clears with a fault reset once the hold-off has passed (0.2 s after
+    // the command was heard, so at 0.2 s; then 0.2 s of clean readouts): in command
+    // again by step 40. A drive that does not answer keeps the gateway SAFE.
+    EXPECT_EQ(got.at(59).safe, std::string(c.name) != "drive_error") << c.name << ": " << got.at(59).safe_reason;
   }
 }
 

@@ -197,6 +197,11 @@ void Bench::step(double dt) {
   const SimFaults& f = p_.sim_faults;
   if (active(f.slip_from_s, t_)) stepper_.lose_steps(f.slip_every);
   for (auto& [unit, d] : drives_) {
+    if (d.kind == Kind::kGimbal && d.index == f.error_drive && active(f.error_from_s, t_) && !error_done_) {
+      error_done_ = true;  // latched in the drive until a fault reset
+      d.error = static_cast<std::uint16_t>(f.error_code);
+      d.state = cia402::kFault;
+    }
     const bool on = enabled(d);
     switch (d.kind) {
       case Kind::kGimbal: {

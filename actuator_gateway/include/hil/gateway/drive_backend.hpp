@@ -74,6 +74,7 @@ class SimDriveBackend final : public DriveBackend {
   void write(const DriveSetpoints& s) override;
   void cycle(double dt) override;
   const DriveReadout& read() const override { return out_; }
+  void clear_faults() override { error_latched_ = 0; }
 
   /// True gimbal angles per CMG (not quantised), rad. For tests and diagnostics.
   const Eigen::VectorXd& gimbal_angle_true() const { return angle_; }
@@ -99,6 +100,8 @@ class SimDriveBackend final : public DriveBackend {
   double stepper_cmd_ = 0.0;   // rad/s
   Eigen::VectorXd angle_;      // true gimbal angles per CMG, rad
   double t_ = 0.0;
+  bool error_done_ = false;  // the injected error happened (once)
+  int error_latched_ = 0;    // its code until clear_faults()
   DriveReadout out_;
 };
 

@@ -110,6 +110,7 @@ class Gateway {
   bool backend_clean_ = true;    // the last readout had no fault
   double clean_since_s_ = 0.0;   // when the backend readouts became clean again
   double released_s_ = 0.0;      // when the last emergency stop was released
+  double last_reset_s_ = 0.0;    // last fault reset asked of the backend
   double heard_since_s_ = 0.0;   // first accepted command without a watchdog gap since
   double last_accept_s_ = 0.0;   // caller's clock; arming time before any command
   bool in_gap_ = true;           // no accepted command within watchdog_s

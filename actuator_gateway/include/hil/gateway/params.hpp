@@ -205,6 +205,11 @@ struct SimFaults {
   /// -1 = never. From this time on, the encoder of gimbal drive `frozen_drive` holds its value.
   double freeze_from_s = -1.0;
   int frozen_drive = 0;
+  /// -1 = never. At this time gimbal drive `error_drive` latches error code `error_code`
+  /// (statusword fault) until a fault reset.
+  double error_from_s = -1.0;
+  int error_drive = 0;
+  int error_code = 0x7500;  ///< CiA 402 0x7500: communication error
 };
 
 /// Everything the gateway needs.

@@ -73,6 +73,7 @@ class Bench {
   void refresh(Drive& d, double mean_rate);
   Drive* drive(int unit);
   bool limit_hit_ = false;
+  bool error_done_ = false;
 
   gateway::GatewayParams p_;
   std::vector<gateway::GimbalDriveParams> gimbals_;
