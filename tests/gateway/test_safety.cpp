@@ -197,3 +197,31 @@ TEST(gatewaySafe, DriveErrorLatchesUntilAFaultResetAfterTheHoldOff) {
   EXPECT_FALSE(s.safe) << s.safe_reason;
   EXPECT_EQ(safe_steps, 6);  // the reset and first clean readout, then 5 steps (0.05 s)
 }
+
+TEST(gatewayWheels, CommandedWheelsRampWithinTheirLimitAndOverSpeedIsRejected) {
+  GatewayParams p = params();
+  p.wheels.commanded = true;
+  p.wheels.accel_max = 50.0;  // rad/s^2: 0.5 rad/s per step
+  p.wheels.speed_max = 1100.0;
+  Gateway gw(p);
+  auto c = cmd(0, 0.0);
+  c.wheel_speed_cmd = Eigen::Vector4d(1047.2, 1048.2, 1046.2, 1047.2);
+  ASSERT_TRUE(gw.submit(c, 0.0));
+  auto s = gw.advance(kDt, 0.0);
+  EXPECT_NEAR(s.wheel_speed(1), 1047.7, 1e-9);
+  EXPECT_NEAR(s.wheel_speed(2), 1046.7, 1e-9);
+  EXPECT_EQ(s.wheel_speed(0), 1047.2);
+  c = cmd(1, 0.0);
+  c.wheel_speed_cmd = Eigen::Vector4d::Constant(1200.0);
+  RejectReason why = RejectReason::kCount;
+  EXPECT_FALSE(gw.submit(c, kDt, &why));
+  EXPECT_EQ(why, RejectReason::kOverLimit);
+  s = gw.advance(kDt, kDt);
+  EXPECT_NEAR(s.wheel_speed(1), 1048.2, 1e-9);  // still the accepted command
+  // GCMG (wheels not commanded): the command's wheel speeds are checked, not executed.
+  Gateway fixed(params());
+  c = cmd(0, 0.0);
+  c.wheel_speed_cmd = Eigen::Vector4d::Constant(2000.0);
+  ASSERT_TRUE(fixed.submit(c, 0.0));
+  EXPECT_EQ(fixed.advance(kDt, 0.0).wheel_speed(0), 1047.2);
+}
