@@ -4,7 +4,9 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace hil::controller {
 
@@ -89,9 +91,26 @@ ConfigurationAnalysis analyze_configuration(const core::GcmgCluster& c, const Ei
 
   // Z: right singular vectors beyond the rank span null(A) (P1 eq. 74, 78).
   a.Z = svd.matrixV().rightCols(n - a.rank);
-  a.V = a.Z.transpose() * a.e.asDiagonal() * a.Z;  // P1 eq. 76, 81
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(a.V, Eigen::EigenvaluesOnly);
+  const Eigen::MatrixXd V0 = a.Z.transpose() * a.e.asDiagonal() * a.Z;  // P1 eq. 76, 81
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(V0);
   a.V_eigenvalues = eig.eigenvalues();
+  // The basis of null(A) is arbitrary; V's eigenvectors (largest |eigenvalue| first) make V
+  // diagonal, which is the form P1 eq. 81 prints. Definiteness does not depend on the basis.
+  const Eigen::Index k = a.Z.cols();
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(k));
+  for (Eigen::Index i = 0; i < k; ++i) order[static_cast<std::size_t>(i)] = i;
+  std::sort(order.begin(), order.end(), [&](Eigen::Index x, Eigen::Index y) {
+    return std::abs(a.V_eigenvalues[x]) > std::abs(a.V_eigenvalues[y]);
+  });
+  Eigen::MatrixXd Q(k, k);
+  for (Eigen::Index i = 0; i < k; ++i) Q.col(i) = eig.eigenvectors().col(order[static_cast<std::size_t>(i)]);
+  a.Z = a.Z * Q;
+  for (Eigen::Index i = 0; i < k; ++i) {  // sign for reading: largest component > 0
+    Eigen::Index j = 0;
+    a.Z.col(i).cwiseAbs().maxCoeff(&j);
+    if (a.Z(j, i) < 0.0) a.Z.col(i) = -a.Z.col(i);
+  }
+  a.V = a.Z.transpose() * a.e.asDiagonal() * a.Z;
   const double big = a.V_eigenvalues.cwiseAbs().maxCoeff();
   const double lo = a.V_eigenvalues.minCoeff(), hi = a.V_eigenvalues.maxCoeff();
   const double zero = tol * std::max(big, 1.0);
