@@ -112,7 +112,10 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
   const Eigen::VectorXd& delta = s.gimbal_angle;
   const double theta = s.stepper_angle;
   const Eigen::Vector3d& w = s.omega_B;
-  const Eigen::MatrixXd R = cluster_.full_jacobian(delta, theta, w);  // P1 eq. 38
+  // P1 eq. 38; without a stepper (sgcmg, vscmg at constant speed) the gimbals alone, A.
+  const bool stepper = p_.cluster.has_stepper();
+  const Eigen::MatrixXd R = stepper ? cluster_.full_jacobian(delta, theta, w)
+                                    : Eigen::MatrixXd(cluster_.jacobian_B(delta, theta));
   // R# (and the diagnostics) of P1 eq. 43; the other laws reuse only the diagnostics.
   SteeringStatus ss;
   const Eigen::MatrixXd Rpinv = moore_penrose_inverse(R, &ss);
@@ -133,8 +136,8 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
   st.torque_cmd_B = Tc;
 
   const Eigen::Vector3d h_cmg = cluster_.momentum_B(delta, theta);
-  const Eigen::Vector3d b =
-      Tc - Eigen::Vector3d(0, 0, p_.cluster.stepper_inertia * theta_ddot) - w.cross(h_cmg);  // P1 eq. 42
+  const double jzz = stepper ? p_.cluster.stepper_inertia : 0.0;
+  const Eigen::Vector3d b = Tc - Eigen::Vector3d(0, 0, jzz * theta_ddot) - w.cross(h_cmg);  // P1 eq. 42
 
   Eigen::VectorXd u;
   switch (p_.steering) {
@@ -147,7 +150,8 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
       e.head(n) = delta - p_.gimbal_target;
       e[n] = theta - p_.stepper_target;
       u = Rpinv * b;
-      u += null_motion(R, Rpinv, p_.kappa, p_.gamma, e);
+      if (stepper) u += null_motion(R, Rpinv, p_.kappa, p_.gamma, e);
+      else u += null_motion(R, Rpinv, p_.kappa, p_.gamma.head(n), e.head(n));
       break;
     }
     case Steering::kSingularityRobust:  // P2 eq. 60-61
@@ -167,8 +171,8 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
 
   Eigen::VectorXd gr = u.head(n);
   st.gimbal_rate_saturated = saturate_common(gr, p_.gimbal_rate_max);  // P1 eq. 87
-  const StepperLimit sl =
-      limit_stepper(u[n], theta, p_.dt_s, p_.stepper_rate_max, p_.stepper_angle_min, p_.stepper_angle_max);
+  const StepperLimit sl = limit_stepper(stepper ? u[n] : 0.0, theta, p_.dt_s, p_.stepper_rate_max,
+                                        p_.stepper_angle_min, p_.stepper_angle_max);
   st.stepper_rate_saturated = sl.rate_saturated;
   st.stepper_angle_limited = sl.angle_limited;
 

@@ -54,17 +54,12 @@ const ControllerParams& checked(const ControllerParams& p) {
 }  // namespace
 
 Eigen::Matrix3Xd vscmg_c0(const core::GcmgCluster& c, const Eigen::VectorXd& delta) {
-  return c.spin_axes(delta) * c.params().wheel_inertia;  // P1 eq. 13
+  return c.C0(delta);  // P1 eq. 13
 }
 
 Eigen::Matrix3Xd vscmg_c1(const core::GcmgCluster& c, const Eigen::VectorXd& delta,
                           const Eigen::VectorXd& omega_wheel, const Eigen::Vector3d& omega_C) {
-  const Eigen::Matrix3Xd s = c.spin_axes(delta);
-  const Eigen::Matrix3Xd& g = c.gimbal_axes();
-  Eigen::Matrix3Xd c1(3, c.count());
-  for (int i = 0; i < c.count(); ++i)  // P1 eq. 14: t_i J_s (Omega_i + omega_s_i)
-    c1.col(i) = g.col(i).cross(s.col(i)) * (c.params().wheel_inertia * (omega_wheel[i] + s.col(i).dot(omega_C)));
-  return c1;
+  return c.C1(delta, omega_wheel, omega_C);  // P1 eq. 14
 }
 
 VscmgController::VscmgController(const ControllerParams& p) : p_(checked(p)), cluster_(p.cluster) {
@@ -100,8 +95,8 @@ ActuatorCommandData VscmgController::compute(const PlantStateData& s, Controller
   const Eigen::Matrix3d Rz = core::Rz(s.stepper_angle);  // zero for a VSCMG cluster
   const Eigen::Vector3d w = s.omega_B;
   Eigen::MatrixXd R(3, 2 * n);
-  const Eigen::Matrix3Xd C1 = Rz * vscmg_c1(cluster_, delta, Om, Rz.transpose() * w);
-  R << Rz * vscmg_c0(cluster_, delta), C1;  // P1 eq. 20
+  const Eigen::Matrix3Xd C1 = cluster_.C1(delta, Om, w, s.stepper_angle);
+  R << cluster_.C0(delta, s.stepper_angle), C1;  // P1 eq. 20
   const double m = core::manipulability(C1);  // P1 eq. 25
   Eigen::VectorXd wdiag(2 * n);
   wdiag << Eigen::VectorXd::Constant(n, p_.vscmg.w_rw0 * std::exp(-p_.vscmg.zeta * m)),  // P1 eq. 23
@@ -120,7 +115,7 @@ ActuatorCommandData VscmgController::compute(const PlantStateData& s, Controller
   const Eigen::Vector3d Tc = p_.kp * qe.tail<3>() + p_.kw * w;  // P1 eq. 17
   st.attitude_error_B = qe.tail<3>();
   st.torque_cmd_B = Tc;
-  const Eigen::Vector3d h = Rz * (cluster_.spin_axes(delta) * (p_.cluster.wheel_inertia * Om));
+  const Eigen::Vector3d h = Rz * cluster_.momentum(delta, Om);
   const Eigen::Vector3d b = Tc - w.cross(h);
 
   Eigen::VectorXd e(2 * n), g(2 * n);

@@ -344,3 +344,21 @@ TEST(Steering, YamlKeysOfTheLaws) {
   EXPECT_TRUE(keys.count("controller.avoidance.lambda0"));
   EXPECT_TRUE(keys.count("controller.vscmg.omega_des_rad_s"));
 }
+
+TEST(Steering, WithoutAStepperTheGimbalsAloneProduceTheTorque) {
+  const auto s = moving_state();
+  for (Steering law : {Steering::kMoorePenrose, Steering::kGcmgNullMotion, Steering::kSda}) {
+    ControllerParams p = wide(law);
+    p.cluster.type = hil::core::ClusterType::kSgcmg;
+    p.gamma = Eigen::VectorXd::Ones(5);
+    p.gimbal_target = deg4(10, 10, 10, 10);
+    GcmgController c(p);
+    hil::ControllerStatusData st;
+    const auto cmd = c.compute(s, &st);
+    EXPECT_EQ(cmd.stepper_rate_cmd, 0.0);
+    const Eigen::MatrixXd A = c.cluster().jacobian_B(s.gimbal_angle, s.stepper_angle);
+    const Eigen::Vector3d b = st.torque_cmd_B - s.omega_B.cross(c.cluster().momentum_B(s.gimbal_angle, s.stepper_angle));
+    EXPECT_LT((A * cmd.gimbal_rate_cmd - b).norm(), 1e-9) << steering_name(law);
+    EXPECT_NEAR(st.manipulability_R, st.manipulability_A, 1e-15);
+  }
+}

@@ -11,6 +11,8 @@
 //     sda                 V S_SDA# U^T b                                (P2 eq. 71-72)
 //   theta_z_ddot = the previous step's value of the commanded stepper rate's derivative
 //   (DESIGN errata: the current one is not known before theta_z_dot).
+// A cluster without a stepper (cluster.type sgcmg, or vscmg steered at constant speed) uses
+// R = Rz A alone, J_zz = 0, the gimbal part of Gamma, and commands no stepper motion.
 // Saturation: gimbal rates scaled by one common factor (P1 eq. 87); stepper rate clipped
 // on its own; stepper angle limits stop motion that would cross them.
 #pragma once

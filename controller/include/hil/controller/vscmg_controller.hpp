@@ -20,9 +20,9 @@
 
 namespace hil::controller {
 
-/// C0 (P1 eq. 13) of a cluster at gimbal angles delta, cluster frame, kg m^2.
+/// C0 (P1 eq. 13) of a cluster at gimbal angles delta, cluster frame, kg m^2 (core::GcmgCluster::C0).
 Eigen::Matrix3Xd vscmg_c0(const core::GcmgCluster& c, const Eigen::VectorXd& delta);
-/// C1 (P1 eq. 14) at delta, wheel speeds Omega and body rate omega (cluster frame), N m s.
+/// C1 (P1 eq. 14) at delta, wheel speeds Omega and rate omega (cluster frame), N m s (core::GcmgCluster::C1).
 Eigen::Matrix3Xd vscmg_c1(const core::GcmgCluster& c, const Eigen::VectorXd& delta,
                           const Eigen::VectorXd& omega_wheel, const Eigen::Vector3d& omega_C);
 
