@@ -1,6 +1,8 @@
 // hil: the operator's command line for the GCMG testbed.
 #include "run_command.hpp"
 
+#include "hil/tools/analyze_command.hpp"
+
 #include <cstdio>
 #include <string>
 
@@ -9,8 +11,10 @@ void usage(FILE* f) {
   std::fprintf(f,
                "usage: hil COMMAND [ARGS]\n"
                "commands:\n"
-               "  run SCENARIO.yaml   run a scenario through plant, controller and gateway\n"
-               "                      (hil run --help for options)\n");
+               "  run SCENARIO.yaml      run a scenario through plant, controller and gateway\n"
+               "                         (hil run --help for options)\n"
+               "  analyze SCENARIO.yaml  Jacobian, singular values, manipulability, singularity type\n"
+               "                         and controllability of a gimbal configuration (--help)\n");
 }
 }  // namespace
 
@@ -21,6 +25,7 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = argv[1];
   if (cmd == "run") return hil::tools::run_command(argc - 2, argv + 2);
+  if (cmd == "analyze") return hil::tools::analyze_command(argc - 2, argv + 2);
   if (cmd == "-h" || cmd == "--help" || cmd == "help") {
     usage(stdout);
     return 0;
