@@ -4,3 +4,7 @@ hil_test(physics_tests
 )
 target_compile_definitions(physics_tests PRIVATE
   HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../scenarios")
+hil_test(steering_p2_tests
+  SOURCES test_steering_p2.cpp
+  LIBS hil::controller
+)
