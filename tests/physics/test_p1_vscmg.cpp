@@ -14,6 +14,7 @@
 #include <cmath>
 #include <iostream>
 #include <string>
+#include <utility>
 
 using hil::att::kDeg;
 
@@ -123,5 +124,30 @@ TEST(P1Vscmg, PhysicalWheelsCompleteTheManoeuvreAndConserveMomentum) {
     EXPECT_LT(f.momentum_drift, 1e-10);
     // The wheels really carried momentum: far more than P1's 0.31 % (DESIGN errata).
     EXPECT_GT(f.max_wheel_dev_pct, 1.0);
+  }
+}
+
+TEST(P1Vscmg, ScenarioFilesAreTheSameRuns) {
+  using hil::plant::Fidelity;
+  using hil::plant::WheelModel;
+  for (const auto& [file, wheels] : {std::pair{"vscmg_roll90_paper.yaml", WheelModel::kPaperReplication},
+                                     std::pair{"vscmg_roll90_physical.yaml", WheelModel::kPhysical}}) {
+    const auto doc = hil::config::Document::load(std::string(HIL_SCENARIO_DIR) + "/" + file);
+    const auto pp = hil::plant::loadPlantParams(doc.root());
+    const auto cp = hil::controller::loadControllerParams(doc.root());
+    doc.ignore_sections({"dds", "gateway", "expect"});
+    const auto run = doc.root().child("run");
+    for (const char* k : {"name", "clock", "step_timeout_s", "start_timeout_s"}) run.ignore(k);
+    for (const auto& i : doc.issues()) ADD_FAILURE() << file << ": " << i.str();
+    const auto code = p1_vscmg(wheels, Fidelity::kFullOrder);
+    EXPECT_EQ(pp.vscmg_wheel_model, wheels) << file;
+    EXPECT_EQ(pp.fidelity, code.fidelity) << file;
+    EXPECT_EQ(pp.cluster.type, code.cluster.type) << file;
+    EXPECT_DOUBLE_EQ(pp.cluster.wheel_inertia, code.cluster.wheel_inertia) << file;
+    EXPECT_DOUBLE_EQ(pp.cluster.transverse_inertia, code.cluster.transverse_inertia) << file;
+    EXPECT_DOUBLE_EQ(pp.cluster.gimbal_inertia, code.cluster.gimbal_inertia) << file;
+    EXPECT_LT((pp.gimbal_angle0 - code.gimbal_angle0).norm(), 1e-15) << file;
+    EXPECT_EQ(cp.steering, hil::controller::Steering::kVscmgWeighted) << file;
+    EXPECT_EQ(pp.inertia_B, code.inertia_B) << file;
   }
 }

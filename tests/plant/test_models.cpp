@@ -460,3 +460,38 @@ TEST(ModelsConfig, ConstructorsRefuseWithTheFieldAndTheNumber) {
   EXPECT_THROW(hil::plant::GcmgPlant{p}, std::invalid_argument);  // GcmgPlant is the reduced model only
   EXPECT_EQ(refusal(p), "accepted");  // make_plant picks ClusterPlant for it
 }
+
+TEST(Models, FullOrderSatisfiesP2Eq33WithTheTable1Data) {
+  // P2 Table 1 (DESIGN errata: I_s = 0.05, I_t = 0.04, I_g = 0.03), h_swr = 1.8 N m s,
+  // Table 2's start (delta_0, delta_dot_0), a tumbling body. The plant's omega must solve
+  // P2 eq. 33 with h_ga = I_g (A_g^T omega + delta_dot) (eq. 11, 17).
+  PlantParams p;
+  p.cluster.type = ClusterType::kSgcmg;
+  p.cluster.skew_angle = 54.74 * kDeg;
+  p.cluster.wheel_inertia = 0.05;  // I_sw
+  p.cluster.wheel_speed = 1.8 / 0.05;
+  p.cluster.transverse_inertia = 0.04;
+  p.cluster.gimbal_inertia = 0.03;
+  p.fidelity = Fidelity::kFullOrder;
+  p.inertia_B = Eigen::Vector3d(86.2, 85.1, 113.6).asDiagonal();
+  p.gimbal_angle0 = (Eigen::VectorXd(4) << 13.5, -13.5, -54.3, 54.3).finished() * kDeg;
+  p.omega0_B = Eigen::Vector3d(0.01, -0.02, 0.03);
+  hil::plant::ClusterPlant plant(p);
+  const Eigen::VectorXd d_dot = (Eigen::VectorXd(4) << 5.54, 9.20, 10.82, -1.98).finished() * kDeg;
+  plant.advance(d_dot, 0.0, 0.5);
+  const auto& s = plant.state();
+  const auto& c = plant.cluster();
+  const Eigen::Matrix3Xd As = c.spin_axes(s.gimbal_angle), At = -c.torque_axes(s.gimbal_angle);  // a_t = a_s x a_g
+  const Eigen::Matrix3Xd& Ag = c.gimbal_axes();
+  const Eigen::Vector3d& w = s.omega_B;
+  const Eigen::VectorXd h_ga = 0.03 * (Ag.transpose() * w + s.gimbal_rate);
+  const Eigen::VectorXd h_swr = Eigen::VectorXd::Constant(4, 1.8);
+  const Eigen::Matrix3d Itot = p.inertia_B + 0.04 * At * At.transpose() + 0.05 * As * As.transpose();
+  const Eigen::Vector3d rhs = plant.body_momentum() - As * h_swr - Ag * h_ga;  // P2 eq. 33
+  EXPECT_LT((Itot * w - rhs).norm(), 1e-13);
+  // P2 eq. 30 with no external torque: |h| is invariant in body axes too (one 0.5 s RK4
+  // step: truncation error only).
+  hil::plant::ClusterPlant start(p);
+  EXPECT_NEAR(plant.body_momentum().norm(), start.body_momentum().norm(), 1e-10);
+  EXPECT_GT((plant.body_momentum() - start.body_momentum()).norm(), 1e-3);  // but it turned
+}
