@@ -160,30 +160,7 @@ void ClusterPlant::sync_actuators(const Eigen::VectorXd& gimbal_angle, double st
 }
 
 bool ClusterPlant::step(const ActuatorStateData& a, std::string* why) {
-  const auto fail = [why](const std::string& w) {
-    if (why) *why = w;
-    return false;
-  };
-  const int n = cluster_.count();
-  if (a.step != k_)
-    return fail("actuator state is for step " + std::to_string(a.step) + ", plant is at step " +
-                std::to_string(k_));
-  if (a.gimbal_rate.size() != n)
-    return fail("gimbal_rate has " + std::to_string(a.gimbal_rate.size()) + " entries, expected " +
-                std::to_string(n));
-  if (a.gimbal_angle.size() != n)
-    return fail("gimbal_angle has " + std::to_string(a.gimbal_angle.size()) + " entries, expected " +
-                std::to_string(n));
-  if (!a.gimbal_rate.allFinite()) return fail("gimbal_rate not finite: " + vec(a.gimbal_rate));
-  if (!a.gimbal_angle.allFinite()) return fail("gimbal_angle not finite: " + vec(a.gimbal_angle));
-  if (stepper_ && !std::isfinite(a.stepper_rate)) return fail("stepper_rate not finite: " + num(a.stepper_rate));
-  if (stepper_ && !std::isfinite(a.stepper_angle)) return fail("stepper_angle not finite: " + num(a.stepper_angle));
-  if (variable_) {
-    if (a.wheel_speed.size() != n)
-      return fail("wheel_speed has " + std::to_string(a.wheel_speed.size()) + " entries, expected " +
-                  std::to_string(n) + " (vscmg)");
-    if (!a.wheel_speed.allFinite()) return fail("wheel_speed not finite: " + vec(a.wheel_speed));
-  }
+  if (!usable_actuator_state(a, k_, cluster_.count(), stepper_, variable_, why)) return false;
   advance(a.gimbal_rate, stepper_ ? a.stepper_rate : 0.0, p_.dt_s,
           variable_ ? a.wheel_speed : Eigen::VectorXd());
   y_.d = a.gimbal_angle;  // measured at the END of the interval: authoritative, H_B kept

@@ -1,12 +1,12 @@
 #include "hil/plant/gcmg_plant.hpp"
 
 #include "hil/core/attitude.hpp"
+#include "hil/core/format.hpp"
 
 #include <Eigen/Dense>
 
 #include <cmath>
 #include <sstream>
-#include "hil/core/format.hpp"
 
 #include <stdexcept>
 
@@ -123,24 +123,7 @@ void GcmgPlant::sync_actuators(const Eigen::VectorXd& gimbal_angle, double stepp
 }
 
 bool GcmgPlant::step(const ActuatorStateData& a, std::string* why) {
-  const auto fail = [why](const std::string& w) {
-    if (why) *why = w;
-    return false;
-  };
-  const int n = cluster_.count();
-  if (a.step != k_)
-    return fail("actuator state is for step " + std::to_string(a.step) + ", plant is at step " +
-                std::to_string(k_));
-  if (a.gimbal_rate.size() != n)
-    return fail("gimbal_rate has " + std::to_string(a.gimbal_rate.size()) + " entries, expected " +
-                std::to_string(n));
-  if (a.gimbal_angle.size() != n)
-    return fail("gimbal_angle has " + std::to_string(a.gimbal_angle.size()) + " entries, expected " +
-                std::to_string(n));
-  if (!a.gimbal_rate.allFinite()) return fail("gimbal_rate not finite: " + vec(a.gimbal_rate));
-  if (!a.gimbal_angle.allFinite()) return fail("gimbal_angle not finite: " + vec(a.gimbal_angle));
-  if (!std::isfinite(a.stepper_rate)) return fail("stepper_rate not finite: " + num(a.stepper_rate));
-  if (!std::isfinite(a.stepper_angle)) return fail("stepper_angle not finite: " + num(a.stepper_angle));
+  if (!usable_actuator_state(a, k_, cluster_.count(), true, false, why)) return false;
   advance(a.gimbal_rate, a.stepper_rate, p_.dt_s);
   x_.d = a.gimbal_angle;
   x_.th = a.stepper_angle;

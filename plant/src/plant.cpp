@@ -148,4 +148,28 @@ std::unique_ptr<Plant> make_plant(const PlantParams& p) {
   return model;
 }
 
+bool usable_actuator_state(const ActuatorStateData& a, std::uint64_t k, int n, bool stepper, bool wheels,
+                           std::string* why) {
+  const auto fail = [why](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  const auto count = [n](const char* field, Eigen::Index size, const char* suffix) {
+    return std::string(field) + " has " + std::to_string(size) + " entries, expected " + std::to_string(n) + suffix;
+  };
+  if (a.step != k)
+    return fail("actuator state is for step " + std::to_string(a.step) + ", plant is at step " + std::to_string(k));
+  if (a.gimbal_rate.size() != n) return fail(count("gimbal_rate", a.gimbal_rate.size(), ""));
+  if (a.gimbal_angle.size() != n) return fail(count("gimbal_angle", a.gimbal_angle.size(), ""));
+  if (!a.gimbal_rate.allFinite()) return fail("gimbal_rate not finite: " + core::vec(a.gimbal_rate));
+  if (!a.gimbal_angle.allFinite()) return fail("gimbal_angle not finite: " + core::vec(a.gimbal_angle));
+  if (stepper && !std::isfinite(a.stepper_rate)) return fail("stepper_rate not finite: " + core::num(a.stepper_rate));
+  if (stepper && !std::isfinite(a.stepper_angle)) return fail("stepper_angle not finite: " + core::num(a.stepper_angle));
+  if (wheels) {
+    if (a.wheel_speed.size() != n) return fail(count("wheel_speed", a.wheel_speed.size(), " (vscmg)"));
+    if (!a.wheel_speed.allFinite()) return fail("wheel_speed not finite: " + core::vec(a.wheel_speed));
+  }
+  return true;
+}
+
 }  // namespace hil::plant

@@ -122,6 +122,12 @@ class Plant {
   virtual Eigen::Vector3d inertial_momentum() const = 0;
 };
 
+/// Whether `a` can drive a plant at step `k` with `n` CMGs: the right step, sizes N,
+/// every value finite (the stepper's only if `stepper`, the wheels' only if
+/// `wheels`). False with the reason in *why otherwise. Shared by every model.
+bool usable_actuator_state(const ActuatorStateData& a, std::uint64_t k, int n, bool stepper, bool wheels,
+                           std::string* why);
+
 /// The model for `p` (see the table at the top). Throws std::invalid_argument naming
 /// the field and the numbers if `p` is unusable.
 std::unique_ptr<Plant> make_plant(const PlantParams& p);
