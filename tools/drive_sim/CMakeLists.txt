@@ -1,4 +1,4 @@
-# hil-drive-sim: emulated CiA 402 drives over Modbus TCP on 127.0.0.1 (tests, rehearsals).
+# hil-drive-sim: emulated CiA 402 drives over Modbus TCP on 127.0.0.1 or RTU on a serial line (tests, rehearsals).
 # The bench (register banks and dynamics) is a library without I/O; main.cpp serves it.
 add_library(hil_drive_sim
   src/bench.cpp

@@ -1,8 +1,15 @@
-// hil-drive-sim: a bench's CiA 402 drives over Modbus TCP on 127.0.0.1, described by
-// the gateway section of a scenario file, so the modbus backend is tested for real and
-// a lab can rehearse a bench configuration before connecting hardware.
+// hil-drive-sim: a bench's CiA 402 drives over Modbus TCP on 127.0.0.1 or Modbus RTU on
+// a serial line, described by the gateway section of a scenario file, so the modbus
+// backend is tested for real and a lab can rehearse a bench configuration before
+// connecting hardware.
 //
 //   hil-drive-sim --config FILE [--port N] [--log FILE] [--clock lockstep|realtime]
+//                 [--rtu DEVICE [--baud N] [--parity N|E|O] [--data-bits N] [--stop-bits N]]
+//
+// --rtu serves RTU on DEVICE (the emulator's end of the line, never the gateway's
+// gateway.modbus.device) instead of TCP; the line settings default to the file's
+// gateway.modbus baud, parity, data_bits and stop_bits. Every unit of the bench answers
+// on that one line, as drives on one RS-485 bus do.
 //
 // --log writes every value written to a drive register, decoded, one line each:
 //   cycle,unit,object,value,accepted
@@ -13,6 +20,7 @@
 
 #include <modbus/modbus.h>
 #include <sys/select.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -22,6 +30,7 @@
 #include <cstring>
 #include <iostream>
 #include <string>
+#include <thread>
 
 namespace {
 
@@ -30,7 +39,8 @@ void on_signal(int) { g_stop = 1; }
 
 [[noreturn]] void usage(int code) {
   std::fprintf(code ? stderr : stdout,
-               "usage: hil-drive-sim --config FILE [--port N] [--log FILE] [--clock lockstep|realtime]\n");
+               "usage: hil-drive-sim --config FILE [--port N] [--log FILE] [--clock lockstep|realtime]\n"
+               "                     [--rtu DEVICE [--baud N] [--parity N|E|O] [--data-bits N] [--stop-bits N]]\n");
   std::exit(code);
 }
 
@@ -86,11 +96,75 @@ void serve(modbus_t* ctx, hil::drive_sim::Bench& bench, const std::uint8_t* q, i
                                                     : MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
 }
 
+// Modbus RTU CRC-16 (polynomial 0xA001 reflected, initial 0xFFFF), low byte first on the line.
+std::uint16_t crc16(const std::uint8_t* p, int n) {
+  std::uint16_t crc = 0xFFFF;
+  for (int i = 0; i < n; ++i) {
+    crc ^= p[i];
+    for (int b = 0; b < 8; ++b) crc = (crc & 1u) ? static_cast<std::uint16_t>((crc >> 1) ^ 0xA001u) : static_cast<std::uint16_t>(crc >> 1);
+  }
+  return crc;
+}
+
+// Reads up to `want` bytes of a frame; false when the line stays silent for `gap_us`
+// (the frame ended or broke off) or on a line error (`*hangup` then).
+bool read_more(int fd, std::uint8_t* q, int& have, int want, long gap_us, bool* hangup) {
+  while (have < want) {
+    fd_set fds;
+    FD_ZERO(&fds);
+    FD_SET(fd, &fds);
+    timeval tv{0, static_cast<suseconds_t>(gap_us)};
+    const int r = select(fd + 1, &fds, nullptr, nullptr, &tv);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) return false;
+    const ssize_t n = ::read(fd, q + have, static_cast<std::size_t>(want - have));
+    if (n < 0 && (errno == EAGAIN || errno == EINTR)) continue;
+    if (n <= 0) {
+      *hangup = true;
+      return false;
+    }
+    have += static_cast<int>(n);
+  }
+  return true;
+}
+
+// One RTU request off the line, CRC included (as modbus_receive returns it): its
+// length, 0 for a frame to drop (bad CRC, broken off), -1 when the line hung up.
+// libmodbus 3.1's RTU server cannot be used here: it answers only the one unit of
+// modbus_set_slave, ignores requests to any other and then skips the next frame as that
+// unit's reply, while the emulator is every drive of the bus. The frame length follows
+// from the function code; an unknown function ends at the inter-frame silence.
+int receive_rtu(int fd, std::uint8_t* q, long gap_us) {
+  bool hangup = false;
+  int have = 0;
+  if (!read_more(fd, q, have, 2, gap_us, &hangup)) return hangup ? -1 : 0;
+  int want = 0;
+  const int fn = q[1];
+  if (fn == MODBUS_FC_READ_HOLDING_REGISTERS || fn == MODBUS_FC_WRITE_SINGLE_REGISTER) want = 8;
+  else if (fn == MODBUS_FC_WRITE_MULTIPLE_REGISTERS) {
+    if (!read_more(fd, q, have, 7, gap_us, &hangup)) return hangup ? -1 : 0;
+    want = 7 + q[6] + 2;
+  } else {
+    // Unknown length: take what comes until the line is silent.
+    while (have < MODBUS_RTU_MAX_ADU_LENGTH && read_more(fd, q, have, have + 1, gap_us, &hangup)) {}
+    if (hangup) return -1;
+    want = have;
+  }
+  if (want > MODBUS_RTU_MAX_ADU_LENGTH || want < 4) {
+    tcflush(fd, TCIFLUSH);
+    return 0;
+  }
+  if (!read_more(fd, q, have, want, gap_us, &hangup)) return hangup ? -1 : 0;
+  const std::uint16_t crc = crc16(q, want - 2);
+  if (q[want - 2] != (crc & 0xFFu) || q[want - 1] != (crc >> 8)) return 0;  // a real drive stays silent too
+  return want;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config, log_file, clock;
-  int port = 0;
+  std::string config, log_file, clock, rtu_device, parity;
+  int port = 0, baud = 0, data_bits = 0, stop_bits = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     auto value = [&]() -> std::string {
@@ -101,11 +175,19 @@ int main(int argc, char** argv) {
     else if (k == "--port") port = std::atoi(value().c_str());
     else if (k == "--log") log_file = value();
     else if (k == "--clock") clock = value();
+    else if (k == "--rtu") rtu_device = value();
+    else if (k == "--baud") baud = std::atoi(value().c_str());
+    else if (k == "--parity") parity = value();
+    else if (k == "--data-bits") data_bits = std::atoi(value().c_str());
+    else if (k == "--stop-bits") stop_bits = std::atoi(value().c_str());
     else if (k == "-h" || k == "--help") usage(0);
     else usage(2);
   }
   if (config.empty()) usage(2);
   if (!clock.empty() && clock != "lockstep" && clock != "realtime") usage(2);
+  if (rtu_device.empty() && (baud || !parity.empty() || data_bits || stop_bits)) usage(2);
+  if (!parity.empty() && parity != "N" && parity != "E" && parity != "O") usage(2);
+  if (baud < 0 || (data_bits && (data_bits < 5 || data_bits > 8)) || (stop_bits && stop_bits != 1 && stop_bits != 2)) usage(2);
 
   hil::gateway::GatewayParams params;
   double period_s = 0.01;
@@ -125,6 +207,11 @@ int main(int argc, char** argv) {
   }
   const bool lockstep = clock.empty() ? params.modbus.lockstep_sync : clock == "lockstep";
   if (port == 0) port = params.modbus.port;
+  const bool rtu = !rtu_device.empty();
+  if (baud == 0) baud = params.modbus.baud;
+  if (parity.empty()) parity = params.modbus.parity.empty() ? "N" : params.modbus.parity;
+  if (data_bits == 0) data_bits = params.modbus.data_bits;
+  if (stop_bits == 0) stop_bits = params.modbus.stop_bits;
 
   std::FILE* log = nullptr;
   if (!log_file.empty()) {
@@ -142,53 +229,80 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
 
   hil::drive_sim::Bench bench(params);
-  // Loopback only, whatever the file says: the emulator is never on a real network.
-  modbus_t* ctx = modbus_new_tcp("127.0.0.1", port);
-  const int server = ctx ? modbus_tcp_listen(ctx, 1) : -1;
-  if (server < 0) {
-    std::fprintf(stderr, "hil-drive-sim: cannot listen on 127.0.0.1:%d: %s\n", port, modbus_strerror(errno));
-    return 1;
+  // TCP: loopback only, whatever the file says: the emulator is never on a real network.
+  // RTU: the serial line named on the command line; `link` is the open line.
+  modbus_t* ctx = rtu ? modbus_new_rtu(rtu_device.c_str(), baud, parity[0], data_bits, stop_bits)
+                      : modbus_new_tcp("127.0.0.1", port);
+  int server = -1, link = -1;
+  std::string where;
+  if (rtu) {
+    if (!ctx || modbus_connect(ctx) != 0) {
+      std::fprintf(stderr, "hil-drive-sim: cannot open %s: %s\n", rtu_device.c_str(), modbus_strerror(errno));
+      if (ctx) modbus_free(ctx);
+      return 1;
+    }
+    link = modbus_get_socket(ctx);
+    where = "modbus rtu " + rtu_device + " " + std::to_string(baud) + " " + std::to_string(data_bits) + parity +
+            std::to_string(stop_bits);
+  } else {
+    server = ctx ? modbus_tcp_listen(ctx, 1) : -1;
+    if (server < 0) {
+      std::fprintf(stderr, "hil-drive-sim: cannot listen on 127.0.0.1:%d: %s\n", port, modbus_strerror(errno));
+      if (ctx) modbus_free(ctx);
+      return 1;
+    }
+    where = "127.0.0.1:" + std::to_string(port);
   }
-  std::fprintf(stderr, "hil-drive-sim: %d drives on 127.0.0.1:%d (%s)\n", params.count + 1, port,
+  std::fprintf(stderr, "hil-drive-sim: %d drives on %s (%s)\n", params.count + 1, where.c_str(),
                lockstep ? "lockstep: cycle registers step the drives" : "realtime");
+  // RTU frames end at 3.5 characters of silence (at least 1.75 ms, as the standard has
+  // it above 19200 baud); a frame broken off for longer than that is dropped.
+  const long gap_us = std::max(1750L, static_cast<long>(3.5 * (1 + data_bits + stop_bits + (parity != "N")) * 1e6 / baud));
 
   using clk = std::chrono::steady_clock;
   auto next = clk::now() + std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(period_s));
-  int client = -1;
   std::uint8_t q[MODBUS_TCP_MAX_ADU_LENGTH];
   while (!g_stop) {
+    if (rtu && link < 0) {
+      // The line hung up (the other end closed): reopen it until it is back.
+      if (modbus_connect(ctx) == 0) link = modbus_get_socket(ctx);
+      else std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
     fd_set fds;
     FD_ZERO(&fds);
-    FD_SET(server, &fds);
-    if (client >= 0) FD_SET(client, &fds);
+    if (server >= 0) FD_SET(server, &fds);
+    if (link >= 0) FD_SET(link, &fds);
     timeval tv{0, 10000};
     if (!lockstep) {
       const auto left = std::chrono::duration_cast<std::chrono::microseconds>(next - clk::now()).count();
       tv.tv_usec = static_cast<suseconds_t>(std::max<long long>(0, std::min<long long>(left, 10000)));
     }
-    const int ready = select(std::max(server, client) + 1, &fds, nullptr, nullptr, &tv);
+    const int ready = select(std::max(server, link) + 1, &fds, nullptr, nullptr, &tv);
     if (!lockstep && clk::now() >= next) {
       bench.step(period_s);
       next += std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(period_s));
     }
     if (ready <= 0) continue;
-    if (FD_ISSET(server, &fds)) {
+    if (server >= 0 && FD_ISSET(server, &fds)) {
       // One gateway at a time; a new connection (a restarted gateway) replaces the old.
       int s = server;
       const int c = modbus_tcp_accept(ctx, &s);
       if (c >= 0) {
-        if (client >= 0 && client != c) close(client);
-        client = c;
-        modbus_set_socket(ctx, client);
+        if (link >= 0 && link != c) close(link);
+        link = c;
+        modbus_set_socket(ctx, link);
       }
     }
-    if (client >= 0 && FD_ISSET(client, &fds)) {
-      modbus_set_socket(ctx, client);
-      const int len = modbus_receive(ctx, q);
-      if (len > 0) serve(ctx, bench, q, len);
-      else if (len < 0) {
-        close(client);
-        client = -1;
+    if (link >= 0 && FD_ISSET(link, &fds)) {
+      if (!rtu) modbus_set_socket(ctx, link);
+      const int len = rtu ? receive_rtu(link, q, gap_us) : modbus_receive(ctx, q);
+      if (len > 0) {
+        if (rtu) modbus_set_slave(ctx, q[0]);  // the unit asked answers
+        serve(ctx, bench, q, len);
+      } else if (len < 0) {
+        if (rtu) modbus_close(ctx);
+        else close(link);
+        link = -1;
       }
     }
     if (log)
@@ -196,8 +310,9 @@ int main(int argc, char** argv) {
         std::fprintf(log, "%u,%d,%s,%lld,%d\n", w.cycle, w.unit, w.object.c_str(), static_cast<long long>(w.value),
                      w.accepted ? 1 : 0);
   }
-  if (client >= 0) close(client);
-  close(server);
+  if (rtu) modbus_close(ctx);
+  else if (link >= 0) close(link);
+  if (server >= 0) close(server);
   modbus_free(ctx);
   if (log) std::fclose(log);
   return 0;
