@@ -92,7 +92,7 @@ int GatewayService::loop() {
   const bool lockstep = run_.clock == ClockMode::kLockstep;
   const double period_s = run_.gateway_period_s;
   const auto t0 = steady_clock::now();
-  auto next = t0;
+  Pacer pacer(period_s);
   bool ready = false;
   for (;;) {
     if (shutdown_requested()) return 130;
@@ -118,8 +118,7 @@ int GatewayService::loop() {
       s.step = gw_.has_command() ? gw_.active_command().step : 0;
       s.t_s = gw_.has_command() ? gw_.active_command().t_s : 0.0;
       publish(s);
-      next += duration_cast<steady_clock::duration>(duration<double>(period_s));
-      std::this_thread::sleep_until(next);
+      dds::pace(pacer, *ep.health);
     }
     if (const int gone = plant_gone()) {
       ep.state->wait_acked(seconds(2));

@@ -76,8 +76,7 @@ int ControllerService::loop() {
   const int n_cmd = app::readers_of("actuator_command", peers_, p_.name());
   const int n_status = app::readers_of("controller_status", peers_, p_.name());
   const bool lockstep = run_.clock == ClockMode::kLockstep;
-  const auto period = duration_cast<steady_clock::duration>(duration<double>(run_.controller_period_s));
-  auto next = steady_clock::now();
+  Pacer pacer(run_.controller_period_s);
   bool ready = false;
   for (;;) {
     if (shutdown_requested()) return 130;
@@ -103,8 +102,7 @@ int ControllerService::loop() {
       bool have = false;
       while (ep.state->take(m)) have = true;  // keep the latest only
       if (have) final_answered = answer(m);
-      next += period;
-      std::this_thread::sleep_until(next);
+      dds::pace(pacer, *ep.health);
     }
     if (final_answered) {
       ep.command->wait_acked(seconds(5));

@@ -146,8 +146,7 @@ int PlantService::run_lockstep() {
 int PlantService::run_realtime() {
   auto& ep = *ep_;
   const long n = run_.steps();
-  const auto period = duration_cast<steady_clock::duration>(duration<double>(run_.dt_s));
-  auto next = steady_clock::now();
+  Pacer pacer(run_.dt_s);
   ActuatorStateData latest;
   latest.gimbal_rate = Eigen::VectorXd::Zero(plant_.state().gimbal_angle.size());
   for (long k = 0; k <= n; ++k) {
@@ -180,8 +179,7 @@ int PlantService::run_realtime() {
     std::string why;
     if (!plant_.step(held, &why)) return fail("realtime step " + std::to_string(k) + ": " + why);
     if (shutdown_requested()) return 130;
-    next += period;
-    std::this_thread::sleep_until(next);
+    dds::pace(pacer, *ep.health);
   }
   return 0;
 }

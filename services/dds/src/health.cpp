@@ -130,4 +130,8 @@ int watch_plant(PeerTable& peers, Health& health, const std::string& process, do
   return 0;
 }
 
+void pace(Pacer& pacer, Health& health) {
+  if (pacer.wait() > 0) health.set_message("realtime overruns: " + std::to_string(pacer.overruns()) + " periods dropped");
+}
+
 }  // namespace hil::dds

@@ -3,6 +3,7 @@
 // who is alive even while the main loop is blocked waiting for a sample.
 #pragma once
 
+#include "hil/dds/pacer.hpp"
 #include "hil/dds/participant.hpp"
 
 #include <atomic>
@@ -78,5 +79,8 @@ int report_failure(Health& health, const std::string& process, const std::string
 /// failed or was silent longer than `silence_limit_s` (reported through
 /// report_failure). A plant never heard yet counts as keep going.
 int watch_plant(PeerTable& peers, Health& health, const std::string& process, double silence_limit_s);
+
+/// One real-time period: waits on `pacer`; dropped periods are reported on the heartbeat.
+void pace(Pacer& pacer, Health& health);
 
 }  // namespace hil::dds
