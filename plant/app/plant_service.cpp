@@ -100,6 +100,28 @@ int PlantService::run() {
   return rc;
 }
 
+// Which peer stopped the lockstep. A process that is stopped or hung also stops
+// its heartbeat (published from its own thread), so a peer silent on the
+// heartbeat topic is named first. Otherwise the command stream tells: no command
+// for the step means the controller, a command without an answer the gateway.
+// (A controller stopped in the middle of a write may have reached the plant's
+// reader and not the gateway's: the heartbeat settles that case.)
+std::string PlantService::silent_peer(bool no_command) {
+  ep_->peers->poll();
+  constexpr double kSilent_s = 1.5;  // three heartbeat periods
+  std::string silent;
+  int n_silent = 0;
+  for (const auto& peer : peers_) {
+    const std::string role = app::role_of(peer);
+    if ((role == "controller" || role == "gateway") && ep_->peers->silence_s(peer) > kSilent_s) {
+      silent = peer;
+      ++n_silent;
+    }
+  }
+  if (n_silent == 1) return silent;
+  return no_command ? "controller" : "gateway";
+}
+
 int PlantService::run_lockstep() {
   auto& ep = *ep_;
   const long n = run_.steps();
@@ -133,10 +155,10 @@ int PlantService::run_lockstep() {
         break;
       }
       if (shutdown_requested()) return 130;
+      ep.peers->poll();  // keeps each peer's last-heard time current while we wait
       if (steady_clock::now() > deadline) {
-        const std::string who = last_cmd_step < k ? "controller" : "gateway";
-        return fail(who + " did not answer step " + std::to_string(k) + " (t = " + seconds_text(s.t_s) +
-                    ") within " + seconds_text(run_.step_timeout_s));
+        return fail(silent_peer(last_cmd_step < k) + " did not answer step " + std::to_string(k) + " (t = " +
+                    seconds_text(s.t_s) + ") within " + seconds_text(run_.step_timeout_s));
       }
     }
   }

@@ -26,6 +26,7 @@ class PlantService {
   int run_realtime();
   bool wait_for_peers();
   int fail(const std::string& message);
+  std::string silent_peer(bool no_command);
 
   dds::Participant& p_;
   Plant& plant_;

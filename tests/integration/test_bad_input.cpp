@@ -20,6 +20,9 @@ struct BadCase {
   std::vector<std::string> refused_by;    // executables that read the key
 };
 
+// gtest prints a parameter in the test list: the case's name, not its bytes.
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
 const std::vector<BadCase>& cases() {
   static const std::vector<BadCase> c = {
       {"unknown_key", {{"  kw: 3.0", "  kw: 3.0\n  kpp: 1.0"}},
