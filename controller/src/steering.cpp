@@ -155,8 +155,14 @@ Eigen::MatrixXd weighted_inverse(const Eigen::MatrixXd& J, const Eigen::VectorXd
   return Jp;
 }
 
-Eigen::VectorXd singularity_robust(const Eigen::MatrixXd& J, const Eigen::Vector3d& b,
-                                   const AvoidanceParams& p, SteeringStatus* st) {
+namespace {
+
+// SR and SDA share everything but the damped reciprocal of each singular value:
+// the SVD of J, the avoidance parameter from det(J J^T) (P2 eq. 67) and sigma_min,
+// and the status. `recip(i, s_i, alpha, s_max)` gives the reciprocal used for s_i.
+template <class Recip>
+Eigen::VectorXd avoidance_solve(const Eigen::MatrixXd& J, const Eigen::Vector3d& b, const AvoidanceParams& p,
+                                SteeringStatus* st, Recip recip) {
   SteeringStatus local;
   SteeringStatus* s = st ? st : &local;
   if (!finite_input(J, s) || !b.allFinite()) return zeros_invalid(J.cols(), s);
@@ -167,33 +173,30 @@ Eigen::VectorXd singularity_robust(const Eigen::MatrixXd& J, const Eigen::Vector
   const double det = sv.size() == 3 ? std::pow(sv[0] * sv[1] * sv[2], 2) : 0.0;  // P2 eq. 67
   const double alpha = avoidance_alpha(det, s->sigma_min, p);
   s->damping = alpha;
-  // P2 eq. 65-66: every singular value is damped.
-  Eigen::VectorXd u = svd_solve(svd, b, [&](Eigen::Index, double si) { return damped_reciprocal(si, alpha); });
+  const double smax = sv.size() > 0 ? sv[0] : 0.0;
+  Eigen::VectorXd u = svd_solve(svd, b, [&](Eigen::Index i, double si) { return recip(i, si, alpha, smax); });
   if (!u.allFinite()) return zeros_invalid(J.cols(), s);
   return u;
 }
 
+}  // namespace
+
+Eigen::VectorXd singularity_robust(const Eigen::MatrixXd& J, const Eigen::Vector3d& b,
+                                   const AvoidanceParams& p, SteeringStatus* st) {
+  // P2 eq. 65-66: every singular value is damped.
+  return avoidance_solve(J, b, p, st, [](Eigen::Index, double si, double alpha, double) {
+    return damped_reciprocal(si, alpha);
+  });
+}
+
 Eigen::VectorXd singular_direction_avoidance(const Eigen::MatrixXd& J, const Eigen::Vector3d& b,
                                              const AvoidanceParams& p, SteeringStatus* st) {
-  SteeringStatus local;
-  SteeringStatus* s = st ? st : &local;
-  if (!finite_input(J, s) || !b.allFinite()) return zeros_invalid(J.cols(), s);
-  *s = SteeringStatus{};
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullU | Eigen::ComputeThinV);
-  fill_svd(J, svd, s);
-  const Eigen::VectorXd& sv = svd.singularValues();
-  const double det = sv.size() == 3 ? std::pow(sv[0] * sv[1] * sv[2], 2) : 0.0;
-  const double alpha = avoidance_alpha(det, s->sigma_min, p);
-  s->damping = alpha;
-  const double smax = sv[0];
   // P2 eq. 72: 1/S11, 1/S22 untouched; S33/(S33^2 + alpha). A numerically zero S22 (rank 1)
   // is damped the same way so that the rates stay finite.
-  Eigen::VectorXd u = svd_solve(svd, b, [&](Eigen::Index i, double si) {
+  return avoidance_solve(J, b, p, st, [](Eigen::Index i, double si, double alpha, double smax) {
     if (i >= 2 || !(si > kTiny * smax)) return damped_reciprocal(si, alpha);
     return 1.0 / si;
   });
-  if (!u.allFinite()) return zeros_invalid(J.cols(), s);
-  return u;
 }
 
 bool saturate_common(Eigen::VectorXd& rates, double limit) {
