@@ -96,6 +96,16 @@ struct ControllerStatusData {
   double manipulability_R = 0.0;   ///< sqrt(det(R R^T)) of the full Jacobian (P1 eq. 25 on R)
   double manipulability_A = 0.0;   ///< sqrt(det(A A^T)) of the gimbal-only Jacobian
   double sigma_min = 0.0;          ///< smallest singular value of R
+  // What the steering law was asked and what the cluster is producing (P2 Fig. 3-4).
+  Eigen::Vector3d torque_request_B = Eigen::Vector3d::Zero();   ///< b of P1 eq. 42 / L_r of P2 eq. 47-48: torque asked of the steering law, N m
+  Eigen::Vector3d torque_produced_B = Eigen::Vector3d::Zero();  ///< J times the MEASURED rates of the state (P2 eq. 73 L_p), N m
+  Eigen::Vector3d singular_direction_B = Eigen::Vector3d::Zero();  ///< u3, left singular vector of sigma_min (unit; sign arbitrary)
+  double damping = 0.0;            ///< alpha added by SR/SDA (P2 eq. 61/87), (N m s)^2; 0 for MP / null motion
+  double command_error_Nm = 0.0;   ///< |request - J u| of the law's rates before saturation (P2 eq. 74-80)
+  bool has_reference = false;      ///< controller.reference_steering set: the field below holds its error
+  double reference_error_Nm = 0.0; ///< |request - J u_ref| of the reference (shadow) law for the same J and request
+  Eigen::VectorXd gimbal_accel_cmd;   ///< gimbal_loop acceleration: delta_ddot of P2 eq. 56, rad/s^2 (size N; empty otherwise)
+  Eigen::VectorXd gimbal_torque_cmd;  ///< gimbal_loop acceleration: gimbal-axis torque g_g of P2 eq. 57, N m (size N; empty otherwise)
   bool gimbal_rate_saturated = false;  ///< P1 eq. 87 scaling active
   bool stepper_rate_saturated = false; ///< stepper rate clipped
   bool stepper_angle_limited = false;  ///< stepper held at a soft angle limit
