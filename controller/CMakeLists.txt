@@ -1,6 +1,7 @@
 # hil::controller: attitude laws + steering-law library + singularity analysis (no DDS, no I/O).
 add_library(hil_controller
   src/steering.cpp
+  src/acceleration.cpp
   src/params.cpp
   src/controller.cpp
   src/gcmg_controller.cpp

@@ -1,5 +1,6 @@
 #include "hil/controller/gcmg_controller.hpp"
 
+#include "hil/controller/acceleration.hpp"
 #include "hil/controller/steering.hpp"
 #include "hil/core/attitude.hpp"
 #include "hil/core/format.hpp"
@@ -57,6 +58,16 @@ const ControllerParams& checked(const ControllerParams& p) {
     refuse("stepper angle limits must be finite with min < max, got [" + num(p.stepper_angle_min) +
            ", " + num(p.stepper_angle_max) + "] rad");
   if (!(p.dt_s > 0.0) || !std::isfinite(p.dt_s)) refuse("dt_s must be > 0 s, got " + num(p.dt_s));
+  if (!(p.k_delta > 0.0) || !std::isfinite(p.k_delta)) refuse("k_delta must be > 0 1/s, got " + num(p.k_delta));
+  if (!p.constant_torque_B.allFinite()) refuse("constant_torque_B must be finite, got " + vec(p.constant_torque_B));
+  if (p.has_reference && p.reference_steering == Steering::kVscmgWeighted)
+    refuse("reference_steering vscmg_weighted is not a gimbal-only law");
+  if (p.torque_law == TorqueLaw::kLyapunov || p.gimbal_loop == GimbalLoop::kAcceleration) {
+    const Eigen::Matrix3d& J = p.spacecraft_inertia_B;
+    if (!J.allFinite() || (J - J.transpose()).cwiseAbs().maxCoeff() > 1e-9 * J.cwiseAbs().maxCoeff() ||
+        J.ldlt().info() != Eigen::Success || !(J.ldlt().vectorD().array() > 0.0).all())
+      refuse("spacecraft_inertia_B must be symmetric positive definite, got " + vec(J) + " kg m^2");
+  }
   for (std::size_t i = 0; i < p.targets.size(); ++i)
     if (!TargetSchedule::usable(p.targets[i]))
       refuse("targets[" + std::to_string(i) + "] needs a finite time and a non-zero quaternion, got t " +
@@ -71,6 +82,24 @@ GcmgController::GcmgController(const ControllerParams& p) : p_(checked(p)), clus
 }
 
 void GcmgController::set_target(const AttitudeTargetData& t) { targets_.set(t); }
+
+Eigen::VectorXd GcmgController::steer(Steering law, const Eigen::MatrixXd& R, const Eigen::MatrixXd& Rpinv,
+                                      const Eigen::Vector3d& b, const Eigen::VectorXd& e, SteeringStatus* ss) const {
+  const int n = cluster_.count();
+  switch (law) {
+    case Steering::kMoorePenrose:
+    case Steering::kVscmgWeighted:  // refused by the constructor
+      return Rpinv * b;
+    case Steering::kGcmgNullMotion:  // P1 eq. 53-54
+      if (R.cols() == n + 1) return Rpinv * b + null_motion(R, Rpinv, p_.kappa, p_.gamma, e);
+      return Rpinv * b + null_motion(R, Rpinv, p_.kappa, p_.gamma.head(n), e.head(n));
+    case Steering::kSingularityRobust:  // P2 eq. 60-61
+      return singularity_robust(R, b, p_.avoidance, ss);
+    case Steering::kSda:  // P2 eq. 71-72
+      return singular_direction_avoidance(R, b, p_.avoidance, ss);
+  }
+  return Eigen::VectorXd::Zero(R.cols());
+}
 
 ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerStatusData* status) {
   const int n = cluster_.count();
@@ -101,9 +130,11 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
     return cmd;
   };
 
+  const bool accel = p_.gimbal_loop == GimbalLoop::kAcceleration;
+  const bool rates_known = s.gimbal_rate.size() == n && s.gimbal_rate.allFinite() && std::isfinite(s.stepper_rate);
   const bool valid = s.gimbal_angle.size() == n && s.gimbal_angle.allFinite() && s.q_BN.allFinite() &&
                      s.q_BN.norm() > 1e-9 && s.omega_B.allFinite() && std::isfinite(s.stepper_angle) &&
-                     std::isfinite(s.t_s);
+                     std::isfinite(s.t_s) && (rates_known || !accel);  // eq. 56 needs the measured rates
   if (!valid) {
     st.invalid_state = true;
     return finish(0.0);
@@ -113,9 +144,18 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
   const double theta = s.stepper_angle;
   const Eigen::Vector3d& w = s.omega_B;
   // P1 eq. 38; without a stepper (sgcmg, vscmg at constant speed) the gimbals alone, A.
+  // The acceleration loop steers with P2's D (eq. 54) in place of A.
   const bool stepper = p_.cluster.has_stepper();
-  const Eigen::MatrixXd R = stepper ? cluster_.full_jacobian(delta, theta, w)
-                                    : Eigen::MatrixXd(cluster_.jacobian_B(delta, theta));
+  const double theta_dot = stepper && rates_known ? s.stepper_rate : 0.0;
+  Eigen::MatrixXd R = stepper ? cluster_.full_jacobian(delta, theta, w)
+                              : Eigen::MatrixXd(cluster_.jacobian_B(delta, theta));
+  if (accel) R.leftCols(n) = p2_torque_jacobian(cluster_, delta, theta, w + theta_dot * Eigen::Vector3d::UnitZ());
+  Eigen::VectorXd rates_meas = Eigen::VectorXd::Zero(R.cols());
+  if (rates_known) {
+    rates_meas.head(n) = s.gimbal_rate;
+    if (stepper) rates_meas[n] = s.stepper_rate;
+    st.torque_produced_B = R * rates_meas;  // P2 eq. 73 (P1 eq. 38 with the stepper column)
+  }
   // R# (and the diagnostics) of P1 eq. 43; the other laws reuse only the diagnostics.
   SteeringStatus ss;
   const Eigen::MatrixXd Rpinv = moore_penrose_inverse(R, &ss);
@@ -123,58 +163,70 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
     st.sigma_min = x.sigma_min;
     st.manipulability_R = x.manipulability;
     st.manipulability_A = core::manipulability(R.leftCols(n));
+    st.singular_direction_B = x.singular_direction;
+    st.damping = x.damping;
   };
   report(ss);
 
   const AttitudeTargetData* tgt = targets_.active(s.t_s);
-  if (!tgt) return finish(0.0);  // before the first target: everything zero (DESIGN errata)
-
-  const Eigen::Vector4d qe = att::error(tgt->q_des, s.q_BN);  // P1 eq. 18
-  const Eigen::Vector3d qv = qe.tail<3>();
-  const Eigen::Vector3d Tc = p_.kp * qv + p_.kw * w;  // P1 eq. 17, torque the cluster must produce
-  st.attitude_error_B = qv;
-  st.torque_cmd_B = Tc;
+  const bool constant = p_.torque_law == TorqueLaw::kConstant;
+  if (!tgt && !constant) return finish(0.0);  // before the first target: everything zero (DESIGN errata)
 
   const Eigen::Vector3d h_cmg = cluster_.momentum_B(delta, theta);
   const double jzz = stepper ? p_.cluster.stepper_inertia : 0.0;
-  const Eigen::Vector3d b = Tc - Eigen::Vector3d(0, 0, jzz * theta_ddot) - w.cross(h_cmg);  // P1 eq. 42
-
-  Eigen::VectorXd u;
-  switch (p_.steering) {
-    case Steering::kMoorePenrose:
-    case Steering::kVscmgWeighted:  // refused by the constructor
-      u = Rpinv * b;
-      break;
-    case Steering::kGcmgNullMotion: {  // P1 eq. 53-54
-      Eigen::VectorXd e(n + 1);
-      e.head(n) = delta - p_.gimbal_target;
-      e[n] = theta - p_.stepper_target;
-      u = Rpinv * b;
-      if (stepper) u += null_motion(R, Rpinv, p_.kappa, p_.gamma, e);
-      else u += null_motion(R, Rpinv, p_.kappa, p_.gamma.head(n), e.head(n));
-      break;
+  Eigen::Vector3d b = p_.constant_torque_B;  // P2 example 1: L_r constant, no attitude loop
+  if (!constant) {
+    const Eigen::Vector4d qe = att::error(tgt->q_des, s.q_BN);  // P1 eq. 18 (= G^T(q_f) q of P2 eq. 47)
+    const Eigen::Vector3d qv = qe.tail<3>();
+    const Eigen::Vector3d Tc = p_.kp * qv + p_.kw * w;  // P1 eq. 17, torque the cluster must produce
+    st.attitude_error_B = qv;
+    st.torque_cmd_B = Tc;
+    b = Tc - Eigen::Vector3d(0, 0, jzz * theta_ddot) - w.cross(h_cmg);  // P1 eq. 42
+    if (p_.torque_law == TorqueLaw::kLyapunov) {
+      // P2 eq. 47: h x omega with the TOTAL momentum; P1's b already holds h_cmg x omega,
+      // so the body's (J + I_cmg) omega and the gimbal frames' I_g delta_dot g are added.
+      Eigen::Vector3d h_rest = (p_.spacecraft_inertia_B + cmg_inertia(cluster_, delta, theta)) * w;
+      if (rates_known) h_rest += p_.cluster.gimbal_inertia * (core::Rz(theta) * cluster_.gimbal_axes() * s.gimbal_rate);
+      b += h_rest.cross(w);
     }
-    case Steering::kSingularityRobust:  // P2 eq. 60-61
-      u = singularity_robust(R, b, p_.avoidance, &ss);
-      report(ss);
-      break;
-    case Steering::kSda:  // P2 eq. 71-72
-      u = singular_direction_avoidance(R, b, p_.avoidance, &ss);
-      report(ss);
-      break;
+  } else {
+    st.torque_cmd_B = b;
   }
+  st.torque_request_B = b;
+
+  Eigen::VectorXd e(n + 1);  // null-motion error (P1 eq. 54)
+  e.head(n) = delta - p_.gimbal_target;
+  e[n] = theta - p_.stepper_target;
+  Eigen::VectorXd u = steer(p_.steering, R, Rpinv, b, e, &ss);
+  report(ss);
   st.damped_inverse = ss.damped_inverse;
   if (ss.invalid || !u.allFinite()) {  // cannot happen with a finite state; never send NaN anyway
     st.invalid_state = true;
     return finish(0.0);
   }
+  st.command_error_Nm = (b - R * u).norm();
+  if (p_.has_reference) {  // shadow law on the same R and b (P2 eq. 80); never commanded
+    SteeringStatus rs;
+    const Eigen::VectorXd ur = steer(p_.reference_steering, R, Rpinv, b, e, &rs);
+    st.has_reference = ur.allFinite();
+    st.reference_error_Nm = st.has_reference ? (b - R * ur).norm() : 0.0;
+  }
 
   Eigen::VectorXd gr = u.head(n);
+  if (accel) gr = s.gimbal_rate + p_.dt_s * gimbal_acceleration(p_.k_delta, gr, s.gimbal_rate);  // P2 eq. 56
   st.gimbal_rate_saturated = saturate_common(gr, p_.gimbal_rate_max);  // P1 eq. 87
   const StepperLimit sl = limit_stepper(stepper ? u[n] : 0.0, theta, p_.dt_s, p_.stepper_rate_max,
                                         p_.stepper_angle_min, p_.stepper_angle_max);
   st.stepper_rate_saturated = sl.rate_saturated;
   st.stepper_angle_limited = sl.angle_limited;
+  if (accel) {
+    // The acceleration actually commanded (after eq. 87) and the gimbal torques that
+    // realise it (P2 eq. 57), with omega_dot solved from the same motion.
+    ActuatorMotion m{delta, s.gimbal_rate, (gr - s.gimbal_rate) / p_.dt_s, theta, theta_dot, theta_ddot};
+    const Eigen::Vector3d w_dot = body_acceleration(cluster_, p_.spacecraft_inertia_B, m, w);
+    st.gimbal_accel_cmd = m.delta_ddot;
+    st.gimbal_torque_cmd = gimbal_torque(cluster_, m, w, w_dot);
+  }
 
   cmd.gimbal_rate_cmd = gr;
   cmd.stepper_rate_cmd = sl.rate;

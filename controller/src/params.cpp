@@ -2,6 +2,7 @@
 
 #include "hil/core/attitude.hpp"
 #include "hil/core/format.hpp"
+#include "hil/core/inertia.hpp"
 
 #include <cmath>
 #include <string>
@@ -17,6 +18,23 @@ const char* steering_name(Steering s) {
     case Steering::kVscmgWeighted: return "vscmg_weighted";
     case Steering::kSingularityRobust: return "singularity_robust";
     case Steering::kSda: return "sda";
+  }
+  return "?";
+}
+
+const char* torque_law_name(TorqueLaw l) {
+  switch (l) {
+    case TorqueLaw::kPd: return "pd";
+    case TorqueLaw::kLyapunov: return "lyapunov";
+    case TorqueLaw::kConstant: return "constant";
+  }
+  return "?";
+}
+
+const char* gimbal_loop_name(GimbalLoop g) {
+  switch (g) {
+    case GimbalLoop::kRate: return "rate";
+    case GimbalLoop::kAcceleration: return "acceleration";
   }
   return "?";
 }
@@ -43,6 +61,31 @@ ControllerParams loadControllerParams(const hil::config::Node& root) {
   const std::string st = c.choice("steering", "gcmg_null_motion", names);
   for (Steering s : laws)
     if (st == steering_name(s)) p.steering = s;
+
+  const std::string tl = c.choice("torque_law", "pd", {"pd", "lyapunov", "constant"});
+  for (TorqueLaw l : {TorqueLaw::kPd, TorqueLaw::kLyapunov, TorqueLaw::kConstant})
+    if (tl == torque_law_name(l)) p.torque_law = l;
+  if (p.torque_law == TorqueLaw::kConstant) {
+    const Eigen::VectorXd lr = c.vector("constant_torque_Nm", 3, {-1e6, 1e6}, "N m");
+    if (lr.size() == 3) p.constant_torque_B = lr;
+  }
+  p.gimbal_loop = c.choice("gimbal_loop", "rate", {"rate", "acceleration"}) == "acceleration"
+                      ? GimbalLoop::kAcceleration
+                      : GimbalLoop::kRate;
+  if (p.gimbal_loop == GimbalLoop::kAcceleration)
+    p.k_delta = c.number("k_delta_per_s", 100.0, {1e-9, 1e6}, "1/s");
+  if (c.has("reference_steering")) {
+    const std::string rs = c.choice("reference_steering", names);
+    for (Steering s : laws)
+      if (rs == steering_name(s)) p.reference_steering = s;
+    p.has_reference = !rs.empty();
+    if (p.reference_steering == Steering::kVscmgWeighted)
+      c.fail("reference_steering", "a gimbal-only law (moore_penrose, gcmg_null_motion, singularity_robust, sda)",
+             "vscmg_weighted");
+  }
+  // The body's inertia, where the law needs it: the same key the plant reads.
+  if (p.torque_law == TorqueLaw::kLyapunov || p.gimbal_loop == GimbalLoop::kAcceleration)
+    p.spacecraft_inertia_B = core::loadInertia(root.child("spacecraft"), "inertia_kgm2");
 
   const auto nm = c.optional_child("null_motion");
   p.kappa = nm.number("kappa", 1.0, {0.0, 1e6}, "1/s");

@@ -117,6 +117,8 @@ ActuatorCommandData VscmgController::compute(const PlantStateData& s, Controller
   st.torque_cmd_B = Tc;
   const Eigen::Vector3d h = Rz * cluster_.momentum(delta, Om);
   const Eigen::Vector3d b = Tc - w.cross(h);
+  st.torque_request_B = b;
+  st.singular_direction_B = ss.singular_direction;
 
   Eigen::VectorXd e(2 * n), g(2 * n);
   e << Om - p_.vscmg.omega_des, delta - p_.gimbal_target;  // P1 eq. 28-29
@@ -127,6 +129,7 @@ ActuatorCommandData VscmgController::compute(const PlantStateData& s, Controller
     st.invalid_state = true;
     return finish();
   }
+  st.command_error_Nm = (b - R * pdot).norm();
   Eigen::VectorXd gr = pdot.tail(n);
   st.gimbal_rate_saturated = saturate_common(gr, p_.gimbal_rate_max);  // P1 eq. 87
   cmd.gimbal_rate_cmd = gr;

@@ -2,6 +2,7 @@
 
 #include "hil/core/attitude.hpp"
 #include "hil/core/format.hpp"
+#include "hil/core/inertia.hpp"
 #include "hil/plant/cluster_plant.hpp"
 #include "hil/plant/gcmg_plant.hpp"
 #include "hil/plant/sensors.hpp"
@@ -20,23 +21,6 @@ namespace {
 using core::num;
 using core::vec;
 
-// Why a spacecraft inertia cannot be used, or "" (shared by the loader and validate()).
-std::string inertia_problem(const Eigen::Matrix3d& J) {
-  if (!J.allFinite()) return "must be finite, got " + vec(J);
-  const double scale = J.cwiseAbs().maxCoeff();
-  if ((J - J.transpose()).cwiseAbs().maxCoeff() > 1e-9 * std::max(scale, 1e-300))
-    return "must be symmetric, got " + vec(J) + " (row-major)";
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(J);
-  const Eigen::Vector3d m = es.eigenvalues();  // ascending
-  if (std::abs(m[0]) <= 1e-12 * std::max(scale, 1e-300))
-    return "is singular (det " + num(J.determinant()) + "), principal moments " + vec(m) + " kg m^2";
-  if (!(m[0] > 0.0)) return "must be positive definite, principal moments " + vec(m) + " kg m^2";
-  // A rigid body's principal moments obey the triangle inequality.
-  if (m[2] > (m[0] + m[1]) * (1.0 + 1e-9))
-    return "principal moments " + vec(m) + " kg m^2 violate the triangle inequality J3 <= J1 + J2";
-  return "";
-}
-
 }  // namespace
 
 void validate(const PlantParams& p, const char* where) {
@@ -44,7 +28,7 @@ void validate(const PlantParams& p, const char* where) {
     throw std::invalid_argument(std::string(where) + ": " + what);
   };
   core::validate(p.cluster, where);
-  const std::string jp = inertia_problem(p.inertia_B);
+  const std::string jp = core::inertia_problem(p.inertia_B);
   if (!jp.empty()) refuse("inertia_B " + jp);
   const int n = p.cluster.count;
   if (p.gimbal_angle0.size() != n)
@@ -78,22 +62,7 @@ PlantParams loadPlantParams(const hil::config::Node& root) {
   p.duration_s = run.number("duration_s", 20.0, {0.0, 1e9}, "s");
 
   const auto sc = root.child("spacecraft");
-  const std::vector<double> j = sc.numbers("inertia_kgm2", {1.0, 1.0, 1.0}, 3, 9, {-1e9, 1e9}, "kg m^2");
-  if (j.size() == 3) {
-    p.inertia_B = Eigen::Vector3d(j[0], j[1], j[2]).asDiagonal();
-  } else if (j.size() == 9) {
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) p.inertia_B(r, c) = j[3 * r + c];
-  } else {
-    sc.fail("inertia_kgm2", "3 (diagonal) or 9 (row-major) numbers", std::to_string(j.size()) + " numbers");
-  }
-  if (j.size() == 3 || j.size() == 9) {
-    const std::string jp = inertia_problem(p.inertia_B);
-    if (!jp.empty()) {
-      sc.fail("inertia_kgm2", "a symmetric positive definite inertia (rigid body)", vec(p.inertia_B) + " " + jp);
-      p.inertia_B = Eigen::Matrix3d::Identity();  // constructible; the document carries the refusal
-    }
-  }
+  p.inertia_B = core::loadInertia(sc, "inertia_kgm2");
   const Eigen::VectorXd q0 = sc.vector("q0", Eigen::Vector4d(1, 0, 0, 0), {-1.0, 1.0});
   if (q0.size() == 4) {
     if (std::abs(q0.norm() - 1.0) > 1e-6)

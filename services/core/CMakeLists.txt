@@ -3,6 +3,7 @@ add_library(hil_core
   src/attitude.cpp
   src/format.cpp
   src/cluster.cpp
+  src/inertia.cpp
 )
 add_library(hil::core ALIAS hil_core)
 target_include_directories(hil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -13,6 +13,13 @@
 //   (DESIGN errata: the current one is not known before theta_z_dot).
 // A cluster without a stepper (cluster.type sgcmg, or vscmg steered at constant speed) uses
 // R = Rz A alone, J_zz = 0, the gimbal part of Gamma, and commands no stepper motion.
+// Request (controller.torque_law): pd is P1 eq. 42 above; lyapunov is P2 eq. 47 (adds
+// (J + I_cmg) omega x omega, so h is the total momentum); constant is P2 example 1's L_r.
+// Gimbal loop (controller.gimbal_loop): rate commands u directly; acceleration is P2
+// eq. 54-57 (acceleration.hpp): D in place of A, delta_ddot = K_delta (u - delta_dot_meas),
+// command delta_dot_meas + dt delta_ddot, gimbal torques of eq. 57 on the status.
+// A reference (shadow) law, if configured, is solved on the same R and b and only its
+// torque error is reported (P2 eq. 80 checked live).
 // Saturation: gimbal rates scaled by one common factor (P1 eq. 87); stepper rate clipped
 // on its own; stepper angle limits stop motion that would cross them.
 #pragma once
@@ -46,6 +53,10 @@ class GcmgController : public Controller {
   ActuatorCommandData compute(const PlantStateData& s, ControllerStatusData* status = nullptr) override;
 
  private:
+  // The steering output u of `law` for R u = b (e: the null-motion error of P1 eq. 54).
+  Eigen::VectorXd steer(Steering law, const Eigen::MatrixXd& R, const Eigen::MatrixXd& Rpinv,
+                        const Eigen::Vector3d& b, const Eigen::VectorXd& e, SteeringStatus* ss) const;
+
   ControllerParams p_;
   core::GcmgCluster cluster_;
   TargetSchedule targets_;

@@ -24,6 +24,24 @@ enum class Steering {
 /// YAML name of a steering law.
 const char* steering_name(Steering s);
 
+/// What the steering law is asked to produce (YAML controller.torque_law).
+enum class TorqueLaw {
+  kPd,        ///< pd:        b = T_c - J_zz theta_z_ddot e_z - omega x h, T_c = Kp q_err_v + Kw omega (P1 eq. 17, 42)
+  kLyapunov,  ///< lyapunov:  L_r = K omega + k q_err_v + h x omega, h the TOTAL momentum (P2 eq. 47, omega_f = 0)
+  kConstant,  ///< constant:  L_r = constant_torque_B from the first target on, no attitude loop (P2 example 1)
+};
+const char* torque_law_name(TorqueLaw l);
+
+/// How the steering output reaches the gimbals (YAML controller.gimbal_loop).
+enum class GimbalLoop {
+  kRate,          ///< rate: the law's rates are commanded directly (P1)
+  /// acceleration: delta_ddot = K_delta (D# L_r - delta_dot) (P2 eq. 56) from the MEASURED
+  /// rates, commanded as delta_dot + dt delta_ddot; D of P2 eq. 54 (with the I_t - I_s term);
+  /// the gimbal-axis torque of P2 eq. 57 is reported on the status.
+  kAcceleration,
+};
+const char* gimbal_loop_name(GimbalLoop g);
+
 /// VSCMG weighted pseudo-inverse datasheet (P1 Table 2).
 struct VscmgSteeringParams {
   double zeta = 1e-4;        ///< zeta of eq. 23, 1/(N m s)^3 (W_RW = W_RW0 exp(-zeta m), m of C1)
@@ -54,13 +72,23 @@ struct ControllerParams {
   double stepper_angle_max = 180.0 * att::kDeg;   ///< theta_z upper limit, rad (P1 Table 1)
   std::vector<AttitudeTargetData> targets;        ///< scheduled targets (any order); none: commands stay zero
   double dt_s = 0.01;                             ///< control step, s (for theta_z_ddot)
+  TorqueLaw torque_law = TorqueLaw::kPd;          ///< request to the steering law (P1 eq. 42 / P2 eq. 47)
+  Eigen::Vector3d constant_torque_B = Eigen::Vector3d::Zero();  ///< torque_law constant: L_r, body frame, N m (P2 Table 2)
+  Eigen::Matrix3d spacecraft_inertia_B = Eigen::Matrix3d::Identity();  ///< the controller's model of J, kg m^2 (lyapunov's h, eq. 57's omega_dot)
+  GimbalLoop gimbal_loop = GimbalLoop::kRate;     ///< rate (P1) or acceleration steering (P2 eq. 56-57)
+  double k_delta = 100.0;                         ///< K_delta of P2 eq. 56, 1/s (P2 Table 2: 100, Table 3: 1)
+  bool has_reference = false;                     ///< reference_steering set: its error is reported beside the law's
+  Steering reference_steering = Steering::kSingularityRobust;  ///< shadow law evaluated on the same J and request (P2 eq. 80); never commanded
 };
 
 /// Reads run.dt_s, cluster.*, controller.{kp, kw, steering, null_motion.{kappa, gamma,
 /// gimbal_target_deg, stepper_target_deg}, avoidance.{lambda0, mu, rule: eq61 | eq87,
 /// k_sigma}, vscmg.{zeta, w_rw0, w_cmg, rho, g_rw, g_cmg, omega_des_rad_s},
 /// gimbal_rate_max_deg_s, stepper_rate_max_deg_s, stepper_angle_limits_deg,
-/// targets: [{t_s, euler321_deg: [r, p, y]} | {t_s, q: [4]}]}.
+/// targets: [{t_s, euler321_deg: [r, p, y]} | {t_s, q: [4]}], torque_law (pd | lyapunov |
+/// constant), constant_torque_Nm, gimbal_loop (rate | acceleration), k_delta_per_s,
+/// reference_steering}; spacecraft.inertia_kgm2 when the law needs the body's inertia
+/// (lyapunov, acceleration).
 /// Problems are recorded on the document.
 ControllerParams loadControllerParams(const hil::config::Node& root);
 
