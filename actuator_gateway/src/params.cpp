@@ -166,6 +166,11 @@ std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
         std::to_string(p.gimbal_angle_init.size()));
   else if (!p.gimbal_angle_init.allFinite())
     bad("initial.gimbal_deg", "finite gimbal angles", "a non-finite value");
+  if (p.gimbal_rate_init.size() != 0 && p.gimbal_rate_init.size() != p.count)
+    bad("initial.gimbal_rate_deg_s", std::to_string(p.count) + " gimbal rates (cluster.count)",
+        std::to_string(p.gimbal_rate_init.size()));
+  else if (!p.gimbal_rate_init.allFinite())
+    bad("initial.gimbal_rate_deg_s", "finite gimbal rates", "a non-finite value");
   if (!std::isfinite(p.wheel_speed_nominal) || p.wheel_speed_nominal < 0.0)
     bad("cluster.wheel_speed_rad_s", "wheel speed >= 0 rad/s", num(p.wheel_speed_nominal) + " rad/s");
 
@@ -302,6 +307,13 @@ GatewayParams loadGatewayParams(const Node& root) {
   p.gimbal_angle_init = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
   for (std::size_t i = 0; i < g0.size() && i < n; ++i)
     p.gimbal_angle_init(static_cast<Eigen::Index>(i)) = g0[i] * kDeg;
+  if (initial.has("gimbal_rate_deg_s")) {
+    const std::vector<double> r0 = initial.numbers("gimbal_rate_deg_s", n, n, Range{-kInf, kInf}, "deg/s");
+    if (r0.size() == n) {
+      p.gimbal_rate_init = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+      for (std::size_t i = 0; i < n; ++i) p.gimbal_rate_init(static_cast<Eigen::Index>(i)) = r0[i] * kDeg;
+    }
+  }
   p.stepper_angle_init = initial.number("stepper_deg", 0.0, Range{-kInf, kInf}, "deg") * kDeg;
 
   // Lockstep steps the emulated drives through their cycle registers.

@@ -30,7 +30,8 @@ SimDriveBackend::SimDriveBackend(const GatewayParams& p)
     wheels_.emplace_back(p.wheels.accel_max, 0.0);
     wheels_.back().set_rate(p.wheel_speed_nominal);
   }
-  rate_cmd_ = Eigen::VectorXd::Zero(n);
+  rate_cmd_ = p.gimbal_rate_init.size() == n ? p.gimbal_rate_init : Eigen::VectorXd::Zero(n);
+  for (std::size_t i = 0; i < drives_.size(); ++i) servos_[i].set_rate(rate_cmd_(drives_[i].map.cmg));
   wheel_cmd_ = Eigen::VectorXd::Constant(n, p.wheel_speed_nominal);
   angle_ = p.gimbal_angle_init.size() == n ? p.gimbal_angle_init : Eigen::VectorXd::Zero(n);
 
@@ -39,7 +40,7 @@ SimDriveBackend::SimDriveBackend(const GatewayParams& p)
     const int c = drives_[i].map.cmg;
     out_.gimbal_angle(c) = maps_[i].measure(angle_(c));
   }
-  out_.gimbal_rate = Eigen::VectorXd::Zero(n);
+  out_.gimbal_rate = rate_cmd_;
   out_.stepper_microsteps = stepper_.position();
   out_.stepper_pulses = stepper_.pulses();
   out_.stepper_angle = stepper_map_.angle(stepper_.position());

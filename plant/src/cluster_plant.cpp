@@ -37,7 +37,7 @@ ClusterPlant::ClusterPlant(const PlantParams& p) : p_(checked(p)), cluster_(p.cl
   full_ = p_.fidelity == Fidelity::kFullOrder;
   q_ = att::normalized(p_.q0_BN);
   y_.d = p_.gimbal_angle0;
-  y_.d_dot = Eigen::VectorXd::Zero(n);
+  y_.d_dot = p_.gimbal_rate0.size() == n ? p_.gimbal_rate0 : Eigen::VectorXd::Zero(n);  // in H (I_g delta_dot g)
   y_.Om = Eigen::VectorXd::Constant(n, p_.cluster.wheel_speed);
   y_.th = stepper_ ? p_.stepper_angle0 : 0.0;
   y_.th_dot = 0.0;

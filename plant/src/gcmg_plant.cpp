@@ -37,7 +37,8 @@ GcmgPlant::GcmgPlant(const PlantParams& p) : p_(checked(p)), cluster_(p.cluster)
   x_.w = p_.omega0_B;
   x_.d = p_.gimbal_angle0;
   x_.th = p_.stepper_angle0;
-  gimbal_rate_ = Eigen::VectorXd::Zero(cluster_.count());
+  // Reported until the first step; the reduced model's momentum does not depend on it.
+  gimbal_rate_ = p_.gimbal_rate0.size() == cluster_.count() ? p_.gimbal_rate0 : Eigen::VectorXd::Zero(cluster_.count());
   stepper_rate_ = 0.0;
   if (p_.duration_s > 0.0) k_final_ = static_cast<std::uint64_t>(std::llround(p_.duration_s / p_.dt_s));
   refresh();

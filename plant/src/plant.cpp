@@ -35,6 +35,10 @@ void validate(const PlantParams& p, const char* where) {
     refuse("gimbal_angle0 needs " + std::to_string(n) + " entries (cluster.count), got " +
            std::to_string(p.gimbal_angle0.size()));
   if (!p.gimbal_angle0.allFinite()) refuse("gimbal_angle0 must be finite, got " + vec(p.gimbal_angle0));
+  if (p.gimbal_rate0.size() != 0 && p.gimbal_rate0.size() != n)
+    refuse("gimbal_rate0 needs " + std::to_string(n) + " entries (cluster.count) or none, got " +
+           std::to_string(p.gimbal_rate0.size()));
+  if (!p.gimbal_rate0.allFinite()) refuse("gimbal_rate0 must be finite, got " + vec(p.gimbal_rate0));
   if (!std::isfinite(p.stepper_angle0)) refuse("stepper_angle0 must be finite, got " + num(p.stepper_angle0));
   if (!p.q0_BN.allFinite() || std::abs(p.q0_BN.norm() - 1.0) > 1e-6)
     refuse("q0_BN must be a unit quaternion, got " + vec(p.q0_BN) + " (norm " + num(p.q0_BN.norm()) + ")");
@@ -79,6 +83,10 @@ PlantParams loadPlantParams(const hil::config::Node& root) {
   const int n = p.cluster.count;
   const Eigen::VectorXd g0 = ini.vector("gimbal_deg", static_cast<std::size_t>(n), {-1e4, 1e4}, "deg");
   if (g0.size() == n) p.gimbal_angle0 = g0 * att::kDeg;
+  if (ini.has("gimbal_rate_deg_s")) {
+    const Eigen::VectorXd r0 = ini.vector("gimbal_rate_deg_s", static_cast<std::size_t>(n), {-1e5, 1e5}, "deg/s");
+    if (r0.size() == n) p.gimbal_rate0 = r0 * att::kDeg;
+  }
   p.stepper_angle0 = ini.number("stepper_deg", 0.0, {-1e4, 1e4}, "deg") * att::kDeg;
   if (!p.cluster.has_stepper() && p.stepper_angle0 != 0.0)
     ini.fail("stepper_deg", std::string("0 (cluster.type ") + core::to_string(p.cluster.type) + " has no stepper)",

@@ -8,3 +8,10 @@ hil_test(steering_p2_tests
   SOURCES test_steering_p2.cpp
   LIBS hil::controller
 )
+# P2 examples through the shipped scenarios and the real cores (in-process, no DDS).
+hil_test(p2_scenario_tests
+  SOURCES test_p2_scenarios.cpp
+  LIBS hil::runner
+)
+target_compile_definitions(p2_scenario_tests PRIVATE
+  HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../scenarios")

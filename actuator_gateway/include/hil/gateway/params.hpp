@@ -218,6 +218,9 @@ struct GatewayParams {
   int count = 4;
   /// empty = all zero, rad (size N). Gimbal angles at start (yaml: initial.gimbal_deg).
   Eigen::VectorXd gimbal_angle_init;
+  /// empty = at rest, rad/s (size N). Gimbal rates at start; the sim drives start
+  /// moving at them (yaml: initial.gimbal_rate_deg_s, P2 Table 2).
+  Eigen::VectorXd gimbal_rate_init;
   /// 0, rad. Stepper angle at start, rounded to a whole microstep (yaml: initial.stepper_deg).
   double stepper_angle_init = 0.0;
   /// 1047.2 rad/s. Flywheel speed at start, constant for the GCMG (yaml: cluster.wheel_speed_rad_s).

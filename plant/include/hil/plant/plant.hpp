@@ -64,6 +64,7 @@ struct PlantParams {
   Eigen::Vector3d omega0_B = Eigen::Vector3d::Zero();           ///< initial body rate, rad/s
   Eigen::VectorXd gimbal_angle0 =                               ///< initial gimbal angles delta, rad (size N)
       (Eigen::VectorXd(4) << -70.0, 0.0, 75.0, 0.0).finished() * att::kDeg;  // P1 Table 1
+  Eigen::VectorXd gimbal_rate0;                                 ///< initial gimbal rates, rad/s (size N; empty: at rest) (P2 Table 2 delta_dot_0)
   double stepper_angle0 = 0.0;                                  ///< initial theta_z, rad (gcmg only)
   Integrator integrator = Integrator::kRk4;                     ///< integration scheme
   int substeps = 1;                                             ///< integration substeps per plant step, -
@@ -77,7 +78,7 @@ struct PlantParams {
 
 /// Reads run.dt_s, run.duration_s, cluster.* (core::loadClusterParams),
 /// spacecraft.{inertia_kgm2 (3 diagonal or 9 row-major), q0, omega0_deg_s,
-/// disturbance_torque_Nm (inertial frame)}, initial.{gimbal_deg, stepper_deg},
+/// disturbance_torque_Nm (inertial frame)}, initial.{gimbal_deg, gimbal_rate_deg_s, stepper_deg},
 /// plant.{integrator, substeps, fidelity (reduced | full_order), vscmg_wheel_model
 /// (physical | paper_replication), sensors: {attitude_noise_rad, gyro_noise_rad_s,
 /// gyro_bias_rad_s, seed}}. Problems are recorded on the document with the key and

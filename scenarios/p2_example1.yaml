@@ -1,0 +1,75 @@
+# P2 example 1: singular direction avoidance near a singularity (Ford & Hall 2000,
+# "Singular Direction Avoidance Steering for Control-Moment Gyros", Tables 1-2, Fig. 3).
+#
+# A constant torque L_r = [0, -0.5, 0.5] N m, perpendicular to the singular direction
+# [1, 1, 1]/sqrt(3), is requested from a gimbal state next to that singularity, with the
+# gimbals already moving at rates that give L_r. No attitude loop (torque_law: constant).
+# The full-order model (P2 eq. 30-35) with P2's acceleration steering (eq. 54-57).
+# The controller runs SDA and, as a reference that is never commanded, SR on the same D
+# and L_r, so P2 eq. 80 (SDA's error never exceeds SR's) is checked at every step.
+# Geometry and inertias as read in DESIGN.md: P1's pyramid, I_s = 0.05, I_t = 0.04,
+# I_g = 0.03 kg m^2 (Table 1's I_lg as the gimbal frame's transverse inertia).
+run:
+  name: p2_example1
+  clock: lockstep
+  dt_s: 0.001                # 1 ms: K_delta = 100 1/s needs a step well below 1/K_delta
+  duration_s: 2.0            # P2 Fig. 3
+  step_timeout_s: 5.0
+  start_timeout_s: 30.0
+
+dds:
+  domain_id: 42
+  partition: bench0
+  transport: loopback
+
+cluster:
+  type: sgcmg                # four SGCMGs in a pyramid, no stepper
+  count: 4
+  skew_angle_deg: 54.74      # P2 Table 1
+  wheel_inertia_kgm2: 0.05   # I_sw (P2 Table 1)
+  wheel_speed_rad_s: 36.0    # h_swr = I_sw Omega = 1.8 N m s (P2 Table 1)
+  transverse_inertia_kgm2: 0.04   # I_t = I_tw + I_lg (DESIGN)
+  gimbal_inertia_kgm2: 0.03       # I_g = I_tw + I_gg (DESIGN)
+  frame_spin_inertia_kgm2: 0.0    # I_sg (P2 Table 1)
+
+spacecraft:
+  inertia_kgm2: [86.2, 85.1, 113.6]   # I (P2 Table 1)
+  q0: [1.0, 0.0, 0.0, 0.0]
+  omega0_deg_s: [0.0, 0.0, 0.0]       # omega_0 (P2 Table 2)
+
+initial:
+  gimbal_deg: [13.5, -13.5, -54.3, 54.3]            # delta_0 (P2 Table 2)
+  # delta_dot_0: P2 Table 2 prints [5.54, 9.20, 10.82, -1.98], rounded to 0.01 deg/s, which
+  # misses L_r by 2e-4 N m. "A set of gimbal rates that are providing the desired torque":
+  # Table 2's rates plus the smallest (Moore-Penrose) correction with D delta_dot_0 = L_r.
+  gimbal_rate_deg_s: [5.439531, 9.101550, 10.989378, -1.817696]
+
+plant:
+  integrator: rk4
+  substeps: 1
+  fidelity: full_order       # P2 eq. 30-35
+
+controller:
+  torque_law: constant
+  constant_torque_Nm: [0.0, -0.5, 0.5]   # L_r (P2 Table 2)
+  steering: sda              # P2 eq. 71-72
+  reference_steering: singularity_robust # P2 eq. 60, shadow only: its error is reported
+  avoidance:
+    lambda0: 0.5             # alpha_0 (P2 Table 2)
+    mu: 1.0
+    rule: eq61               # alpha = alpha_0 exp(-mu det(D D^T)) (P2 eq. 61)
+  gimbal_loop: acceleration  # P2 eq. 56-57
+  k_delta_per_s: 100.0       # K_delta (P2 Table 2)
+  gimbal_rate_max_deg_s: 100.0   # far above what the run needs: P2 has no saturation
+
+gateway:
+  backend: sim
+  watchdog_s: 0.1
+  gimbal:
+    rate_max_deg_s: 120.0
+    accel_max_deg_s2: 1.0e6  # ideal gimbal drives: the commanded rate within one 1 ms step
+  stepper:                   # present on the drive bus, unused (no stepper in an SGCMG cluster)
+    step_angle_deg: 1.8
+    microsteps: 256
+    rate_max_deg_s: 60.0
+    angle_limits_deg: [-180.0, 180.0]
