@@ -144,7 +144,13 @@ int run_distributed(const runner::Scenario& sc, const Options& o, runner::Record
     hil::ControllerStatus mc;
     while (status->take(mc)) {
       ControllerStatusData c;
-      convert::from_idl(mc, c);
+      std::string why;
+      // A refused status is dropped: its row has no status (and a lockstep run fails on the count).
+      if (!convert::from_idl(mc, c, &why)) {
+        std::fprintf(stderr, "hil run: refused controller status %llu: %s\n",
+                     static_cast<unsigned long long>(mc.header().step()), why.c_str());
+        continue;
+      }
       r.status[c.step] = c;
     }
     hil::ActuatorState ma;
@@ -183,8 +189,7 @@ int run_distributed(const runner::Scenario& sc, const Options& o, runner::Record
   hil::ControllerStatus mc;
   while (status->take(mc, milliseconds(50))) {
     ControllerStatusData c;
-    convert::from_idl(mc, c);
-    r.status[c.step] = c;
+    if (convert::from_idl(mc, c)) r.status[c.step] = c;
   }
   health.set_state(dds::ProcessState::kFinished);
   if (!r.final_seen) {
