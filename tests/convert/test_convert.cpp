@@ -12,6 +12,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -126,6 +127,57 @@ void expect_same_actuator(const ActuatorStateData& a, const ActuatorStateData& b
   EXPECT_EQ(a.commands_accepted, b.commands_accepted);
   for (int r = 0; r < static_cast<int>(RejectReason::kCount); ++r)
     EXPECT_EQ(a.rejected[r], b.rejected[r]) << "reject reason " << r;
+}
+
+/// A status with every field set, the per-gimbal vectors of size n (0: gimbal loop off).
+ControllerStatusData make_status(int n) {
+  ControllerStatusData s;
+  s.step = 1999;
+  s.t_s = 19.99;
+  s.torque_cmd_B = Eigen::Vector3d(awkward(0), awkward(1), awkward(2));
+  s.attitude_error_B = Eigen::Vector3d(awkward(3), awkward(4), awkward(5));
+  s.manipulability_R = 0.44597865384321298;
+  s.manipulability_A = 1.0 / 7.0;
+  s.sigma_min = 3.0e-17;
+  s.torque_request_B = Eigen::Vector3d(awkward(6), awkward(7), awkward(8));
+  s.torque_produced_B = Eigen::Vector3d(awkward(9), awkward(10), awkward(11));
+  s.singular_direction_B = Eigen::Vector3d(0.48, -0.6, 0.64);  // unit, exactly
+  s.damping = 1.0e-3 / 3.0;
+  s.command_error_Nm = 2.0000000000000004e-4;
+  s.has_reference = true;
+  s.reference_error_Nm = 0.1 / 7.0;
+  s.gimbal_accel_cmd = awkward_vec(n, 1);
+  s.gimbal_torque_cmd = awkward_vec(n, 7) * 1e-3;
+  s.gimbal_rate_saturated = true;
+  s.stepper_rate_saturated = false;
+  s.stepper_angle_limited = true;
+  s.damped_inverse = false;
+  s.invalid_state = true;
+  return s;
+}
+
+void expect_same_status(const ControllerStatusData& a, const ControllerStatusData& b) {
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_TRUE(same_bits(a.t_s, b.t_s));
+  EXPECT_TRUE(SameVec(a.torque_cmd_B, b.torque_cmd_B));
+  EXPECT_TRUE(SameVec(a.attitude_error_B, b.attitude_error_B));
+  EXPECT_TRUE(same_bits(a.manipulability_R, b.manipulability_R));
+  EXPECT_TRUE(same_bits(a.manipulability_A, b.manipulability_A));
+  EXPECT_TRUE(same_bits(a.sigma_min, b.sigma_min));
+  EXPECT_TRUE(SameVec(a.torque_request_B, b.torque_request_B));
+  EXPECT_TRUE(SameVec(a.torque_produced_B, b.torque_produced_B));
+  EXPECT_TRUE(SameVec(a.singular_direction_B, b.singular_direction_B));
+  EXPECT_TRUE(same_bits(a.damping, b.damping));
+  EXPECT_TRUE(same_bits(a.command_error_Nm, b.command_error_Nm));
+  EXPECT_EQ(a.has_reference, b.has_reference);
+  EXPECT_TRUE(same_bits(a.reference_error_Nm, b.reference_error_Nm));
+  EXPECT_TRUE(SameVec(a.gimbal_accel_cmd, b.gimbal_accel_cmd));
+  EXPECT_TRUE(SameVec(a.gimbal_torque_cmd, b.gimbal_torque_cmd));
+  EXPECT_EQ(a.gimbal_rate_saturated, b.gimbal_rate_saturated);
+  EXPECT_EQ(a.stepper_rate_saturated, b.stepper_rate_saturated);
+  EXPECT_EQ(a.stepper_angle_limited, b.stepper_angle_limited);
+  EXPECT_EQ(a.damped_inverse, b.damped_inverse);
+  EXPECT_EQ(a.invalid_state, b.invalid_state);
 }
 
 class ConvertN : public ::testing::TestWithParam<int> {};
@@ -248,50 +300,70 @@ TEST(convert, ActuatorStateWithoutWheelSpeedsIsAccepted) {
   expect_same_actuator(in, out);
 }
 
-TEST(convert, ControllerStatusRoundTripIsExact) {
-  ControllerStatusData in;
-  in.step = 1999;
-  in.t_s = 19.99;
-  in.torque_cmd_B = Eigen::Vector3d(awkward(0), awkward(1), awkward(2));
-  in.attitude_error_B = Eigen::Vector3d(awkward(3), awkward(4), awkward(5));
-  in.manipulability_R = 0.44597865384321298;
-  in.manipulability_A = 1.0 / 7.0;
-  in.sigma_min = 3.0e-17;
-  in.gimbal_rate_saturated = true;
-  in.stepper_rate_saturated = false;
-  in.stepper_angle_limited = true;
-  in.damped_inverse = false;
-  in.invalid_state = true;
+TEST_P(ConvertN, ControllerStatusRoundTripIsExact) {
+  const int n = GetParam();
+  ControllerStatusData in = make_status(n);
   const ControllerStatus m = to_idl(in, "controller");
+  // The new fields land in their own IDL fields.
+  EXPECT_TRUE(same_bits(m.torque_request_B_Nm()[2], in.torque_request_B[2]));
+  EXPECT_TRUE(same_bits(m.torque_produced_B_Nm()[0], in.torque_produced_B[0]));
+  EXPECT_TRUE(same_bits(m.singular_direction_B()[1], in.singular_direction_B[1]));
+  EXPECT_TRUE(same_bits(m.damping(), in.damping));
+  EXPECT_TRUE(same_bits(m.command_error_Nm(), in.command_error_Nm));
+  EXPECT_TRUE(same_bits(m.reference_error_Nm(), in.reference_error_Nm));
+  EXPECT_TRUE(m.has_reference());
+  ASSERT_EQ(m.gimbal_accel_cmd_rad_s2().size(), static_cast<std::size_t>(n));
+  ASSERT_EQ(m.gimbal_torque_cmd_Nm().size(), static_cast<std::size_t>(n));
   for (const ControllerStatus& mm : {m, cdr_round_trip<ControllerStatusPubSubType>(m)}) {
     ControllerStatusData out;
-    ASSERT_TRUE(from_idl(mm, out));
-    EXPECT_EQ(out.step, in.step);
-    EXPECT_TRUE(same_bits(out.t_s, in.t_s));
-    EXPECT_TRUE(SameVec(out.torque_cmd_B, in.torque_cmd_B));
-    EXPECT_TRUE(SameVec(out.attitude_error_B, in.attitude_error_B));
-    EXPECT_TRUE(same_bits(out.manipulability_R, in.manipulability_R));
-    EXPECT_TRUE(same_bits(out.manipulability_A, in.manipulability_A));
-    EXPECT_TRUE(same_bits(out.sigma_min, in.sigma_min));
-    EXPECT_TRUE(out.gimbal_rate_saturated);
-    EXPECT_FALSE(out.stepper_rate_saturated);
-    EXPECT_TRUE(out.stepper_angle_limited);
-    EXPECT_FALSE(out.damped_inverse);
-    EXPECT_TRUE(out.invalid_state);
+    std::string why = "untouched";
+    ASSERT_TRUE(from_idl(mm, out, &why)) << why;
+    EXPECT_EQ(why, "untouched");
+    expect_same_status(in, out);
   }
   // The other flags, inverted, land in their own fields.
+  in.has_reference = false;
   in.gimbal_rate_saturated = false;
   in.stepper_rate_saturated = true;
   in.stepper_angle_limited = false;
   in.damped_inverse = true;
   in.invalid_state = false;
   ControllerStatusData out;
+  out.has_reference = true;
   ASSERT_TRUE(from_idl(to_idl(in, "controller"), out));
+  expect_same_status(in, out);
+  EXPECT_FALSE(out.has_reference);
   EXPECT_FALSE(out.gimbal_rate_saturated);
   EXPECT_TRUE(out.stepper_rate_saturated);
   EXPECT_FALSE(out.stepper_angle_limited);
   EXPECT_TRUE(out.damped_inverse);
   EXPECT_FALSE(out.invalid_state);
+}
+
+TEST(convert, ControllerStatusWithoutGimbalLoopKeepsTheVectorsEmpty) {
+  // Rate steering: no gimbal-loop outputs; the status (through CDR too) says so by size 0.
+  const ControllerStatusData in = make_status(0);
+  const ControllerStatus m = to_idl(in, "controller");
+  EXPECT_TRUE(m.gimbal_accel_cmd_rad_s2().empty());
+  EXPECT_TRUE(m.gimbal_torque_cmd_Nm().empty());
+  for (const ControllerStatus& mm : {m, cdr_round_trip<ControllerStatusPubSubType>(m)}) {
+    ControllerStatusData out;
+    out.gimbal_accel_cmd = Eigen::VectorXd::Ones(4);
+    out.gimbal_torque_cmd = Eigen::VectorXd::Ones(4);
+    std::string why;
+    ASSERT_TRUE(from_idl(mm, out, &why)) << why;
+    EXPECT_EQ(out.gimbal_accel_cmd.size(), 0);
+    EXPECT_EQ(out.gimbal_torque_cmd.size(), 0);
+    expect_same_status(in, out);
+  }
+  // Only one of the two filled is accepted: the sizes differ only by an empty one.
+  ControllerStatus one = to_idl(make_status(4), "controller");
+  one.gimbal_torque_cmd_Nm().clear();
+  ControllerStatusData out;
+  std::string why;
+  ASSERT_TRUE(from_idl(one, out, &why)) << why;
+  EXPECT_EQ(out.gimbal_accel_cmd.size(), 4);
+  EXPECT_EQ(out.gimbal_torque_cmd.size(), 0);
 }
 
 TEST(convert, ControllerStatusPassesNonFiniteDiagnostics) {
@@ -520,6 +592,99 @@ TEST(convertReject, ActuatorStateMismatchedSizesAndZeroEntriesAreRefused) {
     std::string why;
     EXPECT_FALSE(from_idl(m, out, &why)) << c.field << " " << c.angles << "/" << c.rates << "/" << c.wheels;
     EXPECT_NE(why.find(c.field), std::string::npos) << why;
+  }
+}
+
+// ------------------------------------------------------------------ refusals: ControllerStatus
+
+TEST(convertReject, ControllerStatusNonFiniteFigureFieldIsRefusedNamingTheField) {
+  struct Case {
+    const char* field;
+    std::function<void(ControllerStatus&, double)> set;
+  };
+  const std::vector<Case> cases = {
+      {"torque_request_B_Nm", [](ControllerStatus& m, double x) { m.torque_request_B_Nm()[0] = x; }},
+      {"torque_produced_B_Nm", [](ControllerStatus& m, double x) { m.torque_produced_B_Nm()[1] = x; }},
+      {"singular_direction_B", [](ControllerStatus& m, double x) { m.singular_direction_B()[2] = x; }},
+      {"damping", [](ControllerStatus& m, double x) { m.damping(x); }},
+      {"command_error_Nm", [](ControllerStatus& m, double x) { m.command_error_Nm(x); }},
+      {"reference_error_Nm", [](ControllerStatus& m, double x) { m.reference_error_Nm(x); }},
+      {"gimbal_accel_cmd_rad_s2", [](ControllerStatus& m, double x) { m.gimbal_accel_cmd_rad_s2()[3] = x; }},
+      {"gimbal_torque_cmd_Nm", [](ControllerStatus& m, double x) { m.gimbal_torque_cmd_Nm()[0] = x; }},
+  };
+  const ControllerStatus good = to_idl(make_status(4), "controller");
+  for (const Case& c : cases) {
+    for (double bad : {kNaN, kInf, -kInf}) {
+      ControllerStatus m = good;
+      c.set(m, bad);
+      ControllerStatusData out;
+      out.step = 4242;  // must stay untouched on refusal
+      std::string why;
+      EXPECT_FALSE(from_idl(m, out, &why)) << c.field << " = " << bad;
+      EXPECT_NE(why.find(c.field), std::string::npos) << "why: '" << why << "' for " << c.field;
+      EXPECT_NE(why.find("not finite"), std::string::npos) << why;
+      EXPECT_EQ(out.step, 4242u) << c.field;
+      EXPECT_EQ(out.torque_produced_B, Eigen::Vector3d::Zero()) << c.field;
+      EXPECT_FALSE(from_idl(m, out)) << "without why: " << c.field;
+    }
+  }
+  // Any finite value passes: errors and damping are not range-checked here.
+  ControllerStatus m = good;
+  m.damping(-1e300);
+  m.command_error_Nm(1e300);
+  m.reference_error_Nm(-0.0);
+  ControllerStatusData out;
+  std::string why;
+  EXPECT_TRUE(from_idl(m, out, &why)) << why;
+}
+
+TEST(convertReject, ControllerStatusNaNInTorqueProducedIsRefused) {
+  // The figures difference request and produced torque: one NaN would poison them all.
+  ControllerStatusData in = make_status(4);
+  in.torque_produced_B[2] = kNaN;
+  ControllerStatusData out;
+  std::string why;
+  EXPECT_FALSE(from_idl(to_idl(in, "controller"), out, &why));
+  EXPECT_EQ(why, "torque_produced_B_Nm is not finite");
+  EXPECT_EQ(out.step, 0u);
+}
+
+TEST(convertReject, ControllerStatusTooLongGimbalVectorIsRefused) {
+  struct Case {
+    const char* field;
+    std::size_t accel, torque;
+  };
+  for (const Case& c : {Case{"gimbal_accel_cmd_rad_s2", 17, 0}, Case{"gimbal_torque_cmd_Nm", 0, 17},
+                        Case{"gimbal_accel_cmd_rad_s2", 17, 17}, Case{"gimbal_torque_cmd_Nm", 16, 40}}) {
+    ControllerStatus m = to_idl(make_status(4), "controller");
+    m.gimbal_accel_cmd_rad_s2().assign(c.accel, 0.5);
+    m.gimbal_torque_cmd_Nm().assign(c.torque, 0.01);
+    ControllerStatusData out;
+    std::string why;
+    EXPECT_FALSE(from_idl(m, out, &why)) << c.accel << "/" << c.torque;
+    EXPECT_NE(why.find(c.field), std::string::npos) << why;
+    EXPECT_NE(why.find("at most 16"), std::string::npos) << why;
+    EXPECT_EQ(out.gimbal_accel_cmd.size(), 0);  // untouched
+  }
+  // 16 of each is the largest valid cluster.
+  ControllerStatus m = to_idl(make_status(16), "controller");
+  ControllerStatusData out;
+  std::string why;
+  EXPECT_TRUE(from_idl(m, out, &why)) << why;
+  EXPECT_EQ(out.gimbal_torque_cmd.size(), 16);
+}
+
+TEST(convertReject, ControllerStatusMismatchedGimbalVectorSizesAreRefused) {
+  using Sizes = std::pair<std::size_t, std::size_t>;
+  for (const auto& [accel, torque] : {Sizes{4, 3}, Sizes{3, 4}, Sizes{1, 16}}) {
+    ControllerStatus m = to_idl(make_status(4), "controller");
+    m.gimbal_accel_cmd_rad_s2().assign(accel, 0.5);
+    m.gimbal_torque_cmd_Nm().assign(torque, 0.01);
+    ControllerStatusData out;
+    std::string why;
+    EXPECT_FALSE(from_idl(m, out, &why)) << accel << "/" << torque;
+    EXPECT_EQ(why, "gimbal_torque_cmd_Nm has " + std::to_string(torque) + " entries, expected " +
+                       std::to_string(accel));
   }
 }
 

@@ -45,6 +45,12 @@ struct Check {
       fail(std::string(field) + " has " + std::to_string(n) + " entries, expected " +
            std::to_string(expected));
   }
+  /// Optional per-CMG sequences: empty, or at most kMaxCmgs entries.
+  void at_most_cmgs(std::size_t n, const char* field) {
+    if (n > static_cast<std::size_t>(kMaxCmgs))
+      fail(std::string(field) + " has " + std::to_string(n) + " entries, expected at most " +
+           std::to_string(kMaxCmgs));
+  }
   void cmg_count(std::size_t n, const char* field) {
     if (n < 1 || n > static_cast<std::size_t>(kMaxCmgs))
       fail(std::string(field) + " has " + std::to_string(n) + " entries, expected 1.." +
@@ -210,6 +216,15 @@ ControllerStatus to_idl(const ControllerStatusData& s, const std::string& source
   m.manipulability_R(s.manipulability_R);
   m.manipulability_A(s.manipulability_A);
   m.sigma_min(s.sigma_min);
+  m.torque_request_B_Nm(arr<3>(s.torque_request_B));
+  m.torque_produced_B_Nm(arr<3>(s.torque_produced_B));
+  m.singular_direction_B(arr<3>(s.singular_direction_B));
+  m.damping(s.damping);
+  m.command_error_Nm(s.command_error_Nm);
+  m.has_reference(s.has_reference);
+  m.reference_error_Nm(s.reference_error_Nm);
+  m.gimbal_accel_cmd_rad_s2(vec(s.gimbal_accel_cmd));
+  m.gimbal_torque_cmd_Nm(vec(s.gimbal_torque_cmd));
   m.gimbal_rate_saturated(s.gimbal_rate_saturated);
   m.stepper_rate_saturated(s.stepper_rate_saturated);
   m.stepper_angle_limited(s.stepper_angle_limited);
@@ -219,8 +234,25 @@ ControllerStatus to_idl(const ControllerStatusData& s, const std::string& source
 }
 
 bool from_idl(const ControllerStatus& m, ControllerStatusData& out, std::string* why) {
-  // Diagnostics may legitimately carry a non-finite sigma_min ratio; only sizes are fixed.
-  (void)why;
+  // The older diagnostics (manipulability, sigma_min) may legitimately be non-finite and
+  // pass as they are. The torque fields, damping, errors and gimbal-loop outputs feed
+  // the paper figures, so a non-finite one (or a malformed per-CMG sequence) is refused.
+  Check c{why};
+  c.finite_all(m.torque_request_B_Nm(), "torque_request_B_Nm");
+  c.finite_all(m.torque_produced_B_Nm(), "torque_produced_B_Nm");
+  c.finite_all(m.singular_direction_B(), "singular_direction_B");
+  c.finite(m.damping(), "damping");
+  c.finite(m.command_error_Nm(), "command_error_Nm");
+  c.finite(m.reference_error_Nm(), "reference_error_Nm");
+  const auto& accel = m.gimbal_accel_cmd_rad_s2();
+  const auto& torque = m.gimbal_torque_cmd_Nm();
+  c.at_most_cmgs(accel.size(), "gimbal_accel_cmd_rad_s2");
+  c.at_most_cmgs(torque.size(), "gimbal_torque_cmd_Nm");
+  // Either may be empty (gimbal loop off); when both are filled they cover the same gimbals.
+  if (!accel.empty() && !torque.empty()) c.size(torque.size(), accel.size(), "gimbal_torque_cmd_Nm");
+  c.finite_all(accel, "gimbal_accel_cmd_rad_s2");
+  c.finite_all(torque, "gimbal_torque_cmd_Nm");
+  if (!c.ok) return false;
   out.step = m.header().step();
   out.t_s = m.header().sim_time_s();
   out.torque_cmd_B = eig<3>(m.torque_cmd_B_Nm());
@@ -228,6 +260,15 @@ bool from_idl(const ControllerStatus& m, ControllerStatusData& out, std::string*
   out.manipulability_R = m.manipulability_R();
   out.manipulability_A = m.manipulability_A();
   out.sigma_min = m.sigma_min();
+  out.torque_request_B = eig<3>(m.torque_request_B_Nm());
+  out.torque_produced_B = eig<3>(m.torque_produced_B_Nm());
+  out.singular_direction_B = eig<3>(m.singular_direction_B());
+  out.damping = m.damping();
+  out.command_error_Nm = m.command_error_Nm();
+  out.has_reference = m.has_reference();
+  out.reference_error_Nm = m.reference_error_Nm();
+  out.gimbal_accel_cmd = eig(accel);
+  out.gimbal_torque_cmd = eig(torque);
   out.gimbal_rate_saturated = m.gimbal_rate_saturated();
   out.stepper_rate_saturated = m.stepper_rate_saturated();
   out.stepper_angle_limited = m.stepper_angle_limited();

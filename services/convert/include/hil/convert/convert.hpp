@@ -2,7 +2,10 @@
 //
 // State samples (PlantState, ActuatorState) are checked on the way in: every
 // number finite, per-CMG sequences of one common size N in 1..16, a unit
-// quaternion. A refused sample returns false with the reason; the receiver counts
+// quaternion. ControllerStatus is checked on its figure fields only (torques,
+// singular direction, damping, errors, gimbal-loop outputs: finite, per-CMG
+// sequences empty or at most 16 and of one size); its older diagnostics may be
+// non-finite. A refused sample returns false with the reason; the receiver counts
 // it and reports it on the health topic. Commands are copied as they are: the
 // gateway core validates them itself, so each rejection is counted by reason.
 #pragma once
