@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <regex>
 #include <sstream>
@@ -132,12 +134,16 @@ TEST(runnerRecord, EmptyRecordGivesAnEmptySummary) {
   EXPECT_EQ(s.final_gimbal_deg.size(), 0);
 }
 
+/// Fields of a CSV line, empty ones included (also a trailing one, which getline drops).
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string f;
-  while (std::getline(ss, f, ',')) out.push_back(f);
-  return out;
+  std::size_t from = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', from);
+    out.push_back(line.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+    if (comma == std::string::npos) return out;
+    from = comma + 1;
+  }
 }
 
 TEST(runnerRecord, CsvHeaderColumns) {
@@ -152,7 +158,13 @@ TEST(runnerRecord, CsvHeaderColumns) {
             "gimbal_rate_1_deg_s,gimbal_rate_2_deg_s,gimbal_rate_3_deg_s,gimbal_rate_4_deg_s,"
             "theta_z_deg,theta_z_rate_deg_s,h_x_Nms,h_y_Nms,h_z_Nms,"
             "torque_cmd_x_Nm,torque_cmd_y_Nm,torque_cmd_z_Nm,manipulability,manipulability_A,sigma_min,"
-            "gimbal_rate_saturated,stepper_rate_saturated");
+            "gimbal_rate_saturated,stepper_rate_saturated,"
+            "torque_request_x_Nm,torque_request_y_Nm,torque_request_z_Nm,"
+            "torque_produced_x_Nm,torque_produced_y_Nm,torque_produced_z_Nm,"
+            "singular_direction_x,singular_direction_y,singular_direction_z,"
+            "damping,command_error_Nm,has_reference,reference_error_Nm,"
+            "gimbal_accel_cmd_1_deg_s2,gimbal_accel_cmd_2_deg_s2,gimbal_accel_cmd_3_deg_s2,gimbal_accel_cmd_4_deg_s2,"
+            "gimbal_torque_cmd_1_Nm,gimbal_torque_cmd_2_Nm,gimbal_torque_cmd_3_Nm,gimbal_torque_cmd_4_Nm");
   // One line per row, each with as many fields as the header.
   const std::size_t cols = split(header).size();
   std::string line;
@@ -182,6 +194,15 @@ TEST(runnerRecord, CsvRowRoundTripsEveryDoubleExactly) {
   row.status.sigma_min = 3.0e-17;
   row.status.gimbal_rate_saturated = true;
   row.status.stepper_rate_saturated = false;
+  row.status.torque_request_B = Eigen::Vector3d(0.1, -1.0 / 3.0, 2e-17);
+  row.status.torque_produced_B = Eigen::Vector3d(0.099999999999999992, -0.33, -0.0);
+  row.status.singular_direction_B = Eigen::Vector3d(0.48, -0.6, 0.64);
+  row.status.damping = 1.0e-3 / 3.0;
+  row.status.command_error_Nm = 2.0000000000000004e-4;
+  row.status.has_reference = true;
+  row.status.reference_error_Nm = 0.1 / 7.0;
+  row.status.gimbal_accel_cmd = Eigen::Vector3d(0.5, -1.0 / 3.0, 1e-300);
+  row.status.gimbal_torque_cmd = Eigen::Vector3d(-0.002, 1.0 / 9.0, 0.0);
   Record r;
   r.rows.push_back(row);
   std::ostringstream os;
@@ -204,14 +225,70 @@ TEST(runnerRecord, CsvRowRoundTripsEveryDoubleExactly) {
   want.push_back(row.status.manipulability_R);
   want.push_back(row.status.manipulability_A);
   want.push_back(row.status.sigma_min);
-  ASSERT_EQ(f.size(), 1 + want.size() + 2) << line;
+  std::vector<double> want_new;  // after the two saturation flags
+  const auto& c = row.status;
+  for (int i = 0; i < 3; ++i) want_new.push_back(c.torque_request_B[i]);
+  for (int i = 0; i < 3; ++i) want_new.push_back(c.torque_produced_B[i]);
+  for (int i = 0; i < 3; ++i) want_new.push_back(c.singular_direction_B[i]);
+  want_new.push_back(c.damping);
+  want_new.push_back(c.command_error_Nm);
+  want_new.push_back(1.0);  // has_reference
+  want_new.push_back(c.reference_error_Nm);
+  for (int i = 0; i < 3; ++i) want_new.push_back(c.gimbal_accel_cmd[i] * kRad2Deg);
+  for (int i = 0; i < 3; ++i) want_new.push_back(c.gimbal_torque_cmd[i]);
+  ASSERT_EQ(f.size(), 1 + want.size() + 2 + want_new.size()) << line;
+  ASSERT_EQ(split(header).size(), f.size()) << header;
   EXPECT_EQ(f[0], "123");
   for (std::size_t i = 0; i < want.size(); ++i) {
     const double got = std::strtod(f[i + 1].c_str(), nullptr);
     EXPECT_EQ(got, want[i]) << "column " << i + 1 << " '" << f[i + 1] << "' does not round-trip";
   }
-  EXPECT_EQ(f[f.size() - 2], "1");
-  EXPECT_EQ(f[f.size() - 1], "0");
+  EXPECT_EQ(f[1 + want.size()], "1");
+  EXPECT_EQ(f[2 + want.size()], "0");
+  EXPECT_EQ(f[3 + want.size() + 11], "1") << "has_reference";
+  for (std::size_t i = 0; i < want_new.size(); ++i) {
+    const std::size_t col = 3 + want.size() + i;
+    const double got = std::strtod(f[col].c_str(), nullptr);
+    EXPECT_TRUE(std::memcmp(&got, &want_new[i], sizeof got) == 0)  // -0.0 stays -0.0
+        << "column " << col << " (" << split(header)[col] << ") '" << f[col] << "' does not round-trip";
+  }
+}
+
+TEST(runnerRecord, CsvGimbalLoopCellsAreEmptyWithoutGimbalLoopOutputs) {
+  // Row 0 rate steering (no gimbal-loop outputs), row 1 gimbal loop on, row 2 no status:
+  // every row keeps the header's column count, the missing outputs are empty cells.
+  Record r = synthetic();
+  r.rows.resize(3);
+  r.rows[1].status.gimbal_accel_cmd = Eigen::Vector4d(1.0, -2.0, 0.0, 0.5);
+  r.rows[1].status.gimbal_torque_cmd = Eigen::Vector4d(0.01, -0.02, 0.0, 0.005);
+  r.rows[2].has_status = false;
+  std::ostringstream os;
+  hil::runner::write_csv(os, r);
+  std::istringstream in(os.str());
+  std::string header, line;
+  std::getline(in, header);
+  const auto names = split(header);
+  const auto col = [&](const std::string& name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return static_cast<std::size_t>(it - names.begin());
+  };
+  ASSERT_LT(col("gimbal_accel_cmd_1_deg_s2"), names.size()) << header;
+  ASSERT_EQ(col("gimbal_torque_cmd_4_Nm"), names.size() - 1) << header;
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(in, line)) rows.push_back(split(line));
+  ASSERT_EQ(rows.size(), 3u);
+  for (const auto& f : rows) ASSERT_EQ(f.size(), names.size());
+  for (int i = 1; i <= 4; ++i) {
+    const std::string a = "gimbal_accel_cmd_" + std::to_string(i) + "_deg_s2";
+    const std::string g = "gimbal_torque_cmd_" + std::to_string(i) + "_Nm";
+    EXPECT_EQ(rows[0][col(a)], "") << a;
+    EXPECT_EQ(rows[0][col(g)], "") << g;
+    EXPECT_EQ(rows[2][col(a)], "") << a;
+    EXPECT_EQ(std::strtod(rows[1][col(a)].c_str(), nullptr), r.rows[1].status.gimbal_accel_cmd[i - 1] * kRad2Deg);
+    EXPECT_EQ(std::strtod(rows[1][col(g)].c_str(), nullptr), r.rows[1].status.gimbal_torque_cmd[i - 1]);
+  }
+  EXPECT_EQ(rows[1][col("gimbal_accel_cmd_3_deg_s2")], "0");  // a zero command is a value, not empty
+  EXPECT_EQ(rows[0][col("has_reference")], "0");
 }
 
 const char* const kSummaryKeys[] = {

@@ -87,7 +87,22 @@ void write_csv(std::ostream& os, const Record& r) {
   for (long i = 1; i <= n; ++i) os << ",gimbal_rate_" << i << "_deg_s";
   os << ",theta_z_deg,theta_z_rate_deg_s,h_x_Nms,h_y_Nms,h_z_Nms"
         ",torque_cmd_x_Nm,torque_cmd_y_Nm,torque_cmd_z_Nm,manipulability,manipulability_A,sigma_min"
-        ",gimbal_rate_saturated,stepper_rate_saturated\n";
+        ",gimbal_rate_saturated,stepper_rate_saturated"
+        ",torque_request_x_Nm,torque_request_y_Nm,torque_request_z_Nm"
+        ",torque_produced_x_Nm,torque_produced_y_Nm,torque_produced_z_Nm"
+        ",singular_direction_x,singular_direction_y,singular_direction_z"
+        ",damping,command_error_Nm,has_reference,reference_error_Nm";
+  // Gimbal-loop outputs: N columns like the gimbal rates, so the header depends on N only;
+  // a row without them (rate steering, no status) leaves the cells empty, not 0.
+  for (long i = 1; i <= n; ++i) os << ",gimbal_accel_cmd_" << i << "_deg_s2";
+  for (long i = 1; i <= n; ++i) os << ",gimbal_torque_cmd_" << i << "_Nm";
+  os << '\n';
+  auto cells = [&os, n](const Eigen::VectorXd& v, double scale) {
+    for (long i = 0; i < n; ++i) {
+      os << ',';
+      if (i < v.size()) os << g17(v[i] * scale);
+    }
+  };
   for (const Row& row : r.rows) {
     const auto& st = row.state;
     const Eigen::Vector3d e = att::euler321(st.q_BN) * kRad2Deg;
@@ -103,7 +118,15 @@ void write_csv(std::ostream& os, const Record& r) {
     const auto& c = row.status;
     for (int i = 0; i < 3; ++i) os << ',' << g17(c.torque_cmd_B[i]);
     os << ',' << g17(c.manipulability_R) << ',' << g17(c.manipulability_A) << ',' << g17(c.sigma_min)
-       << ',' << (c.gimbal_rate_saturated ? 1 : 0) << ',' << (c.stepper_rate_saturated ? 1 : 0) << '\n';
+       << ',' << (c.gimbal_rate_saturated ? 1 : 0) << ',' << (c.stepper_rate_saturated ? 1 : 0);
+    for (int i = 0; i < 3; ++i) os << ',' << g17(c.torque_request_B[i]);
+    for (int i = 0; i < 3; ++i) os << ',' << g17(c.torque_produced_B[i]);
+    for (int i = 0; i < 3; ++i) os << ',' << g17(c.singular_direction_B[i]);
+    os << ',' << g17(c.damping) << ',' << g17(c.command_error_Nm) << ',' << (c.has_reference ? 1 : 0) << ','
+       << g17(c.reference_error_Nm);
+    cells(c.gimbal_accel_cmd, kRad2Deg);
+    cells(c.gimbal_torque_cmd, 1.0);
+    os << '\n';
   }
 }
 
