@@ -2,6 +2,7 @@
 
 #include "hil/config/config.hpp"
 #include "hil/core/attitude.hpp"
+#include "hil/core/format.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -38,6 +39,25 @@ std::optional<double> manip_at(const Record& r, double t_s, bool use_R) {
       return use_R ? row.status.manipulability_R : row.status.manipulability_A;
   return std::nullopt;
 }
+
+/// Largest (or smallest) of `value` over the rows with a status for which it has one
+/// (nullopt: the row does not count); nullopt when no row counts. A NaN is returned
+/// as it is, so the check misses instead of skipping the row.
+template <class F>
+std::optional<double> over_status(const Record& r, bool largest, F value) {
+  std::optional<double> best;
+  for (const Row& row : r.rows) {
+    if (!row.has_status) continue;
+    const std::optional<double> x = value(row.status);
+    if (!x) continue;
+    if (std::isnan(*x)) return x;
+    if (!best || (largest ? *x > *best : *x < *best)) best = x;
+  }
+  return best;
+}
+
+/// What the steering law was asked minus what the cluster produced (P2 Fig. 3-4).
+Eigen::Vector3d torque_error(const ControllerStatusData& c) { return c.torque_request_B - c.torque_produced_B; }
 
 const std::map<std::string, Entry>& registry() {
   static const std::map<std::string, Entry> reg = [] {
@@ -90,6 +110,65 @@ const std::map<std::string, Entry>& registry() {
       }
       return worst;
     }};
+
+    // Steering-law figures of P2 (request vs produced torque, SR vs SDA), from the status.
+    auto status_max = [](auto value) {
+      return [value](const Record& r, const Summary&, double) { return over_status(r, true, value); };
+    };
+    m["max_torque_error_Nm"] = {"N m", status_max([](const ControllerStatusData& c) -> std::optional<double> {
+      return torque_error(c).norm();
+    })};
+    // Split along the singular direction u (P2 Fig. 3, second row): the part along u,
+    // which the cluster cannot produce at a singularity, and the part orthogonal to it.
+    m["max_torque_error_inplane_Nm"] = {"N m", status_max([](const ControllerStatusData& c) -> std::optional<double> {
+      const Eigen::Vector3d& u = c.singular_direction_B;
+      const Eigen::Vector3d e = torque_error(c);
+      return (e - u * u.dot(e)).norm();  // |(I - u u^T) e|
+    })};
+    m["max_torque_error_singular_Nm"] = {"N m", status_max([](const ControllerStatusData& c) -> std::optional<double> {
+      return std::abs(c.singular_direction_B.dot(torque_error(c)));
+    })};
+    // Smoothness of the produced torque (P2 example 2): sum of |L_p,k - L_p,k-1| over
+    // consecutive status rows; 0 for a single one.
+    m["torque_total_variation_Nm"] = {"N m", [](const Record& r, const Summary&, double) -> std::optional<double> {
+      std::optional<double> sum;
+      const Eigen::Vector3d* prev = nullptr;
+      for (const Row& row : r.rows) {
+        if (!row.has_status) continue;
+        if (prev) *sum += (row.status.torque_produced_B - *prev).norm();
+        else sum = 0.0;
+        prev = &row.status.torque_produced_B;
+      }
+      return sum;
+    }};
+    // P2 eq. 80: SDA's command error never exceeds SR's for the same J and request.
+    // Counts the rows where it does, beyond rounding; nullopt without a reference law.
+    m["eq80_violations"] = {"-", [](const Record& r, const Summary&, double) -> std::optional<double> {
+      std::optional<double> n;
+      for (const Row& row : r.rows) {
+        if (!row.has_status || !row.status.has_reference) continue;
+        if (!n) n = 0.0;
+        const ControllerStatusData& c = row.status;
+        if (c.command_error_Nm > c.reference_error_Nm * (1 + 1e-9) + 1e-12) *n += 1;
+      }
+      return n;
+    }};
+    // Rows where the reference law is exact (error ~ 0) have no meaningful ratio.
+    m["max_command_error_ratio_to_reference"] = {"-", status_max([](const ControllerStatusData& c) -> std::optional<double> {
+      if (!c.has_reference || !(c.reference_error_Nm > 1e-12)) return std::nullopt;
+      return c.command_error_Nm / c.reference_error_Nm;
+    })};
+    m["min_sigma_min"] = {"N m s", [](const Record& r, const Summary&, double) {
+      return over_status(r, false, [](const ControllerStatusData& c) -> std::optional<double> { return c.sigma_min; });
+    }};
+    m["max_damping"] = {"(N m s)^2", status_max([](const ControllerStatusData& c) -> std::optional<double> {
+      return c.damping;
+    })};
+    // Gimbal-axis torque of the gimbal loop (P2 eq. 57); rows without it do not count.
+    m["max_gimbal_torque_Nm"] = {"N m", status_max([](const ControllerStatusData& c) -> std::optional<double> {
+      if (c.gimbal_torque_cmd.size() == 0) return std::nullopt;
+      return c.gimbal_torque_cmd.cwiseAbs().maxCoeff();
+    })};
     return m;
   }();
   return reg;
@@ -101,7 +180,40 @@ std::string fmt(double x) {
   return buf;
 }
 
+/// Times are k * dt: a window edge written as a decimal may miss its row by rounding.
+constexpr double kWindowSlack_s = 1e-9;
+
+/// The rows of `r` inside `w`.
+Record in_window(const Record& r, const Window& w) {
+  Record out;
+  for (const Row& row : r.rows)
+    if (w.contains(row.state.t_s)) out.rows.push_back(row);
+  return out;
+}
+
+/// A figure over the rows inside `w`, with their own summary; nullopt for no row.
+std::optional<double> windowed(const Entry& e, const Record& r, const Eigen::Vector4d& target_q, double dt_s,
+                               const Window& w) {
+  if (w.whole_run()) {
+    if (r.rows.empty()) return std::nullopt;
+    return e.fn(r, summarize(r, target_q, dt_s), dt_s);
+  }
+  const Record sub = in_window(r, w);
+  if (sub.rows.empty()) return std::nullopt;
+  return e.fn(sub, summarize(sub, target_q, dt_s), dt_s);
+}
+
 }  // namespace
+
+bool Window::contains(double t_s) const {
+  return (!from_s || t_s >= *from_s - kWindowSlack_s) && (!to_s || t_s <= *to_s + kWindowSlack_s);
+}
+
+std::string Window::label() const {
+  if (whole_run()) return "";
+  return "[" + (from_s ? fmt(*from_s) : std::string("start")) + ", " + (to_s ? fmt(*to_s) : std::string("end")) +
+         "] s";
+}
 
 std::vector<std::pair<std::string, std::string>> figure_names() {
   std::vector<std::pair<std::string, std::string>> out;
@@ -109,11 +221,11 @@ std::vector<std::pair<std::string, std::string>> figure_names() {
   return out;
 }
 
-std::optional<double> figure(const Record& r, const Eigen::Vector4d& target_q, double dt_s, const std::string& name) {
+std::optional<double> figure(const Record& r, const Eigen::Vector4d& target_q, double dt_s, const std::string& name,
+                             const Window& w) {
   auto it = registry().find(name);
-  if (it == registry().end() || r.rows.empty()) return std::nullopt;
-  const Summary s = summarize(r, target_q, dt_s);
-  return it->second.fn(r, s, dt_s);
+  if (it == registry().end()) return std::nullopt;
+  return windowed(it->second, r, target_q, dt_s, w);
 }
 
 PaperCheck loadPaperCheck(const hil::config::Node& root) {
@@ -127,6 +239,11 @@ PaperCheck loadPaperCheck(const hil::config::Node& root) {
     e.paper = f.number("paper");
     e.tol = f.number("tol", {0.0, 1e9});
     e.note = f.text("note", "");
+    if (f.has("from_s")) e.window.from_s = f.number("from_s", {0.0, 1e9}, "s");
+    if (f.has("to_s")) e.window.to_s = f.number("to_s", {0.0, 1e9}, "s");
+    if (e.window.from_s && e.window.to_s && *e.window.from_s > *e.window.to_s)
+      f.fail("from_s", "a window start <= to_s (" + core::num(*e.window.to_s) + " s)",
+             core::num(*e.window.from_s) + " s");
     if (!e.figure.empty() && !registry().count(e.figure)) {
       std::string known;
       for (const auto& [k, v] : registry())
@@ -146,7 +263,9 @@ std::vector<CheckRow> check(const PaperCheck& pc, const Record& r, const Eigen::
     CheckRow row;
     row.e = e;
     auto it = registry().find(e.figure);
-    if (it != registry().end()) row.value = it->second.fn(r, s, dt_s);
+    // The whole-run summary serves every expectation without a window.
+    if (it != registry().end())
+      row.value = e.window.whole_run() ? it->second.fn(r, s, dt_s) : windowed(it->second, r, target_q, dt_s, e.window);
     row.ok = row.value && std::isfinite(*row.value) && std::abs(*row.value - e.paper) <= e.tol;
     rows.push_back(row);
   }
@@ -157,12 +276,18 @@ std::string format_check(const PaperCheck& pc, const std::vector<CheckRow>& rows
   std::ostringstream o;
   int missed = 0;
   o << "Paper check" << (pc.source.empty() ? "" : " (" + pc.source + ")") << ":\n";
-  char line[256];
-  std::snprintf(line, sizeof line, "  %-32s %10s %10s %10s  %s\n", "figure", "paper", "this run", "tol", "verdict");
+  // The figure column shows the window after the name; it widens for long labels.
+  auto label = [](const Expectation& e) {
+    return e.window.whole_run() ? e.figure : e.figure + " " + e.window.label();
+  };
+  int width = 32;
+  for (const auto& r : rows) width = std::max(width, static_cast<int>(label(r.e).size()));
+  char line[512];
+  std::snprintf(line, sizeof line, "  %-*s %10s %10s %10s  %s\n", width, "figure", "paper", "this run", "tol", "verdict");
   o << line;
   for (const auto& r : rows) {
     if (!r.ok) ++missed;
-    std::snprintf(line, sizeof line, "  %-32s %10s %10s %10s  %s%s\n", r.e.figure.c_str(), fmt(r.e.paper).c_str(),
+    std::snprintf(line, sizeof line, "  %-*s %10s %10s %10s  %s%s\n", width, label(r.e).c_str(), fmt(r.e.paper).c_str(),
                   r.value ? fmt(*r.value).c_str() : "n/a", ("+-" + fmt(r.e.tol)).c_str(), r.ok ? "ok" : "MISSED",
                   r.e.note.empty() ? "" : ("  " + r.e.note).c_str());
     o << line;

@@ -15,12 +15,24 @@ class Node;
 
 namespace hil::runner {
 
+/// Part of a run a figure is drawn from: the rows with from_s <= t_s <= to_s, with
+/// 1e-9 s of slack on both sides for times computed as k * dt. Either side may be
+/// open (the start or the end of the run).
+struct Window {
+  std::optional<double> from_s, to_s;
+  bool whole_run() const { return !from_s && !to_s; }
+  bool contains(double t_s) const;
+  /// "[0, 0.1] s", "[2, end] s"; empty for the whole run.
+  std::string label() const;
+};
+
 /// One expected figure of the scenario's `expect.figures` list.
 struct Expectation {
   std::string figure;  ///< a name from figure_names()
   double paper = 0;    ///< the paper's value, in the figure's unit
   double tol = 0;      ///< accepted |this run - paper|
   std::string note;    ///< where the paper says it ("P1 Fig. 7c")
+  Window window;       ///< optional `from_s` / `to_s` keys; whole run by default
 };
 
 struct PaperCheck {
@@ -31,13 +43,14 @@ struct PaperCheck {
 /// Every figure name a scenario may expect, with its unit ("deg/s", "s", "-").
 std::vector<std::pair<std::string, std::string>> figure_names();
 
-/// Value of a named figure for a run against `target_q`; nullopt if the run has no
-/// such figure (e.g. gimbal 5 of a 4-CMG cluster).
+/// Value of a named figure for the rows of `r` inside `w` against `target_q`; nullopt
+/// if the run has no such figure (e.g. gimbal 5 of a 4-CMG cluster, no controller
+/// status, no row inside the window).
 std::optional<double> figure(const Record& r, const Eigen::Vector4d& target_q, double dt_s,
-                             const std::string& name);
+                             const std::string& name, const Window& w = {});
 
 /// Reads the optional `expect` section; unknown figure names are refused with the
-/// list of known ones.
+/// list of known ones, a window with from_s > to_s with both numbers.
 PaperCheck loadPaperCheck(const hil::config::Node& root);
 
 struct CheckRow {
