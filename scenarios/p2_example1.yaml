@@ -73,3 +73,12 @@ gateway:
     microsteps: 256
     rate_max_deg_s: 60.0
     angle_limits_deg: [-180.0, 180.0]
+
+# P2's claims for this example (section "Singular Direction Avoidance Example", Fig. 3).
+# P2 prints no numbers; the tolerances separate SDA from SR (SR, same run with
+# `steering: singularity_robust`: 2001 violations, in-plane error 0.048 N m).
+expect:
+  source: "P2 eq. 80 and Fig. 3"
+  figures:
+    - {figure: eq80_violations, paper: 0, tol: 0, note: "eq. 80: SDA's error never exceeds SR's (same D, L_r)"}
+    - {figure: max_torque_error_inplane_Nm, to_s: 0.1, paper: 0, tol: 0.005, note: "Fig. 3: zero error orthogonal to the singular direction"}

@@ -72,3 +72,10 @@ gateway:
     microsteps: 256
     rate_max_deg_s: 60.0
     angle_limits_deg: [-180.0, 180.0]
+
+# P2 states no numbers for this example; its comparison of cases 1-3 (smoothness,
+# attitude at 50 s) runs in tests/physics/test_p2_scenarios.cpp.
+expect:
+  source: "P2 Table 3"
+  figures:
+    - {figure: min_sigma_min, paper: 0, tol: 1.0e-9, note: "started from a singular gimbal state"}

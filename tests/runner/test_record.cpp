@@ -127,6 +127,19 @@ TEST(runnerRecord, SettleIsTheStartWhenAlwaysInside) {
   EXPECT_EQ(s.settle_1deg_s, 0.0) << "settle_1deg_s = " << s.settle_1deg_s;
 }
 
+TEST(runnerRecord, EulerErrorsWrapAcross180Degrees) {
+  // Roll 179.5 deg against a target of -179.5 deg is 1 deg off, not 359 (P2 example 2's
+  // yaw crosses +-180 deg on its way to q_f).
+  Record r = synthetic();
+  for (auto& row : r.rows) row.state.q_BN = roll(179.5);
+  const Summary s = hil::runner::summarize(r, roll(-179.5), kDt);
+  EXPECT_NEAR(s.final_euler_error_deg[0], -1.0, 1e-9);
+  EXPECT_NEAR(s.final_attitude_error_deg, 1.0, 1e-9);
+  EXPECT_EQ(s.settle_1deg_s, -1.0);  // 1 deg is not inside "< 1 deg"
+  for (auto& row : r.rows) row.state.q_BN = roll(179.8);
+  EXPECT_EQ(hil::runner::summarize(r, roll(-179.8), kDt).settle_1deg_s, 0.0);
+}
+
 TEST(runnerRecord, EmptyRecordGivesAnEmptySummary) {
   const Summary s = hil::runner::summarize(Record{}, roll(-90.0), kDt);
   EXPECT_EQ(s.steps, 0);

@@ -29,6 +29,12 @@ std::string fixed(double x, int prec) {
   return buf;
 }
 
+// Euler-angle differences wrapped to [-180, 180) deg: a yaw of 179 deg against a target
+// of -179 deg is 2 deg off, not 358.
+Eigen::Vector3d wrapped_deg(const Eigen::Vector3d& d) {
+  return d.unaryExpr([](double x) { return x - 360.0 * std::floor((x + 180.0) / 360.0); });
+}
+
 }  // namespace
 
 Summary summarize(const Record& r, const Eigen::Vector4d& target_q, double dt_s) {
@@ -47,7 +53,7 @@ Summary summarize(const Record& r, const Eigen::Vector4d& target_q, double dt_s)
     s.min_euler_deg = s.min_euler_deg.cwiseMin(e);
     s.max_euler_deg = s.max_euler_deg.cwiseMax(e);
     s.max_abs_omega_deg_s = s.max_abs_omega_deg_s.cwiseMax(st.omega_B.cwiseAbs() * kRad2Deg);
-    if ((e - target_euler).cwiseAbs().maxCoeff() >= 1.0) last_outside = st.t_s;
+    if (wrapped_deg(e - target_euler).cwiseAbs().maxCoeff() >= 1.0) last_outside = st.t_s;
     if (row.has_status) {
       if (row.status.manipulability_R < s.min_manipulability_R) {
         s.min_manipulability_R = row.status.manipulability_R;
@@ -64,7 +70,7 @@ Summary summarize(const Record& r, const Eigen::Vector4d& target_q, double dt_s)
   const Row& last = r.rows.back();
   const Eigen::Vector4d qe = att::error(target_q, last.state.q_BN);
   s.final_attitude_error_deg = 2.0 * std::acos(std::min(1.0, std::abs(qe[0]))) * kRad2Deg;
-  s.final_euler_error_deg = att::euler321(last.state.q_BN) * kRad2Deg - target_euler;
+  s.final_euler_error_deg = wrapped_deg(att::euler321(last.state.q_BN) * kRad2Deg - target_euler);
   // Inside from the first row on: settled at the start.
   if (last_outside < 0) s.settle_1deg_s = r.rows.front().state.t_s;
   else s.settle_1deg_s = last_outside < s.duration_s ? last_outside + dt_s : -1;

@@ -100,7 +100,7 @@ struct ControllerStatusData {
   Eigen::Vector3d torque_request_B = Eigen::Vector3d::Zero();   ///< b of P1 eq. 42 / L_r of P2 eq. 47-48: torque asked of the steering law, N m
   Eigen::Vector3d torque_produced_B = Eigen::Vector3d::Zero();  ///< J times the MEASURED rates of the state (P2 eq. 73 L_p), N m
   Eigen::Vector3d singular_direction_B = Eigen::Vector3d::Zero();  ///< u3, left singular vector of sigma_min (unit; sign arbitrary)
-  double damping = 0.0;            ///< alpha added by SR/SDA (P2 eq. 61/87), (N m s)^2; 0 for MP / null motion
+  double damping = 0.0;            ///< alpha added by SR/SDA (P2 eq. 61/87), or MP's tiny fallback (damped_inverse), (N m s)^2
   double command_error_Nm = 0.0;   ///< |request - J u| of the law's rates before saturation (P2 eq. 74-80)
   bool has_reference = false;      ///< controller.reference_steering set: the field below holds its error
   double reference_error_Nm = 0.0; ///< |request - J u_ref| of the reference (shadow) law for the same J and request
