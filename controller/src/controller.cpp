@@ -14,6 +14,14 @@ std::unique_ptr<Controller> make_controller(const ControllerParams& p) {
   return std::make_unique<GcmgController>(p);
 }
 
+bool attitude_input(const PlantStateData& s, AttitudeSource src, Eigen::Vector4d* q, Eigen::Vector3d* w) {
+  const bool sensors = src == AttitudeSource::kSensors;
+  if (sensors && !s.measured) return false;
+  *q = sensors ? s.q_BN_meas : s.q_BN;
+  *w = sensors ? s.omega_B_meas : s.omega_B;
+  return q->allFinite() && q->norm() > 1e-9 && w->allFinite();
+}
+
 bool TargetSchedule::usable(const AttitudeTargetData& t) {
   return std::isfinite(t.t_from_s) && t.q_des.allFinite() && t.q_des.norm() > 1e-9;
 }

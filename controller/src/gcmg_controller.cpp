@@ -132,9 +132,11 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
 
   const bool accel = p_.gimbal_loop == GimbalLoop::kAcceleration;
   const bool rates_known = s.gimbal_rate.size() == n && s.gimbal_rate.allFinite() && std::isfinite(s.stepper_rate);
-  const bool valid = s.gimbal_angle.size() == n && s.gimbal_angle.allFinite() && s.q_BN.allFinite() &&
-                     s.q_BN.norm() > 1e-9 && s.omega_B.allFinite() && std::isfinite(s.stepper_angle) &&
-                     std::isfinite(s.t_s) && (rates_known || !accel);  // eq. 56 needs the measured rates
+  Eigen::Vector4d q;  // truth or sensor readings (controller.attitude_source)
+  Eigen::Vector3d w;
+  const bool valid = attitude_input(s, p_.attitude_source, &q, &w) && s.gimbal_angle.size() == n &&
+                     s.gimbal_angle.allFinite() && std::isfinite(s.stepper_angle) && std::isfinite(s.t_s) &&
+                     (rates_known || !accel);  // eq. 56 needs the measured rates
   if (!valid) {
     st.invalid_state = true;
     return finish(0.0);
@@ -142,7 +144,6 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
 
   const Eigen::VectorXd& delta = s.gimbal_angle;
   const double theta = s.stepper_angle;
-  const Eigen::Vector3d& w = s.omega_B;
   // P1 eq. 38; without a stepper (sgcmg, vscmg at constant speed) the gimbals alone, A.
   // The acceleration loop steers with P2's D (eq. 54) in place of A.
   const bool stepper = p_.cluster.has_stepper();
@@ -176,7 +177,7 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
   const double jzz = stepper ? p_.cluster.stepper_inertia : 0.0;
   Eigen::Vector3d b = p_.constant_torque_B;  // P2 example 1: L_r constant, no attitude loop
   if (!constant) {
-    const Eigen::Vector4d qe = att::error(tgt->q_des, s.q_BN);  // P1 eq. 18 (= G^T(q_f) q of P2 eq. 47)
+    const Eigen::Vector4d qe = att::error(tgt->q_des, q);  // P1 eq. 18 (= G^T(q_f) q of P2 eq. 47)
     const Eigen::Vector3d qv = qe.tail<3>();
     const Eigen::Vector3d Tc = p_.kp * qv + p_.kw * w;  // P1 eq. 17, torque the cluster must produce
     st.attitude_error_B = qv;

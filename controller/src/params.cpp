@@ -62,6 +62,9 @@ ControllerParams loadControllerParams(const hil::config::Node& root) {
   for (Steering s : laws)
     if (st == steering_name(s)) p.steering = s;
 
+  p.attitude_source = c.choice("attitude_source", "truth", {"truth", "sensors"}) == "sensors"
+                          ? AttitudeSource::kSensors
+                          : AttitudeSource::kTruth;
   const std::string tl = c.choice("torque_law", "pd", {"pd", "lyapunov", "constant"});
   for (TorqueLaw l : {TorqueLaw::kPd, TorqueLaw::kLyapunov, TorqueLaw::kConstant})
     if (tl == torque_law_name(l)) p.torque_law = l;

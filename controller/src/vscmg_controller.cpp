@@ -83,9 +83,11 @@ ActuatorCommandData VscmgController::compute(const PlantStateData& s, Controller
     if (status) *status = st;
     return cmd;
   };
-  const bool valid = s.gimbal_angle.size() == n && s.gimbal_angle.allFinite() && s.wheel_speed.size() == n &&
-                     s.wheel_speed.allFinite() && s.q_BN.allFinite() && s.q_BN.norm() > 1e-9 &&
-                     s.omega_B.allFinite() && std::isfinite(s.stepper_angle) && std::isfinite(s.t_s);
+  Eigen::Vector4d q;  // truth or sensor readings (controller.attitude_source)
+  Eigen::Vector3d w;
+  const bool valid = attitude_input(s, p_.attitude_source, &q, &w) && s.gimbal_angle.size() == n &&
+                     s.gimbal_angle.allFinite() && s.wheel_speed.size() == n && s.wheel_speed.allFinite() &&
+                     std::isfinite(s.stepper_angle) && std::isfinite(s.t_s);
   if (!valid) {
     st.invalid_state = true;
     return finish();
@@ -93,7 +95,6 @@ ActuatorCommandData VscmgController::compute(const PlantStateData& s, Controller
   const Eigen::VectorXd& delta = s.gimbal_angle;
   const Eigen::VectorXd& Om = s.wheel_speed;
   const Eigen::Matrix3d Rz = core::Rz(s.stepper_angle);  // zero for a VSCMG cluster
-  const Eigen::Vector3d w = s.omega_B;
   Eigen::MatrixXd R(3, 2 * n);
   const Eigen::Matrix3Xd C1 = cluster_.C1(delta, Om, w, s.stepper_angle);
   R << cluster_.C0(delta, s.stepper_angle), C1;  // P1 eq. 20
@@ -111,7 +112,7 @@ ActuatorCommandData VscmgController::compute(const PlantStateData& s, Controller
   const AttitudeTargetData* tgt = targets_.active(s.t_s);
   if (!tgt) return finish();  // before the first target: wheel speeds held, gimbals still
 
-  const Eigen::Vector4d qe = att::error(tgt->q_des, s.q_BN);  // P1 eq. 18
+  const Eigen::Vector4d qe = att::error(tgt->q_des, q);  // P1 eq. 18
   const Eigen::Vector3d Tc = p_.kp * qe.tail<3>() + p_.kw * w;  // P1 eq. 17
   st.attitude_error_B = qe.tail<3>();
   st.torque_cmd_B = Tc;

@@ -21,6 +21,11 @@ class Controller {
   virtual ActuatorCommandData compute(const PlantStateData& s, ControllerStatusData* status = nullptr) = 0;
 };
 
+/// The attitude and body rate the laws use: the truth, or with AttitudeSource::kSensors the
+/// plant's readings (q_BN_meas, omega_B_meas). False when the chosen source is missing
+/// (sensors requested, state not measured) or not finite.
+bool attitude_input(const PlantStateData& s, AttitudeSource src, Eigen::Vector4d* q, Eigen::Vector3d* w);
+
 /// The controller for p.steering (vscmg_weighted: VscmgController, otherwise GcmgController).
 /// Throws std::invalid_argument naming the field and the numbers.
 std::unique_ptr<Controller> make_controller(const ControllerParams& p);

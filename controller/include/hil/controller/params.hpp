@@ -32,6 +32,12 @@ enum class TorqueLaw {
 };
 const char* torque_law_name(TorqueLaw l);
 
+/// Where the attitude and rate the laws use come from (YAML controller.attitude_source).
+enum class AttitudeSource {
+  kTruth,    ///< truth: PlantState q_BN, omega_B
+  kSensors,  ///< sensors: q_BN_meas, omega_B_meas (plant.sensors); a state without readings is unusable
+};
+
 /// How the steering output reaches the gimbals (YAML controller.gimbal_loop).
 enum class GimbalLoop {
   kRate,          ///< rate: the law's rates are commanded directly (P1)
@@ -72,6 +78,7 @@ struct ControllerParams {
   double stepper_angle_max = 180.0 * att::kDeg;   ///< theta_z upper limit, rad (P1 Table 1)
   std::vector<AttitudeTargetData> targets;        ///< scheduled targets (any order); none: commands stay zero
   double dt_s = 0.01;                             ///< control step, s (for theta_z_ddot)
+  AttitudeSource attitude_source = AttitudeSource::kTruth;  ///< truth or the plant's sensor readings
   TorqueLaw torque_law = TorqueLaw::kPd;          ///< request to the steering law (P1 eq. 42 / P2 eq. 47)
   Eigen::Vector3d constant_torque_B = Eigen::Vector3d::Zero();  ///< torque_law constant: L_r, body frame, N m (P2 Table 2)
   Eigen::Matrix3d spacecraft_inertia_B = Eigen::Matrix3d::Identity();  ///< the controller's model of J, kg m^2 (lyapunov's h, eq. 57's omega_dot)
@@ -87,7 +94,7 @@ struct ControllerParams {
 /// gimbal_rate_max_deg_s, stepper_rate_max_deg_s, stepper_angle_limits_deg,
 /// targets: [{t_s, euler321_deg: [r, p, y]} | {t_s, q: [4]}], torque_law (pd | lyapunov |
 /// constant), constant_torque_Nm, gimbal_loop (rate | acceleration), k_delta_per_s,
-/// reference_steering}; spacecraft.inertia_kgm2 when the law needs the body's inertia
+/// reference_steering, attitude_source (truth | sensors)}; spacecraft.inertia_kgm2 when the law needs the body's inertia
 /// (lyapunov, acceleration).
 /// Problems are recorded on the document.
 ControllerParams loadControllerParams(const hil::config::Node& root);
