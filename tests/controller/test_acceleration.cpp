@@ -1,0 +1,387 @@
+// P2 (Ford & Hall 2000) acceleration steering, eq. 54-57 (acceleration.hpp), checked
+// against its definitions, against the truth plant (ClusterPlant, full_order) and by an
+// energy balance.
+//
+// Cluster: P2's 4-CMG pyramid (Table 1): skew 54.74 deg, I_sw = 0.05 kg m^2, Omega = 36
+// rad/s (h = 1.8 N m s), I_t = 0.04, I_g = 0.03, I_sg = 0 kg m^2; spacecraft J =
+// diag(86.2, 85.1, 113.6) kg m^2. The gcmg variant adds a stepper (J_zz = 0.2 kg m^2).
+// Signs: t_i = g_i x s_i (P1's transverse axis) = -P2's a_t.
+#include "hil/controller/acceleration.hpp"
+#include "hil/controller/steering.hpp"
+#include "hil/plant/cluster_plant.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <random>
+#include <string>
+#include <vector>
+
+using hil::att::kDeg;
+using hil::core::ClusterParams;
+using hil::core::ClusterType;
+using hil::core::GcmgCluster;
+using namespace hil::controller;
+
+namespace {
+
+ClusterParams p2_params(ClusterType type) {
+  ClusterParams p;
+  p.type = type;
+  p.count = 4;
+  p.skew_angle = 54.74 * kDeg;
+  p.wheel_inertia = 0.05;
+  p.wheel_speed = 36.0;  // h = 1.8 N m s
+  p.transverse_inertia = 0.04;
+  p.gimbal_inertia = 0.03;
+  p.frame_spin_inertia = 0.0;
+  p.stepper_inertia = 0.2;  // gcmg only
+  return p;
+}
+
+Eigen::Matrix3d p2_J() { return Eigen::Vector3d(86.2, 85.1, 113.6).asDiagonal(); }
+
+Eigen::VectorXd deg4(double a, double b, double c, double d) {
+  return (Eigen::VectorXd(4) << a, b, c, d).finished() * kDeg;
+}
+
+// I_cmg written out from the axes of core::GcmgCluster (not acceleration.cpp's helper).
+Eigen::Matrix3d inertia_by_hand(const GcmgCluster& c, const Eigen::VectorXd& d, double th) {
+  const auto& p = c.params();
+  const Eigen::Matrix3d rz = hil::core::Rz(th);
+  const Eigen::Matrix3Xd S = rz * c.spin_axes(d), G = rz * c.gimbal_axes();
+  Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < c.count(); ++i) {
+    const Eigen::Vector3d s = S.col(i), g = G.col(i), t = g.cross(s);
+    I += p.spin_inertia() * s * s.transpose() + p.transverse_inertia * t * t.transpose() +
+         p.gimbal_inertia * g * g.transpose();
+  }
+  return I;
+}
+
+hil::plant::PlantParams p2_plant(ClusterType type) {
+  hil::plant::PlantParams p;
+  p.cluster = p2_params(type);
+  p.fidelity = hil::plant::Fidelity::kFullOrder;
+  p.integrator = hil::plant::Integrator::kRk4;
+  p.substeps = 1;
+  p.inertia_B = p2_J();
+  p.q0_BN = hil::att::from_axis_angle(Eigen::Vector3d(1, -2, 0.5), 0.4);
+  p.omega0_B = Eigen::Vector3d(0.3, -0.2, 0.25);  // large enough for every gyroscopic term to count
+  p.gimbal_angle0 = deg4(20, -35, 50, 10);
+  p.stepper_angle0 = type == ClusterType::kGcmg ? 0.4 : 0.0;
+  p.duration_s = 0.0;
+  return p;
+}
+
+const Eigen::VectorXd kHeldRates = (Eigen::VectorXd(4) << 0.5, -0.3, 0.8, -0.6).finished();  // rad/s
+constexpr double kHeldStepperRate = 0.4;                                                    // rad/s
+
+ActuatorMotion motion_of(const hil::PlantStateData& s, const Eigen::VectorXd& rates, double stepper_rate) {
+  ActuatorMotion m;
+  m.delta = s.gimbal_angle;
+  m.delta_dot = rates;
+  m.delta_ddot = Eigen::VectorXd::Zero(rates.size());
+  m.theta_z = s.stepper_angle;
+  m.theta_z_dot = stepper_rate;
+  return m;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+// 1. D of P2 eq. 54 and I_cmg
+// ---------------------------------------------------------------------------------------
+
+TEST(Acceleration, CmgInertiaIsTheSumOfTheAxisInertias) {
+  for (ClusterType type : {ClusterType::kSgcmg, ClusterType::kGcmg}) {
+    GcmgCluster c(p2_params(type));
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-3.0, 3.0);
+    for (int k = 0; k < 20; ++k) {
+      const Eigen::VectorXd d = Eigen::VectorXd::NullaryExpr(4, [&] { return u(rng); });
+      const double th = type == ClusterType::kGcmg ? u(rng) : 0.0;
+      EXPECT_LT((cmg_inertia(c, d, th) - inertia_by_hand(c, d, th)).norm(), 1e-15);
+    }
+    // Every CMG's (s, t, g) is orthonormal: trace = N (I_s + I_t + I_g), whatever delta.
+    EXPECT_NEAR(cmg_inertia(c, deg4(10, 20, 30, 40), 0.0).trace(), 4 * (0.05 + 0.04 + 0.03), 1e-14);
+  }
+}
+
+TEST(Acceleration, P2JacobianIsJacobianBWhenTransverseEqualsSpinInertia) {
+  for (ClusterType type : {ClusterType::kSgcmg, ClusterType::kGcmg}) {
+    ClusterParams p = p2_params(type);
+    p.transverse_inertia = p.spin_inertia();
+    GcmgCluster c(p);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-3.0, 3.0);
+    for (int k = 0; k < 20; ++k) {
+      const Eigen::VectorXd d = Eigen::VectorXd::NullaryExpr(4, [&] { return u(rng); });
+      const double th = type == ClusterType::kGcmg ? u(rng) : 0.0;
+      const Eigen::Vector3d w(u(rng), u(rng), u(rng));  // large: rad/s
+      const Eigen::Matrix3Xd D = p2_torque_jacobian(c, d, th, w);
+      EXPECT_LT((D - c.jacobian_B(d, th)).norm(), 1e-14 * c.h_f()) << to_string(type);
+    }
+  }
+}
+
+// D delta_dot = d/dt(h_wheels) + 1/2 dI_cmg/dt omega_C (P2 eq. 54 with omega_f = 0): the
+// derivative of I_cmg along delta_dot by a central difference of cmg_inertia.
+// I_cmg varies at 2 delta, so the central difference's truncation relative to the first
+// derivative is eps^2/6 (2 |delta_dot|)^2 ~ 3e-10 for eps = 1e-5 and |delta_dot| <= 2 rad/s
+// (3e-8 observed with eps = 1e-4, as predicted); rounding 1e-16 * 0.2 / eps ~ 2e-12 N m
+// against a term >= 4e-3 N m: ~5e-10.
+TEST(Acceleration, P2JacobianMatchesItsDefinitionByFiniteDifference) {
+  for (ClusterType type : {ClusterType::kSgcmg, ClusterType::kGcmg}) {
+    GcmgCluster c(p2_params(type));
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-2.0, 2.0);
+    const double eps = 1e-5;
+    double worst = 0.0, smallest_term = 1e300;
+    for (int k = 0; k < 50; ++k) {
+      const Eigen::VectorXd d = Eigen::VectorXd::NullaryExpr(4, [&] { return 1.5 * u(rng); });
+      const Eigen::VectorXd dd = Eigen::VectorXd::NullaryExpr(4, [&] { return u(rng); });
+      const double th = type == ClusterType::kGcmg ? u(rng) : 0.0;
+      const Eigen::Vector3d w(u(rng), u(rng), u(rng));
+      const Eigen::Vector3d Ddd = p2_torque_jacobian(c, d, th, w) * dd;
+      const Eigen::Matrix3d Idot = (cmg_inertia(c, d + eps * dd, th) - cmg_inertia(c, d - eps * dd, th)) / (2 * eps);
+      const Eigen::Vector3d wheels = c.jacobian_B(d, th) * dd;  // d/dt (h_f s_i) = h_f t_i delta_dot_i
+      const Eigen::Vector3d term = Ddd - wheels;                 // the (I_s - I_t) part of eq. 54
+      const Eigen::Vector3d expect = 0.5 * Idot * w;
+      worst = std::max(worst, (term - expect).norm() / expect.norm());
+      smallest_term = std::min(smallest_term, expect.norm());
+    }
+    std::cout << "[p2_torque_jacobian " << to_string(type) << "] worst |D dd - A dd - 1/2 dI/dt w| / |1/2 dI/dt w| = "
+              << worst << " (smallest |1/2 dI/dt w| " << smallest_term << " N m)\n";
+    EXPECT_GT(smallest_term, 1e-3);  // the term tested is not negligible
+    EXPECT_LT(worst, 1e-8);  // observed ~5e-10 (see the log)
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// 2. body_acceleration against the plant
+// ---------------------------------------------------------------------------------------
+
+// Held rates over steps of h: the plant's omega(t) is smooth between the rate jumps, so a
+// central difference over two steps with the SAME held rates is omega_dot at the middle.
+// Expected error: truncation h^2/6 |omega'''| ~ 1e-9 relative (|omega'''| ~ |omega_dot|
+// times (rate)^2 ~ 1 (rad/s)^2), RK4 error h^4 ~ 1e-16, rounding 1e-16 |omega| / h ~ 3e-13
+// rad/s^2 against |omega_dot| ~ 1e-2 rad/s^2.
+TEST(Acceleration, BodyAccelerationMatchesThePlant) {
+  for (ClusterType type : {ClusterType::kSgcmg, ClusterType::kGcmg}) {
+    const bool stepper = type == ClusterType::kGcmg;
+    hil::plant::ClusterPlant plant(p2_plant(type));
+    const double h = 1e-4;
+    const double sr = stepper ? kHeldStepperRate : 0.0;
+    double worst = 0.0, mag = 0.0;
+    plant.advance(kHeldRates, sr, h);  // the rate jump (an impulse) happens here, before s0
+    for (int k = 0; k < 200; ++k) {
+      const hil::PlantStateData s0 = plant.state();
+      plant.advance(kHeldRates, sr, h);
+      const hil::PlantStateData s1 = plant.state();
+      plant.advance(kHeldRates, sr, h);
+      const hil::PlantStateData s2 = plant.state();
+      const Eigen::Vector3d fd = (s2.omega_B - s0.omega_B) / (2 * h);
+      const Eigen::Vector3d wd = body_acceleration(plant.cluster(), p2_J(), motion_of(s1, kHeldRates, sr), s1.omega_B);
+      worst = std::max(worst, (wd - fd).norm() / fd.norm());
+      mag = std::max(mag, fd.norm());
+      for (int j = 0; j < 50; ++j) plant.advance(kHeldRates, sr, h);  // move on through the configurations
+    }
+    std::cout << "[body_acceleration vs plant " << to_string(type) << "] worst |wd - fd| / |fd| = " << worst
+              << " over 200 states, |omega_dot| up to " << mag << " rad/s^2\n";
+    EXPECT_GT(mag, 1e-3);
+    // Observed ~1e-10 .. 1e-9 (see the log); 1e-7 leaves two orders of margin and is still
+    // far below any missing term (the smallest, the I_g delta_dot g part, is ~1e-3 relative).
+    EXPECT_LT(worst, 1e-7) << to_string(type);
+  }
+}
+
+// delta_ddot and theta_z_ddot: the plant takes rate changes as impulses at fixed H, so a
+// jump Delta rate = a tau of the held rates changes omega by tau times the acceleration
+// terms of body_acceleration (omega is linear in the rates at fixed H and configuration).
+// The jump is seen after a tiny interval eta; the drift that differs between the two
+// branches, eta (omega_dot_new - omega_dot_old), is ~eta (h / I_g) ~ 70 eta relative to
+// the impulse (5e-8 observed with eta = 1e-9), so eta = 1e-12; rounding of omega
+// (1e-16 * 0.3 rad/s) / tau against ~2e-3 rad/s^2: ~1e-11.
+TEST(Acceleration, AccelerationTermsMatchThePlantImpulse) {
+  for (ClusterType type : {ClusterType::kSgcmg, ClusterType::kGcmg}) {
+    const bool stepper = type == ClusterType::kGcmg;
+    hil::plant::ClusterPlant base(p2_plant(type));
+    const double sr = stepper ? kHeldStepperRate : 0.0;
+    base.advance(kHeldRates, sr, 1e-2);
+    const Eigen::VectorXd a = (Eigen::VectorXd(4) << 3.0, -2.0, 1.5, 4.0).finished();  // rad/s^2
+    const double a_z = stepper ? -2.5 : 0.0;
+    const double tau = 1e-3, eta = 1e-12;
+    hil::plant::ClusterPlant same = base, jumped = base;
+    same.advance(kHeldRates, sr, eta);
+    jumped.advance(kHeldRates + tau * a, sr + tau * a_z, eta);
+    const Eigen::Vector3d from_plant = (jumped.state().omega_B - same.state().omega_B) / tau;
+
+    ActuatorMotion m = motion_of(base.state(), kHeldRates, sr);
+    const Eigen::Vector3d w = base.state().omega_B;
+    const Eigen::Vector3d w_dot0 = body_acceleration(base.cluster(), p2_J(), m, w);
+    m.delta_ddot = a;
+    m.theta_z_ddot = a_z;
+    const Eigen::Vector3d from_law = body_acceleration(base.cluster(), p2_J(), m, w) - w_dot0;
+    const double rel = (from_law - from_plant).norm() / from_plant.norm();
+    std::cout << "[body_acceleration rate terms " << to_string(type) << "] |law - plant impulse| / |.| = " << rel
+              << " (|term| " << from_plant.norm() << " rad/s^2)\n";
+    EXPECT_GT(from_plant.norm(), 1e-4);
+    EXPECT_LT(rel, 1e-8);  // see above: ~1e-10 expected
+
+    // The same impulse on each gimbal: its momentum about g_i, I_g (g_i . omega_C +
+    // delta_dot_i), jumps by tau times the acceleration part of eq. 57 (I_g (g . omega_dot_C +
+    // delta_ddot); the other terms of eq. 57 do not depend on the accelerations).
+    const GcmgCluster& c = base.cluster();
+    const Eigen::Matrix3Xd G = hil::core::Rz(base.state().stepper_angle) * c.gimbal_axes();
+    const auto about_g = [&](const hil::PlantStateData& s, const Eigen::VectorXd& rates, double st_rate) {
+      const Eigen::Vector3d wC = s.omega_B + st_rate * Eigen::Vector3d::UnitZ();
+      return Eigen::VectorXd(c.params().gimbal_inertia * (G.transpose() * wC + rates));
+    };
+    const Eigen::VectorXd jump = (about_g(jumped.state(), kHeldRates + tau * a, sr + tau * a_z) -
+                                  about_g(same.state(), kHeldRates, sr)) / tau;
+    const Eigen::VectorXd gg0 = gimbal_torque(c, motion_of(base.state(), kHeldRates, sr), w, w_dot0);
+    const Eigen::VectorXd gg_a = gimbal_torque(c, m, w, w_dot0 + from_law);
+    const double rel_g = (gg_a - gg0 - jump).norm() / jump.norm();
+    std::cout << "[gimbal_torque rate terms " << to_string(type) << "] |law - plant impulse| / |.| = " << rel_g
+              << " (|term| " << jump.norm() << " N m)\n";
+    EXPECT_GT(jump.norm(), 1e-2);
+    EXPECT_LT(rel_g, 1e-8);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// 3. gimbal_torque (P2 eq. 57) by energy
+// ---------------------------------------------------------------------------------------
+
+namespace {
+
+// Kinetic energy of body + gimbal frames + wheels (sgcmg: omega_C = omega):
+//   T = 1/2 w^T J w + sum_i [1/2 w_G^T I_i w_G + J_s Omega (s_i . w) + 1/2 J_s Omega^2],
+//   w_G = w + delta_dot_i g_i, I_i = I_s s s^T + I_t t t^T + I_g g g^T.
+double kinetic_energy(const GcmgCluster& c, const Eigen::Matrix3d& J, const hil::PlantStateData& s,
+                      const Eigen::VectorXd& rates) {
+  const auto& p = c.params();
+  const Eigen::Vector3d& w = s.omega_B;
+  const Eigen::Matrix3Xd S = c.spin_axes(s.gimbal_angle), G = c.gimbal_axes();
+  double T = 0.5 * w.dot(J * w);
+  for (int i = 0; i < c.count(); ++i) {
+    const Eigen::Vector3d sv = S.col(i), g = G.col(i), t = g.cross(sv);
+    const Eigen::Matrix3d I = p.spin_inertia() * sv * sv.transpose() + p.transverse_inertia * t * t.transpose() +
+                              p.gimbal_inertia * g * g.transpose();
+    const Eigen::Vector3d wG = w + rates[i] * g;
+    const double Om = s.wheel_speed[i];
+    T += 0.5 * wG.dot(I * wG) + p.wheel_inertia * Om * sv.dot(w) + 0.5 * p.wheel_inertia * Om * Om;
+  }
+  return T;
+}
+
+Eigen::VectorXd spin_rates(const GcmgCluster& c, const hil::PlantStateData& s) {  // s_i . omega
+  return c.spin_axes(s.gimbal_angle).transpose() * s.omega_B;
+}
+
+}  // namespace
+
+// dT/dt = sum g_g,i delta_dot_i + sum tau_w,i Omega_i with tau_w,i = J_s d/dt(s_i . omega)
+// (the wheel motors keep Omega constant). Independent of eq. 57: T, its rate and the wheel
+// torques come from the plant's motion by central differences; omega_dot for
+// gimbal_torque from the same difference. Errors as for the body acceleration (~1e-9
+// relative), plus rounding of T (~150 J * 1e-16 / 2h ~ 1e-10 W against ~0.1-1 W).
+TEST(Acceleration, GimbalTorqueBalancesTheKineticEnergy) {
+  for (double frame_spin : {0.0, 0.01}) {
+    hil::plant::PlantParams pp = p2_plant(ClusterType::kSgcmg);
+    pp.cluster.frame_spin_inertia = frame_spin;  // I_s = J_s + I_sg differs from J_s
+    hil::plant::ClusterPlant plant(pp);
+    const GcmgCluster& c = plant.cluster();
+    const double h = 1e-4, Js = pp.cluster.wheel_inertia;
+    double worst = 0.0, worst_abs = 0.0, p_min = 1e300, p_gim_max = 0.0, p_wheel_max = 0.0;
+    plant.advance(kHeldRates, 0.0, h);
+    for (int k = 0; k < 200; ++k) {
+      const hil::PlantStateData s0 = plant.state();
+      plant.advance(kHeldRates, 0.0, h);
+      const hil::PlantStateData s1 = plant.state();
+      plant.advance(kHeldRates, 0.0, h);
+      const hil::PlantStateData s2 = plant.state();
+      ASSERT_EQ(s1.wheel_speed, Eigen::VectorXd::Constant(4, 36.0));
+      const double dT = (kinetic_energy(c, pp.inertia_B, s2, kHeldRates) -
+                         kinetic_energy(c, pp.inertia_B, s0, kHeldRates)) / (2 * h);
+      const Eigen::Vector3d w_dot = (s2.omega_B - s0.omega_B) / (2 * h);
+      const Eigen::VectorXd gg = gimbal_torque(c, motion_of(s1, kHeldRates, 0.0), s1.omega_B, w_dot);
+      const Eigen::VectorXd tau_w = Js * (spin_rates(c, s2) - spin_rates(c, s0)) / (2 * h);
+      const double p_gim = gg.dot(kHeldRates), p_wheel = tau_w.dot(s1.wheel_speed);
+      const double err = std::abs(dT - (p_gim + p_wheel));
+      worst_abs = std::max(worst_abs, err);
+      worst = std::max(worst, err / (std::abs(p_gim) + std::abs(p_wheel)));
+      p_min = std::min(p_min, std::abs(dT));
+      p_gim_max = std::max(p_gim_max, std::abs(p_gim));
+      p_wheel_max = std::max(p_wheel_max, std::abs(p_wheel));
+      for (int j = 0; j < 50; ++j) plant.advance(kHeldRates, 0.0, h);
+    }
+    std::cout << "[gimbal_torque energy, I_sg " << frame_spin << "] worst |dT/dt - P| = " << worst_abs
+              << " W, relative to |P_gimbal| + |P_wheel|: " << worst << "; |P_gimbal| up to " << p_gim_max
+              << " W, |P_wheel| up to " << p_wheel_max << " W, |dT/dt| >= " << p_min << " W\n";
+    EXPECT_GT(p_gim_max, 1e-2);  // both drives do real work: the balance is not 0 = 0
+    EXPECT_GT(p_wheel_max, 1e-2);
+    // Observed ~6e-9 (see the log); a wrong sign or a missing term of eq. 57 (the smallest,
+    // I_g g . omega_dot, is ~1e-3 of the power) would show at >= 1e-4.
+    EXPECT_LT(worst, 1e-7);
+  }
+}
+
+// Euler's law for each gimbal assembly (frame + wheel) about its centre: the bearings take
+// every torque but the one about g_i, which is the drive's, so g_g,i = g_i . dh_i/dt|_N with
+// h_i = I_i (omega_C + delta_dot_i g_i) + J_s Omega s_i and dh/dt|_N = dh/dt|_B + omega x h.
+// Covers the stepper (omega_C = omega + theta_z_dot e_z, axes turning with Rz(theta_z)),
+// which the energy balance above cannot (the stepper's torque is not known). dh/dt|_B by
+// a central difference of the plant's states; same error budget as above.
+TEST(Acceleration, GimbalTorqueIsEulersLawForEachGimbal) {
+  for (ClusterType type : {ClusterType::kSgcmg, ClusterType::kGcmg}) {
+    const bool stepper = type == ClusterType::kGcmg;
+    hil::plant::PlantParams pp = p2_plant(type);
+    pp.cluster.frame_spin_inertia = 0.01;
+    hil::plant::ClusterPlant plant(pp);
+    const GcmgCluster& c = plant.cluster();
+    const auto& cp = pp.cluster;
+    const double h = 1e-4, sr = stepper ? kHeldStepperRate : 0.0;
+    const auto momenta = [&](const hil::PlantStateData& s) {  // h_i as columns, body frame
+      const Eigen::Matrix3d rz = hil::core::Rz(s.stepper_angle);
+      const Eigen::Matrix3Xd S = rz * c.spin_axes(s.gimbal_angle), G = rz * c.gimbal_axes();
+      const Eigen::Vector3d wC = s.omega_B + sr * Eigen::Vector3d::UnitZ();
+      Eigen::Matrix3Xd hs(3, 4);
+      for (int i = 0; i < 4; ++i) {
+        const Eigen::Vector3d sv = S.col(i), g = G.col(i), t = g.cross(sv);
+        const Eigen::Matrix3d I = cp.spin_inertia() * sv * sv.transpose() +
+                                  cp.transverse_inertia * t * t.transpose() + cp.gimbal_inertia * g * g.transpose();
+        hs.col(i) = I * (wC + kHeldRates[i] * g) + cp.wheel_inertia * s.wheel_speed[i] * sv;
+      }
+      return hs;
+    };
+    double worst = 0.0, mag = 0.0;
+    plant.advance(kHeldRates, sr, h);
+    for (int k = 0; k < 200; ++k) {
+      const hil::PlantStateData s0 = plant.state();
+      plant.advance(kHeldRates, sr, h);
+      const hil::PlantStateData s1 = plant.state();
+      plant.advance(kHeldRates, sr, h);
+      const hil::PlantStateData s2 = plant.state();
+      const Eigen::Matrix3Xd h1 = momenta(s1), h_dot_B = (momenta(s2) - momenta(s0)) / (2 * h);
+      const Eigen::Matrix3Xd G = hil::core::Rz(s1.stepper_angle) * c.gimbal_axes();
+      Eigen::VectorXd euler(4);
+      for (int i = 0; i < 4; ++i) euler[i] = G.col(i).dot(h_dot_B.col(i) + s1.omega_B.cross(h1.col(i)));
+      const Eigen::Vector3d w_dot = (s2.omega_B - s0.omega_B) / (2 * h);
+      const Eigen::VectorXd gg = gimbal_torque(c, motion_of(s1, kHeldRates, sr), s1.omega_B, w_dot);
+      worst = std::max(worst, (gg - euler).norm() / euler.norm());
+      mag = std::max(mag, euler.norm());
+      for (int j = 0; j < 50; ++j) plant.advance(kHeldRates, sr, h);
+    }
+    std::cout << "[gimbal_torque vs Euler per gimbal " << to_string(type) << "] worst |g_g - g.dh/dt| / |.| = "
+              << worst << ", |g_g| up to " << mag << " N m\n";
+    EXPECT_GT(mag, 0.1);
+    // Observed <= 2e-9 (see the log); the smallest term, I_g d/dt(g . omega_C), is ~1e-3 of g_g.
+    EXPECT_LT(worst, 1e-7) << to_string(type);
+  }
+}
