@@ -1,12 +1,14 @@
 // P2 (Ford & Hall 2000) acceleration steering, eq. 54-57 (acceleration.hpp), checked
 // against its definitions, against the truth plant (ClusterPlant, full_order) and by an
-// energy balance.
+// energy balance; and the GcmgController options built on it (gimbal_loop acceleration,
+// torque_law constant | lyapunov, reference_steering).
 //
 // Cluster: P2's 4-CMG pyramid (Table 1): skew 54.74 deg, I_sw = 0.05 kg m^2, Omega = 36
 // rad/s (h = 1.8 N m s), I_t = 0.04, I_g = 0.03, I_sg = 0 kg m^2; spacecraft J =
 // diag(86.2, 85.1, 113.6) kg m^2. The gcmg variant adds a stepper (J_zz = 0.2 kg m^2).
 // Signs: t_i = g_i x s_i (P1's transverse axis) = -P2's a_t.
 #include "hil/controller/acceleration.hpp"
+#include "hil/controller/gcmg_controller.hpp"
 #include "hil/controller/steering.hpp"
 #include "hil/plant/cluster_plant.hpp"
 
@@ -384,4 +386,234 @@ TEST(Acceleration, GimbalTorqueIsEulersLawForEachGimbal) {
     // Observed <= 2e-9 (see the log); the smallest term, I_g d/dt(g . omega_C), is ~1e-3 of g_g.
     EXPECT_LT(worst, 1e-7) << to_string(type);
   }
+}
+
+// ---------------------------------------------------------------------------------------
+// Controller: gimbal_loop acceleration, torque_law constant | lyapunov, reference_steering
+// ---------------------------------------------------------------------------------------
+
+namespace {
+
+ControllerParams p2_controller(ClusterType type, Steering law = Steering::kMoorePenrose) {
+  ControllerParams p;
+  p.cluster = p2_params(type);
+  p.steering = law;
+  p.gimbal_rate_max = 1e3;
+  p.stepper_rate_max = 1e3;
+  p.stepper_angle_min = -100;
+  p.stepper_angle_max = 100;
+  p.dt_s = 0.01;
+  p.k_delta = 20.0;  // k dt = 0.2: the command is neither the measured nor the desired rate
+  p.spacecraft_inertia_B = p2_J();
+  p.kp = 20.0;
+  p.kw = 60.0;
+  p.avoidance.h_ref = 1.8;
+  p.avoidance.n_ref = 4;
+  hil::AttitudeTargetData t;
+  t.q_des = quat_from_euler321(Eigen::Vector3d(-5, 2, 1) * kDeg);
+  p.targets = {t};
+  return p;
+}
+
+hil::PlantStateData moving_state(ClusterType type) {
+  hil::PlantStateData s;
+  s.step = 3;
+  s.t_s = 0.03;
+  s.q_BN = hil::att::from_axis_angle(Eigen::Vector3d(1, 0.2, -0.1), -3 * kDeg);
+  s.omega_B = Eigen::Vector3d(0.05, -0.03, 0.04);
+  s.gimbal_angle = deg4(20, -35, 50, 10);
+  s.gimbal_rate = (Eigen::VectorXd(4) << 0.02, -0.05, 0.03, 0.01).finished();
+  s.stepper_angle = type == ClusterType::kGcmg ? 0.3 : 0.0;
+  s.stepper_rate = type == ClusterType::kGcmg ? 0.02 : 0.0;
+  return s;
+}
+
+}  // namespace
+
+// With I_t = I_s, D = A and both loops steer the same R: the acceleration loop commands
+// delta_dot + dt K_delta (u_des - delta_dot) (P2 eq. 56) with u_des the rate loop's rates.
+TEST(AccelerationLoop, CommandsP2Eq56TowardsTheRateLoopsRates) {
+  for (ClusterType type : {ClusterType::kSgcmg, ClusterType::kGcmg}) {
+    ControllerParams pr = p2_controller(type);
+    pr.cluster.transverse_inertia = pr.cluster.spin_inertia();
+    ControllerParams pa = pr;
+    pa.gimbal_loop = GimbalLoop::kAcceleration;
+    GcmgController rate_loop{pr}, accel_loop{pa};
+    const auto s = moving_state(type);
+    hil::ControllerStatusData sr, sa;
+    const auto cr = rate_loop.compute(s, &sr);
+    const auto ca = accel_loop.compute(s, &sa);
+    ASSERT_FALSE(sr.invalid_state);
+    ASSERT_FALSE(sa.invalid_state);
+    EXPECT_FALSE(sa.gimbal_rate_saturated);
+    const Eigen::VectorXd expect = s.gimbal_rate + pa.dt_s * pa.k_delta * (cr.gimbal_rate_cmd - s.gimbal_rate);
+    EXPECT_LT((ca.gimbal_rate_cmd - expect).norm(), 1e-12) << to_string(type);
+    EXPECT_GT((ca.gimbal_rate_cmd - cr.gimbal_rate_cmd).norm(), 1e-3);  // not the rate loop's command
+    EXPECT_NEAR(ca.stepper_rate_cmd, cr.stepper_rate_cmd, 1e-12);     // the stepper stays rate-steered
+    EXPECT_LT((sa.torque_request_B - sr.torque_request_B).norm(), 1e-12);
+    EXPECT_TRUE(sr.gimbal_accel_cmd.size() == 0 && sr.gimbal_torque_cmd.size() == 0);  // rate loop: empty
+    ASSERT_EQ(sa.gimbal_accel_cmd.size(), 4);
+    EXPECT_LT((sa.gimbal_accel_cmd - (ca.gimbal_rate_cmd - s.gimbal_rate) / pa.dt_s).norm(), 1e-9);
+    ASSERT_EQ(sa.gimbal_torque_cmd.size(), 4);
+    EXPECT_TRUE(sa.gimbal_torque_cmd.allFinite());
+  }
+}
+
+// With P2's I_t != I_s the acceleration loop steers D of eq. 54, not A: u_des = D# b.
+// Its torques are eq. 57 with the omega_dot of that motion.
+TEST(AccelerationLoop, SteersP2JacobianAndReportsEq57) {
+  for (ClusterType type : {ClusterType::kSgcmg, ClusterType::kGcmg}) {
+    const bool stepper = type == ClusterType::kGcmg;
+    ControllerParams pa = p2_controller(type);
+    pa.gimbal_loop = GimbalLoop::kAcceleration;
+    GcmgController c{pa};
+    const auto s = moving_state(type);
+    hil::ControllerStatusData st;
+    const auto cmd = c.compute(s, &st);
+    ASSERT_FALSE(st.invalid_state);
+    const GcmgCluster& cl = c.cluster();
+    const Eigen::Vector3d wC = s.omega_B + (stepper ? s.stepper_rate : 0.0) * Eigen::Vector3d::UnitZ();
+    Eigen::MatrixXd R = stepper ? cl.full_jacobian(s.gimbal_angle, s.stepper_angle, s.omega_B)
+                                : Eigen::MatrixXd(cl.jacobian_B(s.gimbal_angle, s.stepper_angle));
+    R.leftCols(4) = p2_torque_jacobian(cl, s.gimbal_angle, s.stepper_angle, wC);
+    EXPECT_GT((R.leftCols(4) - cl.jacobian_B(s.gimbal_angle, s.stepper_angle)).norm(), 1e-5);
+    const Eigen::VectorXd u = moore_penrose(R, st.torque_request_B);
+    const Eigen::VectorXd expect = s.gimbal_rate + pa.dt_s * pa.k_delta * (u.head(4) - s.gimbal_rate);
+    EXPECT_LT((cmd.gimbal_rate_cmd - expect).norm(), 1e-12) << to_string(type);
+    Eigen::VectorXd meas(R.cols());
+    meas.head(4) = s.gimbal_rate;
+    if (stepper) meas[4] = s.stepper_rate;
+    EXPECT_LT((st.torque_produced_B - R * meas).norm(), 1e-14);
+    EXPECT_LT(st.command_error_Nm, 1e-12);  // MP solves R u = b exactly off singularities
+
+    ActuatorMotion m{s.gimbal_angle, s.gimbal_rate, st.gimbal_accel_cmd, s.stepper_angle,
+                     stepper ? s.stepper_rate : 0.0, 0.0};  // first call: theta_z_ddot history is 0
+    const Eigen::Vector3d w_dot = body_acceleration(cl, p2_J(), m, s.omega_B);
+    EXPECT_LT((st.gimbal_torque_cmd - gimbal_torque(cl, m, s.omega_B, w_dot)).norm(), 1e-12);
+  }
+}
+
+TEST(AccelerationLoop, NeedsTheMeasuredRates) {
+  for (ClusterType type : {ClusterType::kSgcmg, ClusterType::kGcmg}) {
+    ControllerParams pr = p2_controller(type);
+    ControllerParams pa = pr;
+    pa.gimbal_loop = GimbalLoop::kAcceleration;
+    GcmgController rate_loop{pr}, accel_loop{pa};
+    auto s = moving_state(type);
+    s.gimbal_rate.resize(0);
+    hil::ControllerStatusData sr, sa;
+    const auto cr = rate_loop.compute(s, &sr);
+    const auto ca = accel_loop.compute(s, &sa);
+    EXPECT_TRUE(sa.invalid_state);
+    EXPECT_EQ(ca.gimbal_rate_cmd, Eigen::VectorXd::Zero(4));
+    EXPECT_EQ(ca.stepper_rate_cmd, 0.0);
+    EXPECT_FALSE(sr.invalid_state);
+    EXPECT_GT(cr.gimbal_rate_cmd.norm(), 1e-4);
+    // A NaN rate is no better than none.
+    s.gimbal_rate = (Eigen::VectorXd(4) << 0, NAN, 0, 0).finished();
+    accel_loop.compute(s, &sa);
+    EXPECT_TRUE(sa.invalid_state);
+  }
+}
+
+// P2 example 1: L_r constant from t = 0, no target needed; L_p = J times the measured rates.
+TEST(TorqueLaw, ConstantRequestsItsTorqueWithoutATarget) {
+  for (GimbalLoop loop : {GimbalLoop::kRate, GimbalLoop::kAcceleration}) {
+    ControllerParams p = p2_controller(ClusterType::kSgcmg);
+    p.targets.clear();
+    p.torque_law = TorqueLaw::kConstant;
+    p.constant_torque_B = Eigen::Vector3d(0, -0.5, 0.5);
+    p.gimbal_loop = loop;
+    GcmgController c{p};
+    auto s = moving_state(ClusterType::kSgcmg);
+    s.step = 0;
+    s.t_s = 0.0;
+    hil::ControllerStatusData st;
+    const auto cmd = c.compute(s, &st);
+    ASSERT_FALSE(st.invalid_state);
+    EXPECT_EQ(st.torque_request_B, p.constant_torque_B);
+    EXPECT_GT(cmd.gimbal_rate_cmd.norm(), 1e-3);
+    const GcmgCluster& cl = c.cluster();
+    const Eigen::Matrix3Xd R = loop == GimbalLoop::kRate
+                                   ? cl.jacobian_B(s.gimbal_angle, 0.0)
+                                   : p2_torque_jacobian(cl, s.gimbal_angle, 0.0, s.omega_B);
+    EXPECT_LT((st.torque_produced_B - R * s.gimbal_rate).norm(), 1e-14);
+    EXPECT_GT(st.torque_produced_B.norm(), 1e-3);
+    if (loop == GimbalLoop::kRate) {  // u = A# L_r
+      EXPECT_LT((cmd.gimbal_rate_cmd - moore_penrose(R, p.constant_torque_B)).norm(), 1e-12);
+    }
+  }
+}
+
+// P2 eq. 47: lyapunov = pd + (J + I_cmg) omega x omega + I_g (G delta_dot) x omega.
+TEST(TorqueLaw, LyapunovAddsTheBodyAndFrameMomentumCrossOmega) {
+  for (GimbalLoop loop : {GimbalLoop::kRate, GimbalLoop::kAcceleration}) {
+    ControllerParams pd = p2_controller(ClusterType::kSgcmg);
+    pd.gimbal_loop = loop;
+    ControllerParams ly = pd;
+    ly.torque_law = TorqueLaw::kLyapunov;
+    GcmgController c_pd{pd}, c_ly{ly};
+    const auto s = moving_state(ClusterType::kSgcmg);
+    hil::ControllerStatusData st_pd, st_ly;
+    c_pd.compute(s, &st_pd);
+    c_ly.compute(s, &st_ly);
+    const GcmgCluster& cl = c_pd.cluster();
+    const Eigen::Vector3d& w = s.omega_B;
+    const Eigen::Vector3d h_rest = (p2_J() + inertia_by_hand(cl, s.gimbal_angle, 0.0)) * w +
+                                   pd.cluster.gimbal_inertia * cl.gimbal_axes() * s.gimbal_rate;
+    const Eigen::Vector3d diff = st_ly.torque_request_B - st_pd.torque_request_B;
+    EXPECT_GT(diff.norm(), 1e-3);  // |J w x w| ~ 0.05 N m: visible
+    EXPECT_LT((diff - h_rest.cross(w)).norm(), 1e-14) << gimbal_loop_name(loop);
+    // Together: the request is T_c + H x omega with H the total momentum (P2 eq. 47).
+    const Eigen::Vector3d H = h_rest + cl.momentum_B(s.gimbal_angle, 0.0);
+    EXPECT_LT((st_ly.torque_request_B - (st_ly.torque_cmd_B + H.cross(w))).norm(), 1e-14);
+  }
+}
+
+// P2 eq. 80 live: SDA damps only sigma_3, SR all three, so |b - J u_SDA| <= |b - J u_SR|
+// for the same alpha; here at P2 example 1's near-singular start (Table 2).
+TEST(ReferenceSteering, SdaCommandAgainstSingularityRobustReference) {
+  for (GimbalLoop loop : {GimbalLoop::kRate, GimbalLoop::kAcceleration}) {
+    ControllerParams p = p2_controller(ClusterType::kSgcmg, Steering::kSda);
+    p.targets.clear();
+    p.torque_law = TorqueLaw::kConstant;
+    p.constant_torque_B = Eigen::Vector3d(0, -0.5, 0.5);
+    p.avoidance.lambda0 = 0.5;  // P2 Table 2
+    p.avoidance.mu = 1.0;
+    p.gimbal_loop = loop;
+    p.has_reference = true;
+    p.reference_steering = Steering::kSingularityRobust;
+    GcmgController c{p};
+    hil::PlantStateData s;
+    s.gimbal_angle = deg4(13.5, -13.5, -54.3, 54.3);
+    s.gimbal_rate = deg4(5.54, 9.20, 10.82, -1.98);
+    s.omega_B = Eigen::Vector3d(0.01, -0.02, 0.015);
+    hil::ControllerStatusData st;
+    c.compute(s, &st);
+    ASSERT_FALSE(st.invalid_state);
+    EXPECT_TRUE(st.has_reference);
+    const GcmgCluster& cl = c.cluster();
+    const Eigen::MatrixXd R = loop == GimbalLoop::kRate
+                                  ? Eigen::MatrixXd(cl.jacobian_B(s.gimbal_angle, 0.0))
+                                  : Eigen::MatrixXd(p2_torque_jacobian(cl, s.gimbal_angle, 0.0, s.omega_B));
+    const Eigen::Vector3d b = p.constant_torque_B;
+    SteeringStatus ss;
+    const Eigen::VectorXd u_sr = singularity_robust(R, b, p.avoidance, &ss);
+    const Eigen::VectorXd u_sda = singular_direction_avoidance(R, b, p.avoidance);
+    EXPECT_GT(ss.damping, 0.1);  // near-singular: alpha ~ lambda0
+    EXPECT_NEAR(st.damping, ss.damping, 1e-12);
+    EXPECT_NEAR(st.reference_error_Nm, (b - R * u_sr).norm(), 1e-12);
+    EXPECT_NEAR(st.command_error_Nm, (b - R * u_sda).norm(), 1e-12);
+    EXPECT_GT(st.reference_error_Nm, 1e-3);
+    EXPECT_LE(st.command_error_Nm, st.reference_error_Nm);
+    std::cout << "[reference_steering " << gimbal_loop_name(loop) << "] |b - J u| SDA " << st.command_error_Nm
+              << " N m, SR reference " << st.reference_error_Nm << " N m\n";
+  }
+  // Without reference_steering nothing is reported.
+  ControllerParams p = p2_controller(ClusterType::kSgcmg, Steering::kSda);
+  GcmgController c{p};
+  hil::ControllerStatusData st;
+  c.compute(moving_state(ClusterType::kSgcmg), &st);
+  EXPECT_FALSE(st.has_reference);
+  EXPECT_EQ(st.reference_error_Nm, 0.0);
 }
