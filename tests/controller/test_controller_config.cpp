@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <set>
 #include <string>
+#include <vector>
 
 using hil::att::kDeg;
 
@@ -67,4 +69,111 @@ TEST(ControllerConfig, RefusesBadValuesNamingTheKey) {
   EXPECT_TRUE(keys.count("controller.targets[0].q"));
   EXPECT_TRUE(keys.count("controller.targets[1].euler321_deg"));
   EXPECT_THROW(doc.finish(), hil::config::ConfigError);
+}
+
+// ---------------------------------------------------------------------------------------
+// torque_law, gimbal_loop, reference_steering (P2 eq. 47, 56-57, 80)
+// ---------------------------------------------------------------------------------------
+
+namespace {
+
+// P2's cluster (Table 1) and spacecraft; `controller` is the body of the controller section.
+std::string p2_scenario(const std::string& controller, const std::string& inertia = "[86.2, 85.1, 113.6]") {
+  return "run: {dt_s: 0.01}\n"
+         "cluster: {type: sgcmg, skew_angle_deg: 54.74, wheel_inertia_kgm2: 0.05, wheel_speed_rad_s: 36,\n"
+         "          transverse_inertia_kgm2: 0.04, gimbal_inertia_kgm2: 0.03}\n"
+         "spacecraft: {inertia_kgm2: " + inertia + "}\n"
+         "controller:\n" + controller;
+}
+
+// The issues recorded while loading `text` as file "p2.yaml"; the spacecraft section is
+// the plant's too, so only its inertia is read here.
+std::vector<hil::config::Issue> issues_of(const std::string& text) {
+  const auto doc = hil::config::Document::parse(text, "p2.yaml");
+  hil::controller::loadControllerParams(doc.root());
+  doc.ignore_sections({"spacecraft"});
+  return doc.issues();
+}
+
+// The one issue on `key`; fails if there is none or more than one.
+hil::config::Issue issue_on(const std::vector<hil::config::Issue>& issues, const std::string& key) {
+  hil::config::Issue found;
+  int n = 0;
+  for (const auto& i : issues)
+    if (i.key == key) {
+      found = i;
+      ++n;
+    }
+  EXPECT_EQ(n, 1) << "issues on " << key;
+  for (const auto& i : issues) std::cout << "  " << i.str() << "\n";
+  return found;
+}
+
+}  // namespace
+
+TEST(ControllerConfig, ReadsP2TorqueLawGimbalLoopAndReference) {
+  const auto doc = hil::config::Document::parse(
+      p2_scenario("  steering: sda\n  torque_law: constant\n  constant_torque_Nm: [0, -0.5, 0.5]\n"
+                  "  gimbal_loop: acceleration\n  k_delta_per_s: 100\n  reference_steering: singularity_robust\n"),
+      "p2.yaml");
+  const auto p = hil::controller::loadControllerParams(doc.root());
+  EXPECT_NO_THROW(doc.finish());
+  EXPECT_EQ(p.torque_law, hil::controller::TorqueLaw::kConstant);
+  EXPECT_EQ(p.constant_torque_B, Eigen::Vector3d(0, -0.5, 0.5));
+  EXPECT_EQ(p.gimbal_loop, hil::controller::GimbalLoop::kAcceleration);
+  EXPECT_DOUBLE_EQ(p.k_delta, 100.0);
+  EXPECT_TRUE(p.has_reference);
+  EXPECT_EQ(p.reference_steering, hil::controller::Steering::kSingularityRobust);
+  EXPECT_EQ(p.spacecraft_inertia_B, Eigen::Matrix3d(Eigen::Vector3d(86.2, 85.1, 113.6).asDiagonal()));
+  EXPECT_NO_THROW(hil::controller::GcmgController{p});
+  // Defaults: pd, rate loop, no reference; the spacecraft inertia is not needed then.
+  const auto d = hil::config::Document::parse("run: {dt_s: 0.01}\ncluster: {type: sgcmg}\ncontroller: {}\n");
+  const auto q = hil::controller::loadControllerParams(d.root());
+  EXPECT_NO_THROW(d.finish());
+  EXPECT_EQ(q.torque_law, hil::controller::TorqueLaw::kPd);
+  EXPECT_EQ(q.gimbal_loop, hil::controller::GimbalLoop::kRate);
+  EXPECT_FALSE(q.has_reference);
+}
+
+TEST(ControllerConfig, RefusesConstantTorqueLawWithoutItsTorque) {
+  const auto i = issue_on(issues_of(p2_scenario("  torque_law: constant\n")), "controller.constant_torque_Nm");
+  EXPECT_EQ(i.file, "p2.yaml");
+  EXPECT_NE(i.expected.find("3"), std::string::npos) << i.expected;
+  EXPECT_EQ(i.found, "missing");
+  EXPECT_NE(i.str().find("p2.yaml"), std::string::npos);
+  EXPECT_NE(i.str().find("controller.constant_torque_Nm"), std::string::npos);
+}
+
+TEST(ControllerConfig, RefusesZeroKDelta) {
+  const auto i = issue_on(issues_of(p2_scenario("  gimbal_loop: acceleration\n  k_delta_per_s: 0\n")),
+                          "controller.k_delta_per_s");
+  EXPECT_EQ(i.file, "p2.yaml");
+  EXPECT_NE(i.expected.find("1/s"), std::string::npos) << i.expected;
+  EXPECT_EQ(i.found, "0");
+}
+
+TEST(ControllerConfig, RefusesVscmgWeightedAsReference) {
+  const auto i = issue_on(issues_of(p2_scenario("  steering: sda\n  reference_steering: vscmg_weighted\n")),
+                          "controller.reference_steering");
+  EXPECT_EQ(i.file, "p2.yaml");
+  EXPECT_NE(i.expected.find("gimbal-only"), std::string::npos) << i.expected;
+  EXPECT_NE(i.found.find("vscmg_weighted"), std::string::npos) << i.found;
+}
+
+TEST(ControllerConfig, RefusesASingularInertiaForLyapunov) {
+  const auto issues = issues_of(p2_scenario("  torque_law: lyapunov\n", "[1, 1, 0]"));
+  const auto i = issue_on(issues, "spacecraft.inertia_kgm2");
+  EXPECT_EQ(i.file, "p2.yaml");
+  EXPECT_NE(i.found.find("singular"), std::string::npos) << i.found;
+  EXPECT_NE(i.str().find("spacecraft.inertia_kgm2"), std::string::npos);
+  // The acceleration loop needs it too (eq. 57's omega_dot); pd with the rate loop does not read it.
+  issue_on(issues_of(p2_scenario("  gimbal_loop: acceleration\n", "[1, 1, 0]")), "spacecraft.inertia_kgm2");
+  EXPECT_TRUE(issues_of(p2_scenario("  torque_law: pd\n", "[1, 1, 0]")).empty());
+}
+
+TEST(ControllerConfig, RefusesAnUnknownTorqueLaw) {
+  const auto i = issue_on(issues_of(p2_scenario("  torque_law: lqr\n")), "controller.torque_law");
+  EXPECT_EQ(i.file, "p2.yaml");
+  for (const char* law : {"pd", "lyapunov", "constant"}) EXPECT_NE(i.expected.find(law), std::string::npos) << i.expected;
+  EXPECT_NE(i.found.find("lqr"), std::string::npos) << i.found;
 }
