@@ -28,7 +28,7 @@ const char* steering_name(Steering s);
 enum class TorqueLaw {
   kPd,        ///< pd:        b = T_c - J_zz theta_z_ddot e_z - omega x h, T_c = Kp q_err_v + Kw omega (P1 eq. 17, 42)
   kLyapunov,  ///< lyapunov:  L_r = K omega + k q_err_v + h x omega, h the TOTAL momentum (P2 eq. 47, omega_f = 0)
-  kConstant,  ///< constant:  L_r = constant_torque_B from the first target on, no attitude loop (P2 example 1)
+  kConstant,  ///< constant:  L_r = constant_torque_B from t = 0 (no target needed), no attitude loop (P2 example 1)
 };
 const char* torque_law_name(TorqueLaw l);
 
