@@ -185,9 +185,13 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
     b = Tc - Eigen::Vector3d(0, 0, jzz * theta_ddot) - w.cross(h_cmg);  // P1 eq. 42
     if (p_.torque_law == TorqueLaw::kLyapunov) {
       // P2 eq. 47: h x omega with the TOTAL momentum; P1's b already holds h_cmg x omega,
-      // so the body's (J + I_cmg) omega and the gimbal frames' I_g delta_dot g are added.
+      // so the body's (J + I_cmg) omega, the gimbal frames' I_g delta_dot g and the
+      // stepper's momentum are added.
       Eigen::Vector3d h_rest = (p_.spacecraft_inertia_B + cmg_inertia(cluster_, delta, theta)) * w;
       if (rates_known) h_rest += p_.cluster.gimbal_inertia * (core::Rz(theta) * cluster_.gimbal_axes() * s.gimbal_rate);
+      if (stepper)  // the cluster turning on the stepper (P1 eq. 32, full order: + I_cmg theta_z_dot e_z)
+        h_rest += (jzz * Eigen::Matrix3d::Identity() + cmg_inertia(cluster_, delta, theta)) *
+                  (theta_dot * Eigen::Vector3d::UnitZ());
       b += h_rest.cross(w);
     }
   } else {

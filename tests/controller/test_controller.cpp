@@ -275,3 +275,40 @@ TEST(Controller, RefusesBadParamsWithNumbers) {
   EXPECT_NE(refusal(p).find("targets[0]"), std::string::npos) << refusal(p);
   EXPECT_EQ(refusal(ControllerParams{}), "accepted");
 }
+
+TEST(Controller, SensorsSourceUsesTheReadingsAndRefusesAStateWithoutThem) {
+  ControllerParams p = unsaturated(Steering::kMoorePenrose);
+  p.targets = {target(0.0, -90.0)};
+  ControllerParams ps = p;
+  ps.attitude_source = hil::controller::AttitudeSource::kSensors;
+  GcmgController truth(p), sensors(ps);
+
+  hil::PlantStateData s = state_at(5);
+  hil::ControllerStatusData st;
+  // No readings on the state: the sensors controller must not fall back on the truth.
+  const auto none = sensors.compute(s, &st);
+  EXPECT_TRUE(st.invalid_state);
+  EXPECT_EQ(none.gimbal_rate_cmd.norm(), 0.0);
+
+  // Readings that differ from the truth: the sensors controller acts on them, exactly as
+  // the truth controller acts on a state whose truth equals those readings.
+  s.measured = true;
+  s.q_BN_meas = hil::att::from_axis_angle(Eigen::Vector3d(0.3, -1, 0.4), 2 * kDeg);
+  s.omega_B_meas = Eigen::Vector3d(-0.01, 0.03, 0.002);
+  hil::PlantStateData as_truth = s;
+  as_truth.q_BN = s.q_BN_meas;
+  as_truth.omega_B = s.omega_B_meas;
+  hil::ControllerStatusData st_s, st_t, st_true;
+  const auto c_s = sensors.compute(s, &st_s);
+  const auto c_t = truth.compute(as_truth, &st_t);
+  const auto c_true = truth.compute(s, &st_true);  // same controller, same step: recomputed
+  EXPECT_FALSE(st_s.invalid_state);
+  EXPECT_EQ(c_s.gimbal_rate_cmd, c_t.gimbal_rate_cmd);
+  EXPECT_EQ(st_s.torque_cmd_B, st_t.torque_cmd_B);
+  EXPECT_GT((c_s.gimbal_rate_cmd - c_true.gimbal_rate_cmd).norm(), 1e-3);
+
+  // A non-finite reading is unusable even though the truth is fine.
+  s.omega_B_meas[1] = std::nan("");
+  sensors.compute(s, &st);
+  EXPECT_TRUE(st.invalid_state);
+}

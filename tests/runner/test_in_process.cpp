@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <iostream>
 #include <sstream>
 #include <string>
 
@@ -56,3 +57,30 @@ TEST(runnerInProcess, RollsToTargetWithThetaZAtMinus90) {
 }
 
 }  // namespace
+
+TEST(runnerInProcess, ControllerOnSeededSensorsCompletesTheManoeuvreReproducibly) {
+  // plant.sensors + controller.attitude_source sensors: the loop closes on readings
+  // (attitude noise, gyro noise and bias), not on the truth.
+  auto s = scenario();
+  s.plant.sensors.enabled = true;
+  s.plant.sensors.attitude_noise_rad = 1e-4;
+  s.plant.sensors.gyro_noise_rad_s = 1e-4;
+  s.plant.sensors.gyro_bias_rad_s = Eigen::Vector3d(2e-4, -1e-4, 1e-4);
+  s.plant.sensors.seed = 7;
+  s.controller.attitude_source = hil::controller::AttitudeSource::kSensors;
+  const auto truth = hil::runner::run_in_process(scenario());
+  const auto a = hil::runner::run_in_process(s);
+  const auto b = hil::runner::run_in_process(s);
+  EXPECT_TRUE(csv(a) == csv(b)) << "the same seed must give the same run";
+  const Eigen::Vector4d q_des = s.controller.targets.back().q_des;
+  const auto err_deg = [&](const hil::runner::Record& r) {
+    return hil::runner::summarize(r, q_des, s.run.dt_s).final_attitude_error_deg;
+  };
+  const double e_truth = err_deg(truth), e_sensors = err_deg(a);
+  std::cout << "final attitude error: truth " << e_truth << " deg, on sensors " << e_sensors << " deg\n";
+  EXPECT_LT(e_sensors, 1.0);
+  EXPECT_GT(std::abs(e_sensors - e_truth), 1e-4);  // the readings, not the truth, closed the loop
+  for (const auto& row : a.rows) ASSERT_FALSE(row.has_status && row.status.invalid_state) << "t = " << row.state.t_s;
+  s.plant.sensors.seed = 8;
+  EXPECT_FALSE(csv(hil::runner::run_in_process(s)) == csv(a)) << "another seed, other readings";
+}
