@@ -2,6 +2,7 @@
 // the whole 20 s P1 scenario in process, next to a plain Eigen JacobiSVD of the same 3 x 5
 // Jacobian measured in the same run; ratios are against that baseline.
 // Usage: hil-bench [SCENARIO.yaml]   (default: scenarios/gcmg_roll90.yaml)
+#include "hil/controller/acceleration.hpp"
 #include "hil/controller/controller.hpp"
 #include "hil/controller/gcmg_controller.hpp"
 #include "hil/controller/steering.hpp"
@@ -97,6 +98,39 @@ int main(int argc, char** argv) {
     rows.push_back({std::string("controller step, ") + steering_name(law), time_ns([&] {
                       s.step = ++k;
                       return ctrl->compute(s).gimbal_rate_cmd[0];
+                    }, calls)});
+  }
+
+  // P2's acceleration loop (eq. 54-57: D, delta_ddot, omega_dot, gimbal torques) with SDA,
+  // and the parts of it, on P2's cluster (full-order inertias).
+  {
+    ControllerParams p;
+    p.cluster.type = hil::core::ClusterType::kSgcmg;
+    p.cluster.skew_angle = 54.74 * kDeg;
+    p.cluster.wheel_inertia = 0.05;
+    p.cluster.wheel_speed = 36.0;
+    p.cluster.transverse_inertia = 0.04;
+    p.cluster.gimbal_inertia = 0.03;
+    p.steering = Steering::kSda;
+    p.gimbal_loop = GimbalLoop::kAcceleration;
+    p.torque_law = TorqueLaw::kLyapunov;
+    p.kp = p.kw = 1.0;
+    p.spacecraft_inertia_B = Eigen::Vector3d(86.2, 85.1, 113.6).asDiagonal();
+    p.avoidance.h_ref = 1.8;
+    p.targets = {hil::AttitudeTargetData{0.0, {0, 0, 0, 1}}};
+    auto ctrl = make_controller(p);
+    hil::PlantStateData s2 = s;
+    s2.stepper_angle = 0.0;
+    s2.gimbal_rate = Eigen::VectorXd::Constant(4, 0.05);
+    std::uint64_t k = 0;
+    rows.push_back({"controller step, sda + acceleration loop (P2 eq. 47, 54-57)", time_ns([&] {
+                      s2.step = ++k;
+                      return ctrl->compute(s2).gimbal_rate_cmd[0];
+                    }, calls)});
+    const hil::core::GcmgCluster c2(p.cluster);
+    const ActuatorMotion m{d, s2.gimbal_rate, Eigen::VectorXd::Constant(4, 0.01), 0.0, 0.0, 0.0};
+    rows.push_back({"  of it: body_acceleration + gimbal_torque (P2 eq. 57)", time_ns([&] {
+                      return gimbal_torque(c2, m, w, body_acceleration(c2, p.spacecraft_inertia_B, m, w))[0];
                     }, calls)});
   }
 
