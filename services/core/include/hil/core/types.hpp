@@ -24,7 +24,7 @@ struct PlantStateData {
   Eigen::Vector3d omega_B = Eigen::Vector3d::Zero();      ///< body rate in B, rad/s
   Eigen::Vector3d h_cluster_B = Eigen::Vector3d::Zero();  ///< cluster momentum in B incl. stepper term, N m s
   Eigen::VectorXd gimbal_angle;    ///< gimbal angles delta_i, rad (size N)
-  Eigen::VectorXd gimbal_rate;     ///< gimbal rates held over the last interval, rad/s (size N)
+  Eigen::VectorXd gimbal_rate;     ///< gimbal rates held over the last interval, rad/s (size N); torque-driven gimbals: the rates at this instant
   double stepper_angle = 0.0;      ///< cluster rotation theta_z about body z, rad
   double stepper_rate = 0.0;       ///< theta_z rate held over the last interval, rad/s
   Eigen::VectorXd wheel_speed;     ///< flywheel spin rates Omega_i, rad/s (size N)
@@ -42,6 +42,10 @@ struct ActuatorCommandData {
   Eigen::VectorXd gimbal_rate_cmd; ///< commanded gimbal rates, rad/s (size N)
   double stepper_rate_cmd = 0.0;   ///< commanded theta_z rate, rad/s
   Eigen::VectorXd wheel_speed_cmd; ///< commanded flywheel speeds, rad/s (size N; VSCMG)
+  /// Torque-driven gimbals (gateway.gimbal.mode torque): gimbal-axis motor torques, N m
+  /// (size N; empty for rate-driven gimbals). gimbal_rate_cmd then holds the rates the
+  /// controller expects them to produce, for monitoring only.
+  Eigen::VectorXd gimbal_torque_cmd;
   std::string source;              ///< publishing process (Header.source); the gateway may check it
 };
 
@@ -80,6 +84,10 @@ struct ActuatorStateData {
   double stepper_rate = 0.0;       ///< mean achieved stepper rate over the interval, rad/s
   std::int64_t stepper_microsteps = 0;  ///< absolute stepper position in microsteps
   Eigen::VectorXd wheel_speed;     ///< achieved flywheel speeds, rad/s
+  /// Torque-driven gimbals: the motor torques applied over the interval, N m (size N;
+  /// empty for rate-driven gimbals). The gimbal motion is then the plant's (or the rig's):
+  /// gimbal_angle and gimbal_rate are empty when the drives do not measure them (sim).
+  Eigen::VectorXd gimbal_torque;
   std::uint32_t fault_bits = 0;    ///< FaultBit set
   bool safe = false;               ///< gateway in SAFE state (drives brought to rest)
   std::uint64_t commands_accepted = 0;
