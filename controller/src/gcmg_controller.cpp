@@ -60,6 +60,8 @@ const ControllerParams& checked(const ControllerParams& p) {
   if (!(p.dt_s > 0.0) || !std::isfinite(p.dt_s)) refuse("dt_s must be > 0 s, got " + num(p.dt_s));
   if (!(p.k_delta > 0.0) || !std::isfinite(p.k_delta)) refuse("k_delta must be > 0 1/s, got " + num(p.k_delta));
   if (!p.constant_torque_B.allFinite()) refuse("constant_torque_B must be finite, got " + vec(p.constant_torque_B));
+  if (p.gimbal_command == GimbalCommand::kTorque && p.gimbal_loop != GimbalLoop::kAcceleration)
+    refuse("gimbal_command torque needs gimbal_loop acceleration (the torques are P2 eq. 57's)");
   if (p.has_reference && p.reference_steering == Steering::kVscmgWeighted)
     refuse("reference_steering vscmg_weighted is not a gimbal-only law");
   if (p.torque_law == TorqueLaw::kLyapunov || p.gimbal_loop == GimbalLoop::kAcceleration) {
@@ -107,6 +109,7 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
   cmd.step = s.step;
   cmd.t_s = s.t_s;
   cmd.gimbal_rate_cmd = Eigen::VectorXd::Zero(n);
+  if (p_.gimbal_command == GimbalCommand::kTorque) cmd.gimbal_torque_cmd = Eigen::VectorXd::Zero(n);
   cmd.stepper_rate_cmd = 0.0;
   ControllerStatusData st;
   st.step = s.step;
@@ -234,6 +237,7 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
   }
 
   cmd.gimbal_rate_cmd = gr;
+  if (p_.gimbal_command == GimbalCommand::kTorque) cmd.gimbal_torque_cmd = st.gimbal_torque_cmd;
   cmd.stepper_rate_cmd = sl.rate;
   return finish(sl.rate);
 }

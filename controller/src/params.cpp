@@ -77,6 +77,12 @@ ControllerParams loadControllerParams(const hil::config::Node& root) {
                       : GimbalLoop::kRate;
   if (p.gimbal_loop == GimbalLoop::kAcceleration)
     p.k_delta = c.number("k_delta_per_s", 100.0, {1e-9, 1e6}, "1/s");
+  if (c.choice("gimbal_command", "rate", {"rate", "torque"}) == "torque") {
+    p.gimbal_command = GimbalCommand::kTorque;
+    if (p.gimbal_loop != GimbalLoop::kAcceleration)
+      c.fail("gimbal_command", "rate unless gimbal_loop is acceleration (the torques are P2 eq. 57's)",
+             "'torque' with gimbal_loop 'rate'");
+  }
   if (c.has("reference_steering")) {
     const std::string rs = c.choice("reference_steering", names);
     for (Steering s : laws)

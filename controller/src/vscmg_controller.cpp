@@ -27,6 +27,14 @@ const ControllerParams& checked(const ControllerParams& p) {
   const auto& v = p.vscmg;
   if (p.steering != Steering::kVscmgWeighted)
     refuse(std::string("steering must be vscmg_weighted, got ") + steering_name(p.steering));
+  // P1's VSCMG law is a rate law on P1 eq. 17: the P2 options would be silently ignored.
+  if (p.torque_law != TorqueLaw::kPd || p.gimbal_loop != GimbalLoop::kRate ||
+      p.gimbal_command != GimbalCommand::kRate || p.has_reference)
+    refuse(std::string("vscmg_weighted supports torque_law pd, gimbal_loop rate, gimbal_command rate and no "
+                       "reference_steering, got ") +
+           torque_law_name(p.torque_law) + ", " + gimbal_loop_name(p.gimbal_loop) + ", " +
+           (p.gimbal_command == GimbalCommand::kTorque ? "torque" : "rate") +
+           (p.has_reference ? ", a reference" : ""));
   if (!(p.kp >= 0.0) || !std::isfinite(p.kp)) refuse("kp must be >= 0 N m, got " + num(p.kp));
   if (!(p.kw >= 0.0) || !std::isfinite(p.kw)) refuse("kw must be >= 0 N m s/rad, got " + num(p.kw));
   if (!(v.zeta >= 0.0) || !std::isfinite(v.zeta)) refuse("vscmg.zeta must be >= 0, got " + num(v.zeta));

@@ -35,6 +35,7 @@ ClusterPlant::ClusterPlant(const PlantParams& p) : p_(checked(p)), cluster_(p.cl
   stepper_ = p_.cluster.has_stepper();
   variable_ = p_.cluster.type == core::ClusterType::kVscmg;
   full_ = p_.fidelity == Fidelity::kFullOrder;
+  torque_ = p_.gimbal_input == GimbalInput::kTorque;
   q_ = att::normalized(p_.q0_BN);
   y_.d = p_.gimbal_angle0;
   y_.d_dot = p_.gimbal_rate0.size() == n ? p_.gimbal_rate0 : Eigen::VectorXd::Zero(n);  // in H (I_g delta_dot g)
@@ -45,6 +46,9 @@ ClusterPlant::ClusterPlant(const PlantParams& p) : p_(checked(p)), cluster_(p.cl
   Eigen::Matrix3d I_cmg;
   const Eigen::Vector3d h = relative_momentum(y_, &I_cmg);
   H_ = (p_.inertia_B + I_cmg) * p_.omega0_B + h;
+  if (torque_)  // h_ga = I_g (g . omega_C + delta_dot) at rest on the stepper (P2 eq. 11)
+    hg_ = p_.cluster.gimbal_inertia *
+          ((core::Rz(y_.th) * cluster_.gimbal_axes()).transpose() * p_.omega0_B + y_.d_dot);
   if (p_.duration_s > 0.0) k_final_ = static_cast<std::uint64_t>(std::llround(p_.duration_s / p_.dt_s));
   refresh();
 }
@@ -76,12 +80,99 @@ Eigen::Vector3d ClusterPlant::omega_of(const Eigen::Vector3d& H, const Config& c
   return (p_.inertia_B + I_cmg).ldlt().solve(H - h);  // P2 eq. 33
 }
 
+Eigen::Vector3d ClusterPlant::omega_torque(const Eigen::Vector3d& H, const Eigen::VectorXd& hg, Config* c) const {
+  const auto& cp = p_.cluster;
+  const Eigen::Matrix3d rz = core::Rz(c->th);
+  const Eigen::Matrix3Xd S = rz * cluster_.spin_axes(c->d), T = rz * cluster_.torque_axes(c->d);
+  const Eigen::Matrix3Xd G = rz * cluster_.gimbal_axes();
+  const Eigen::Vector3d ez = Eigen::Vector3d::UnitZ();
+  // I_cmg without the gimbal-axis part, which h_ga carries (P2 eq. 33).
+  const Eigen::Matrix3d I_st = cp.spin_inertia() * S * S.transpose() + cp.transverse_inertia * T * T.transpose();
+  Eigen::Vector3d rhs = H - cp.wheel_inertia * (S * c->Om) - G * hg;
+  if (stepper_) rhs -= (cp.stepper_inertia * Eigen::Matrix3d::Identity() + I_st) * (c->th_dot * ez);
+  const Eigen::Vector3d w = (p_.inertia_B + I_st).ldlt().solve(rhs);
+  c->d_dot = hg / cp.gimbal_inertia - G.transpose() * (w + c->th_dot * ez);  // P2 eq. 32
+  return w;
+}
+
+Eigen::VectorXd ClusterPlant::gimbal_axis_momentum() const {
+  if (torque_) return hg_;
+  const Eigen::Matrix3Xd G = core::Rz(y_.th) * cluster_.gimbal_axes();
+  return p_.cluster.gimbal_inertia *
+         (G.transpose() * (w_ + y_.th_dot * Eigen::Vector3d::UnitZ()) + y_.d_dot);  // P2 eq. 11
+}
+
+void ClusterPlant::advance_torque(const Eigen::VectorXd& gimbal_torque, double stepper_rate, double dt) {
+  const int n = cluster_.count();
+  if (!torque_ || gimbal_torque.size() != n || !gimbal_torque.allFinite() || !std::isfinite(stepper_rate) ||
+      !(dt > 0.0) || !std::isfinite(dt))
+    return;
+  if (!stepper_) stepper_rate = 0.0;
+  // The stepper's rate change is an impulse on the body (H_B kept), as in rate mode.
+  y_.th_dot = stepper_rate;
+  const auto& cp = p_.cluster;
+  const Eigen::Vector3d ez = Eigen::Vector3d::UnitZ();
+  const bool dist = p_.disturbance_torque_N != Eigen::Vector3d::Zero();
+  struct X {
+    Eigen::Vector4d q;
+    Eigen::Vector3d H;
+    Eigen::VectorXd d, hg;
+  };
+  const double th0 = y_.th;
+  // Derivative of the state at time tau into the step (the stepper angle moves kinematically).
+  const auto f = [&](const X& x, double tau) {
+    Config c = y_;
+    c.d = x.d;
+    c.th = th0 + tau * y_.th_dot;
+    const Eigen::Vector3d w = omega_torque(x.H, x.hg, &c);
+    const Eigen::Vector3d wc = w + c.th_dot * ez;
+    const Eigen::Matrix3d rz = core::Rz(c.th);
+    const Eigen::Matrix3Xd S = rz * cluster_.spin_axes(c.d), T = rz * cluster_.torque_axes(c.d);
+    X dx;
+    dx.q = att::derivative(x.q, w);
+    dx.H = x.H.cross(w);  // P2 eq. 30
+    if (dist) dx.H += att::body_to_inertial(att::normalized(x.q)).transpose() * p_.disturbance_torque_N;
+    dx.d = c.d_dot;
+    const Eigen::VectorXd ws = S.transpose() * wc, wt = T.transpose() * wc;
+    dx.hg = gimbal_torque.array() -
+            wt.array() * ((cp.transverse_inertia - cp.spin_inertia()) * ws.array() - cluster_.h_f());  // P2 eq. 31
+    return dx;
+  };
+  const auto add = [](const X& x, const X& k, double h) {
+    return X{x.q + h * k.q, x.H + h * k.H, x.d + h * k.d, x.hg + h * k.hg};
+  };
+  X x{q_, H_, y_.d, hg_};
+  const int m = p_.substeps;
+  const double h = dt / m;
+  for (int i = 0; i < m; ++i) {
+    const double t0 = i * h;
+    if (p_.integrator == Integrator::kRk4) {
+      const X k1 = f(x, t0), k2 = f(add(x, k1, 0.5 * h), t0 + 0.5 * h), k3 = f(add(x, k2, 0.5 * h), t0 + 0.5 * h),
+              k4 = f(add(x, k3, h), t0 + h);
+      x.q += h / 6.0 * (k1.q + 2.0 * k2.q + 2.0 * k3.q + k4.q);
+      x.H += h / 6.0 * (k1.H + 2.0 * k2.H + 2.0 * k3.H + k4.H);
+      x.d += h / 6.0 * (k1.d + 2.0 * k2.d + 2.0 * k3.d + k4.d);
+      x.hg += h / 6.0 * (k1.hg + 2.0 * k2.hg + 2.0 * k3.hg + k4.hg);
+    } else {
+      const X k1 = f(x, t0);
+      x = add(x, k1, h);
+    }
+    x.q = att::normalized(x.q);
+  }
+  q_ = x.q;
+  H_ = x.H;
+  y_.d = x.d;
+  hg_ = x.hg;
+  y_.th = th0 + dt * y_.th_dot;
+  refresh();
+}
+
 Eigen::Vector3d ClusterPlant::inertial_momentum() const { return att::body_to_inertial(q_) * H_; }
 
 void ClusterPlant::advance(const Eigen::VectorXd& gimbal_rate, double stepper_rate, double dt,
                            const Eigen::VectorXd& wheel_speed) {
   const int n = cluster_.count();
-  if (gimbal_rate.size() != n || !gimbal_rate.allFinite() || !std::isfinite(stepper_rate) ||
+  if (torque_ || gimbal_rate.size() != n || !gimbal_rate.allFinite() || !std::isfinite(stepper_rate) ||
       !(dt > 0.0) || !std::isfinite(dt))
     return;
   Eigen::VectorXd target = y_.Om;
@@ -160,6 +251,14 @@ void ClusterPlant::sync_actuators(const Eigen::VectorXd& gimbal_angle, double st
 }
 
 bool ClusterPlant::step(const ActuatorStateData& a, std::string* why) {
+  if (torque_) {
+    if (!usable_torque_state(a, k_, cluster_.count(), stepper_, why)) return false;
+    advance_torque(a.gimbal_torque, stepper_ ? a.stepper_rate : 0.0, p_.dt_s);
+    if (stepper_) y_.th = a.stepper_angle;  // measured stepper angle; H_B and h_ga kept
+    ++k_;
+    refresh();
+    return true;
+  }
   if (!usable_actuator_state(a, k_, cluster_.count(), stepper_, variable_, why)) return false;
   advance(a.gimbal_rate, stepper_ ? a.stepper_rate : 0.0, p_.dt_s,
           variable_ ? a.wheel_speed : Eigen::VectorXd());
@@ -171,7 +270,7 @@ bool ClusterPlant::step(const ActuatorStateData& a, std::string* why) {
 }
 
 void ClusterPlant::refresh() {
-  w_ = omega_of(H_, y_);
+  w_ = torque_ ? omega_torque(H_, hg_, &y_) : omega_of(H_, y_);  // torque: y_.d_dot from h_ga too
   state_.step = k_;
   state_.t_s = static_cast<double>(k_) * p_.dt_s;
   state_.q_BN = q_;

@@ -49,6 +49,12 @@ void validate(const PlantParams& p, const char* where) {
   if (!std::isfinite(p.duration_s)) refuse("duration_s must be finite, got " + num(p.duration_s));
   if (!p.disturbance_torque_N.allFinite())
     refuse("disturbance_torque_N must be finite, got " + vec(p.disturbance_torque_N));
+  if (p.gimbal_input == GimbalInput::kTorque &&
+      (p.fidelity != Fidelity::kFullOrder || p.cluster.type == core::ClusterType::kVscmg ||
+       !(p.cluster.gimbal_inertia > 0.0)))
+    refuse("gimbal_input torque needs fidelity full_order, constant-speed wheels and gimbal_inertia > 0, got " +
+           std::string(p.fidelity == Fidelity::kFullOrder ? "full_order" : "reduced") + ", " +
+           core::to_string(p.cluster.type) + ", I_g " + num(p.cluster.gimbal_inertia) + " kg m^2");
   const SensorParams& s = p.sensors;
   if (!(s.attitude_noise_rad >= 0.0) || !std::isfinite(s.attitude_noise_rad))
     refuse("sensors.attitude_noise_rad must be >= 0 rad, got " + num(s.attitude_noise_rad));
@@ -98,6 +104,17 @@ PlantParams loadPlantParams(const hil::config::Node& root) {
   p.substeps = static_cast<int>(pl.integer("substeps", 1, {1, 100000}));
   const std::string fid = pl.choice("fidelity", "reduced", {"reduced", "full_order"});
   p.fidelity = fid == "full_order" ? Fidelity::kFullOrder : Fidelity::kReduced;
+  if (pl.choice("gimbal_input", "rate", {"rate", "torque"}) == "torque") {
+    p.gimbal_input = GimbalInput::kTorque;
+    if (p.fidelity != Fidelity::kFullOrder)
+      pl.fail("gimbal_input", "rate unless plant.fidelity is full_order (torque needs the gimbal inertias)",
+              "'torque' with fidelity '" + fid + "'");
+    else if (p.cluster.type == core::ClusterType::kVscmg)
+      pl.fail("gimbal_input", "rate for cluster.type vscmg (torque: constant-speed wheels only)", "'torque'");
+    else if (!(p.cluster.gimbal_inertia > 0.0))
+      pl.fail("gimbal_input", "rate unless cluster.gimbal_inertia_kgm2 > 0 (eq. 32 divides by I_g)",
+              "'torque' with I_g " + num(p.cluster.gimbal_inertia) + " kg m^2");
+  }
   const std::string wm = pl.choice("vscmg_wheel_model", "physical", {"physical", "paper_replication"});
   p.vscmg_wheel_model = wm == "paper_replication" ? WheelModel::kPaperReplication : WheelModel::kPhysical;
   if (p.vscmg_wheel_model == WheelModel::kPaperReplication && p.cluster.type != core::ClusterType::kVscmg)
@@ -146,6 +163,22 @@ bool usable_actuator_state(const ActuatorStateData& a, std::uint64_t k, int n, b
     if (a.wheel_speed.size() != n) return fail(count("wheel_speed", a.wheel_speed.size(), " (vscmg)"));
     if (!a.wheel_speed.allFinite()) return fail("wheel_speed not finite: " + core::vec(a.wheel_speed));
   }
+  return true;
+}
+
+bool usable_torque_state(const ActuatorStateData& a, std::uint64_t k, int n, bool stepper, std::string* why) {
+  const auto fail = [why](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (a.step != k)
+    return fail("actuator state is for step " + std::to_string(a.step) + ", plant is at step " + std::to_string(k));
+  if (a.gimbal_torque.size() != n)
+    return fail("gimbal_torque has " + std::to_string(a.gimbal_torque.size()) + " entries, expected " +
+                std::to_string(n) + " (plant.gimbal_input torque)");
+  if (!a.gimbal_torque.allFinite()) return fail("gimbal_torque not finite: " + core::vec(a.gimbal_torque));
+  if (stepper && !std::isfinite(a.stepper_rate)) return fail("stepper_rate not finite: " + core::num(a.stepper_rate));
+  if (stepper && !std::isfinite(a.stepper_angle)) return fail("stepper_angle not finite: " + core::num(a.stepper_angle));
   return true;
 }
 

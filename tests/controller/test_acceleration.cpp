@@ -432,6 +432,43 @@ hil::PlantStateData moving_state(ClusterType type) {
 
 // With I_t = I_s, D = A and both loops steer the same R: the acceleration loop commands
 // delta_dot + dt K_delta (u_des - delta_dot) (P2 eq. 56) with u_des the rate loop's rates.
+TEST(Acceleration, Eq57TorquesDriveTheTorquePlantAlongTheRatePlant) {
+  // Two independent implementations of P2's gimbal dynamics: the torque-driven plant
+  // integrates eq. 31-33 with g_g as input; gimbal_torque() + body_acceleration() give the
+  // g_g that holds the rates constant (delta_ddot = 0). Fed those torques, held over each
+  // small step h, the torque plant must follow the rate plant that holds the same rates,
+  // with an error that is the zero-order hold's: first order in h, so halving h halves it.
+  // The gcmg variant has its cluster turned but the stepper still: a stepper rate step is
+  // an impulse that a free gimbal (torque mode) and a rate servo (rate mode) answer
+  // differently, which is physics, not the equations under test.
+  for (ClusterType type : {ClusterType::kSgcmg, ClusterType::kGcmg}) {
+    hil::plant::PlantParams pr = p2_plant(type);
+    pr.gimbal_rate0 = deg4(5, -8, 3, 6);
+    hil::plant::PlantParams pt = pr;
+    pt.gimbal_input = hil::plant::GimbalInput::kTorque;
+    const GcmgCluster c(pr.cluster);
+    const auto deviation = [&](double h) {
+      hil::plant::ClusterPlant rate(pr), torque(pt);
+      const int steps = static_cast<int>(std::lround(0.5 / h));
+      for (int k = 0; k < steps; ++k) {
+        const auto& x = torque.state();
+        const ActuatorMotion m{x.gimbal_angle, x.gimbal_rate, Eigen::VectorXd::Zero(4), x.stepper_angle, 0.0, 0.0};
+        torque.advance_torque(gimbal_torque(c, m, x.omega_B, body_acceleration(c, p2_J(), m, x.omega_B)), 0.0, h);
+        rate.advance(pr.gimbal_rate0, 0.0, h);
+      }
+      return (torque.state().gimbal_rate - rate.state().gimbal_rate).norm() +
+             (torque.state().omega_B - rate.state().omega_B).norm();
+    };
+    const double e1 = deviation(2e-4), e2 = deviation(1e-4);
+    std::cout << hil::core::to_string(type) << ": eq. 57 torques on the torque plant vs held rates over 0.5 s: "
+              << "|d rates| + |d omega| " << e1 << " (h 2e-4 s), " << e2 << " (h 1e-4 s), ratio " << e1 / e2 << "\n";
+    // A wrong or missing term of eq. 31/57 (the gyroscopic h_w (t . omega) is 0.5 N m here,
+    // ~17 rad/s^2 on I_g) would give an h-independent error of rad/s, not one that halves.
+    EXPECT_NEAR(e1 / e2, 2.0, 0.1);
+    EXPECT_LT(e2, 1e-3);
+  }
+}
+
 TEST(AccelerationLoop, CommandsP2Eq56TowardsTheRateLoopsRates) {
   for (ClusterType type : {ClusterType::kSgcmg, ClusterType::kGcmg}) {
     ControllerParams pr = p2_controller(type);

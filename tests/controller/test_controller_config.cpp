@@ -177,3 +177,37 @@ TEST(ControllerConfig, RefusesAnUnknownTorqueLaw) {
   for (const char* law : {"pd", "lyapunov", "constant"}) EXPECT_NE(i.expected.find(law), std::string::npos) << i.expected;
   EXPECT_NE(i.found.find("lqr"), std::string::npos) << i.found;
 }
+
+TEST(ControllerConfig, GimbalCommandTorqueNeedsTheAccelerationLoop) {
+  const std::string base =
+      "run: {dt_s: 0.01}\ncluster: {type: sgcmg, gimbal_inertia_kgm2: 0.03}\nspacecraft: {inertia_kgm2: [86.2, 85.1, 113.6]}\n";
+  {
+    const auto doc = hil::config::Document::parse(base + "controller: {steering: sda, gimbal_command: torque}\n", "c.yaml");
+    hil::controller::loadControllerParams(doc.root());
+    std::string all;
+    for (const auto& i : doc.issues()) all += i.str() + "\n";
+    EXPECT_NE(all.find("c.yaml: controller.gimbal_command: expected rate unless gimbal_loop is acceleration"),
+              std::string::npos)
+        << all;
+  }
+  const auto doc = hil::config::Document::parse(
+      base + "controller: {steering: sda, gimbal_loop: acceleration, gimbal_command: torque}\n", "c.yaml");
+  const auto p = hil::controller::loadControllerParams(doc.root());
+  EXPECT_TRUE(doc.issues().empty());
+  EXPECT_EQ(p.gimbal_command, hil::controller::GimbalCommand::kTorque);
+  // The constructor refuses the same combination when built in code.
+  auto q = p;
+  q.gimbal_loop = hil::controller::GimbalLoop::kRate;
+  EXPECT_THROW(hil::controller::make_controller(q), std::invalid_argument);
+  // A VSCMG controller refuses every P2 option instead of ignoring it.
+  auto v = hil::controller::ControllerParams{};
+  v.cluster.type = hil::core::ClusterType::kVscmg;
+  v.steering = hil::controller::Steering::kVscmgWeighted;
+  v.gimbal_loop = hil::controller::GimbalLoop::kAcceleration;
+  try {
+    hil::controller::make_controller(v);
+    FAIL() << "vscmg_weighted accepted gimbal_loop acceleration";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("gimbal_loop rate"), std::string::npos) << e.what();
+  }
+}

@@ -1,5 +1,5 @@
 hil_test(plant_tests
-  SOURCES test_plant.cpp test_plant_config.cpp test_models.cpp
+  SOURCES test_plant.cpp test_plant_config.cpp test_models.cpp test_torque_input.cpp
   LIBS hil::plant hil::config
 )
 target_compile_definitions(plant_tests PRIVATE

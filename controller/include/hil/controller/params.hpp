@@ -48,6 +48,12 @@ enum class GimbalLoop {
 };
 const char* gimbal_loop_name(GimbalLoop g);
 
+/// What the controller sends to the gimbal drives (YAML controller.gimbal_command).
+enum class GimbalCommand {
+  kRate,    ///< rate: gimbal rates (rate servos)
+  kTorque,  ///< torque: the gimbal-axis torques of P2 eq. 57 (torque-driven gimbals; gimbal_loop acceleration only)
+};
+
 /// VSCMG weighted pseudo-inverse datasheet (P1 Table 2).
 struct VscmgSteeringParams {
   double zeta = 1e-4;        ///< zeta of eq. 23, 1/(N m s)^3 (W_RW = W_RW0 exp(-zeta m), m of C1)
@@ -83,6 +89,7 @@ struct ControllerParams {
   Eigen::Vector3d constant_torque_B = Eigen::Vector3d::Zero();  ///< torque_law constant: L_r, body frame, N m (P2 Table 2)
   Eigen::Matrix3d spacecraft_inertia_B = Eigen::Matrix3d::Identity();  ///< the controller's model of J, kg m^2 (lyapunov's h, eq. 57's omega_dot)
   GimbalLoop gimbal_loop = GimbalLoop::kRate;     ///< rate (P1) or acceleration steering (P2 eq. 56-57)
+  GimbalCommand gimbal_command = GimbalCommand::kRate;  ///< rates, or eq. 57 torques (the rates then for monitoring)
   double k_delta = 100.0;                         ///< K_delta of P2 eq. 56, 1/s (P2 Table 2: 100, Table 3: 1)
   bool has_reference = false;                     ///< reference_steering set: its error is reported beside the law's
   Steering reference_steering = Steering::kSingularityRobust;  ///< shadow law evaluated on the same J and request (P2 eq. 80); never commanded
@@ -94,6 +101,7 @@ struct ControllerParams {
 /// gimbal_rate_max_deg_s, stepper_rate_max_deg_s, stepper_angle_limits_deg,
 /// targets: [{t_s, euler321_deg: [r, p, y]} | {t_s, q: [4]}], torque_law (pd | lyapunov |
 /// constant), constant_torque_Nm, gimbal_loop (rate | acceleration), k_delta_per_s,
+/// gimbal_command (rate | torque),
 /// reference_steering, attitude_source (truth | sensors)}; spacecraft.inertia_kgm2 when the law needs the body's inertia
 /// (lyapunov, acceleration).
 /// Problems are recorded on the document.

@@ -27,6 +27,13 @@
 // every term of P2 eq. 30-35 (the gimbal-frame momentum I_g (g^T omega + delta_dot)
 // of P2 eq. 11 and the variable inertia of P2 eq. 33); the torque the drives had to
 // supply (P2 eq. 31/57) follows from the motion and is not needed to close the loop.
+//
+// plant.gimbal_input torque (full_order, constant-speed wheels): the gimbals are driven by
+// their motor torques g_g instead, and their motion is a state (P2 eq. 30-35):
+//   h_ga,i     = I_g (g_i . omega_C + delta_dot_i)                         (P2 eq. 11, 32)
+//   dh_ga,i/dt = g_g,i - (t_i . omega_C) [(I_t - I_s)(s_i . omega_C) - h_w] (P2 eq. 31, t = -a_t)
+//   omega      = (J + I_s S S^T + I_t T T^T)^-1 (H - h_w S 1 - G h_ga - stepper terms)  (P2 eq. 33)
+// The stepper stays kinematic (its measured rate and angle), the wheels at constant speed.
 // No DDS, no I/O; never throws after construction.
 #pragma once
 
@@ -57,6 +64,12 @@ class ClusterPlant final : public Plant {
   /// Overwrites delta and theta_z keeping H_B (omega adjusts).
   void sync_actuators(const Eigen::VectorXd& gimbal_angle, double stepper_angle) override;
   bool step(const ActuatorStateData& a, std::string* why = nullptr) override;
+  /// gimbal_input torque: integrates over dt with these gimbal torques (N m) and the stepper
+  /// rate held. Ignored (no change) in rate mode, for inputs of the wrong size, non-finite
+  /// inputs or dt <= 0. advance() is ignored in torque mode.
+  void advance_torque(const Eigen::VectorXd& gimbal_torque, double stepper_rate, double dt);
+  /// Gimbal-axis angular momenta h_ga (torque mode; rate mode: I_g (g . omega_C + delta_dot)), N m s.
+  Eigen::VectorXd gimbal_axis_momentum() const;
   Eigen::Vector3d inertial_momentum() const override;
 
   /// Total angular momentum in the body frame H_B, N m s.
@@ -71,6 +84,8 @@ class ClusterPlant final : public Plant {
     double th = 0.0, th_dot = 0.0;
   };
   Eigen::Vector3d omega_of(const Eigen::Vector3d& H, const Config& c) const;
+  // Torque mode: omega (and delta_dot into c->d_dot) from H and h_ga (P2 eq. 32-33).
+  Eigen::Vector3d omega_torque(const Eigen::Vector3d& H, const Eigen::VectorXd& hg, Config* c) const;
   Eigen::Vector3d relative_momentum(const Config& c, Eigen::Matrix3d* I_cmg) const;
   void refresh();
 
@@ -79,6 +94,8 @@ class ClusterPlant final : public Plant {
   bool stepper_ = false;     // gcmg: the cluster turns about z
   bool variable_ = false;    // vscmg: the wheels follow the actuator
   bool full_ = false;        // full_order: CMG inertias
+  bool torque_ = false;      // gimbal_input torque: h_ga is a state
+  Eigen::VectorXd hg_;       // torque mode: gimbal-axis momenta h_ga (P2 eq. 11)
   Eigen::Vector4d q_;
   Eigen::Vector3d H_;        // total momentum, body frame
   Config y_;                 // positions now, rates held over the last interval

@@ -37,6 +37,14 @@ enum class Fidelity {
   kFullOrder,  ///< full_order: + I_s s s^T + I_t t t^T + I_g g g^T and I_g delta_dot g (P2 eq. 16, 33)
 };
 
+/// What drives the gimbals of the model (plant.gimbal_input).
+enum class GimbalInput {
+  kRate,    ///< rate: the measured gimbal rates and angles (rate servos; the torque follows from the motion)
+  /// torque: the applied gimbal-axis torques g_g of ActuatorState (P2 eq. 31-32); the gimbal
+  /// angles and rates are states of the model. full_order only, constant-speed wheels.
+  kTorque,
+};
+
 /// VSCMG wheel speed bookkeeping (plant.vscmg_wheel_model).
 enum class WheelModel {
   kPhysical,          ///< physical: the wheels keep the speed they reach; momentum is conserved
@@ -72,6 +80,7 @@ struct PlantParams {
   double duration_s = 20.0;                                     ///< run length, s; state().final_sample at the last step (<= 0: never)
   Fidelity fidelity = Fidelity::kReduced;                       ///< CMG inertias in the dynamics or not
   WheelModel vscmg_wheel_model = WheelModel::kPhysical;         ///< vscmg: physical or P1 paper replication
+  GimbalInput gimbal_input = GimbalInput::kRate;                ///< rate (measured motion) or torque (P2 eq. 31) inputs
   Eigen::Vector3d disturbance_torque_N = Eigen::Vector3d::Zero();  ///< constant external torque, INERTIAL frame N, N m
   SensorParams sensors;                                         ///< optional measured attitude/rate
 };
@@ -79,8 +88,8 @@ struct PlantParams {
 /// Reads run.dt_s, run.duration_s, cluster.* (core::loadClusterParams),
 /// spacecraft.{inertia_kgm2 (3 diagonal or 9 row-major), q0, omega0_deg_s,
 /// disturbance_torque_Nm (inertial frame)}, initial.{gimbal_deg, gimbal_rate_deg_s, stepper_deg},
-/// plant.{integrator, substeps, fidelity (reduced | full_order), vscmg_wheel_model
-/// (physical | paper_replication), sensors: {attitude_noise_rad, gyro_noise_rad_s,
+/// plant.{integrator, substeps, fidelity (reduced | full_order), gimbal_input (rate |
+/// torque), vscmg_wheel_model (physical | paper_replication), sensors: {attitude_noise_rad, gyro_noise_rad_s,
 /// gyro_bias_rad_s, seed}}. Problems are recorded on the document with the key and
 /// the numbers (a singular, non-symmetric or non-positive inertia, ...).
 PlantParams loadPlantParams(const hil::config::Node& root);
@@ -128,6 +137,9 @@ class Plant {
 /// `wheels`). False with the reason in *why otherwise. Shared by every model.
 bool usable_actuator_state(const ActuatorStateData& a, std::uint64_t k, int n, bool stepper, bool wheels,
                            std::string* why);
+/// The same for torque-driven gimbals: gimbal_torque of size N and finite instead of the
+/// gimbal angles and rates (which the drives need not measure).
+bool usable_torque_state(const ActuatorStateData& a, std::uint64_t k, int n, bool stepper, std::string* why);
 
 /// The model for `p` (see the table at the top). Throws std::invalid_argument naming
 /// the field and the numbers if `p` is unusable.
