@@ -169,8 +169,13 @@ int PlantService::run_realtime() {
   auto& ep = *ep_;
   const long n = run_.steps();
   Pacer pacer(run_.dt_s);
+  // Torque-driven gimbals (plant.gimbal_input torque): the drives report the torque they
+  // apply, the gimbal motion is the plant's own; hold the latest torque, zero until heard.
+  const bool torque = plant_.params().gimbal_input == GimbalInput::kTorque;
+  const Eigen::Index n_cmg = plant_.state().gimbal_angle.size();
   ActuatorStateData latest;
-  latest.gimbal_rate = Eigen::VectorXd::Zero(plant_.state().gimbal_angle.size());
+  latest.gimbal_rate = Eigen::VectorXd::Zero(n_cmg);
+  if (torque) latest.gimbal_torque = Eigen::VectorXd::Zero(n_cmg);
   for (long k = 0; k <= n; ++k) {
     PlantStateData s = plant_.state();
     s.final_sample = (k == n);
@@ -185,18 +190,18 @@ int PlantService::run_realtime() {
     bool fresh = false;
     while (ep.actuators->take(m)) {
       ActuatorStateData a;
-      if (convert::from_idl(m, a) && a.gimbal_angle.size() == latest.gimbal_rate.size()) {
+      if (convert::from_idl(m, a) && (torque ? a.gimbal_torque.size() : a.gimbal_angle.size()) == n_cmg) {
         latest = a;
         fresh = true;
       }
     }
-    if (fresh) plant_.sync_actuators(latest.gimbal_angle, latest.stepper_angle);
+    if (fresh && !torque) plant_.sync_actuators(latest.gimbal_angle, latest.stepper_angle);
     // Hold the latest rates over this step: the drives are where the last
     // measurement plus rate * dt puts them (exact for held rates).
     const PlantStateData& now = plant_.state();
     ActuatorStateData held = latest;
     held.step = now.step;
-    held.gimbal_angle = now.gimbal_angle + latest.gimbal_rate * run_.dt_s;
+    if (!torque) held.gimbal_angle = now.gimbal_angle + latest.gimbal_rate * run_.dt_s;
     held.stepper_angle = now.stepper_angle + latest.stepper_rate * run_.dt_s;
     std::string why;
     if (!plant_.step(held, &why)) return fail("realtime step " + std::to_string(k) + ": " + why);
