@@ -86,6 +86,15 @@ ActuatorStateData make_actuator(int n) {
   return s;
 }
 
+/// Torque-driven gimbals on sim drives: applied torques, no measured gimbal motion.
+ActuatorStateData make_torque_actuator(int n) {
+  ActuatorStateData s = make_actuator(n);
+  s.gimbal_angle.resize(0);
+  s.gimbal_rate.resize(0);
+  s.gimbal_torque = awkward_vec(n, 9) * 1e-2;
+  return s;
+}
+
 /// Serializes and deserializes through the generated CDR code (what DDS does on the wire).
 template <class PubSub, class T>
 T cdr_round_trip(const T& in) {
@@ -122,6 +131,7 @@ void expect_same_actuator(const ActuatorStateData& a, const ActuatorStateData& b
   EXPECT_TRUE(same_bits(a.stepper_rate, b.stepper_rate));
   EXPECT_EQ(a.stepper_microsteps, b.stepper_microsteps);
   EXPECT_TRUE(SameVec(a.wheel_speed, b.wheel_speed));
+  EXPECT_TRUE(SameVec(a.gimbal_torque, b.gimbal_torque));
   EXPECT_EQ(a.fault_bits, b.fault_bits);
   EXPECT_EQ(a.safe, b.safe);
   EXPECT_EQ(a.commands_accepted, b.commands_accepted);
@@ -227,8 +237,11 @@ TEST_P(ConvertN, ActuatorCommandRoundTripIsExact) {
   in.gimbal_rate_cmd = awkward_vec(n, 2);
   in.stepper_rate_cmd = -0.87266462599716477;
   in.wheel_speed_cmd = awkward_vec(n, 6);
+  in.gimbal_torque_cmd = awkward_vec(n, 8) * 1e-3;
   const ActuatorCommand m = to_idl(in, "controller");
   EXPECT_EQ(m.header().source().to_string(), "controller");
+  ASSERT_EQ(m.gimbal_torque_cmd_Nm().size(), static_cast<std::size_t>(n));
+  EXPECT_TRUE(same_bits(m.gimbal_torque_cmd_Nm()[1], in.gimbal_torque_cmd[1]));
   for (const ActuatorCommand& mm : {m, cdr_round_trip<ActuatorCommandPubSubType>(m)}) {
     const ActuatorCommandData out = from_idl(mm);
     EXPECT_EQ(out.step, in.step);
@@ -236,6 +249,7 @@ TEST_P(ConvertN, ActuatorCommandRoundTripIsExact) {
     EXPECT_TRUE(SameVec(out.gimbal_rate_cmd, in.gimbal_rate_cmd));
     EXPECT_TRUE(same_bits(out.stepper_rate_cmd, in.stepper_rate_cmd));
     EXPECT_TRUE(SameVec(out.wheel_speed_cmd, in.wheel_speed_cmd));
+    EXPECT_TRUE(SameVec(out.gimbal_torque_cmd, in.gimbal_torque_cmd));
   }
 }
 
@@ -244,6 +258,7 @@ TEST(convert, ActuatorCommandEmptyWheelSpeedsStayEmpty) {
   in.gimbal_rate_cmd = awkward_vec(4, 0);
   const ActuatorCommandData out = from_idl(to_idl(in, "controller"));
   EXPECT_EQ(out.wheel_speed_cmd.size(), 0);
+  EXPECT_EQ(out.gimbal_torque_cmd.size(), 0);  // rate-driven gimbals: no torques
   EXPECT_TRUE(SameVec(out.gimbal_rate_cmd, in.gimbal_rate_cmd));
 }
 
@@ -257,6 +272,8 @@ TEST(convert, ActuatorCommandCopiesNonFiniteAndOddSizesUnchanged) {
   in.gimbal_rate_cmd << 0.1, kNaN, -kInf;
   in.stepper_rate_cmd = kInf;
   in.wheel_speed_cmd = Eigen::VectorXd::Constant(5, kNaN);  // 5 != 3: copied as it is
+  in.gimbal_torque_cmd = Eigen::VectorXd(2);                  // 2 != 3: likewise
+  in.gimbal_torque_cmd << -kInf, kNaN;
   const ActuatorCommandData out = from_idl(to_idl(in, "controller"));
   EXPECT_EQ(out.step, 5u);
   EXPECT_TRUE(std::isnan(out.t_s));
@@ -267,6 +284,9 @@ TEST(convert, ActuatorCommandCopiesNonFiniteAndOddSizesUnchanged) {
   EXPECT_EQ(out.stepper_rate_cmd, kInf);
   ASSERT_EQ(out.wheel_speed_cmd.size(), 5);
   for (int i = 0; i < 5; ++i) EXPECT_TRUE(std::isnan(out.wheel_speed_cmd[i]));
+  ASSERT_EQ(out.gimbal_torque_cmd.size(), 2);
+  EXPECT_EQ(out.gimbal_torque_cmd[0], -kInf);
+  EXPECT_TRUE(std::isnan(out.gimbal_torque_cmd[1]));
 }
 
 TEST_P(ConvertN, ActuatorStateRoundTripIsExact) {
@@ -286,6 +306,38 @@ TEST_P(ConvertN, ActuatorStateRoundTripIsExact) {
   ActuatorStateData wire;
   ASSERT_TRUE(from_idl(cdr_round_trip<ActuatorStatePubSubType>(m), wire));
   expect_same_actuator(in, wire);
+}
+
+TEST_P(ConvertN, ActuatorStateOfTorqueDrivenGimbalsRoundTripsWithoutAngles) {
+  // Sim drives in torque mode measure no gimbal motion: N torques, no angles or rates.
+  const int n = GetParam();
+  const ActuatorStateData in = make_torque_actuator(n);
+  const ActuatorState m = to_idl(in, "gateway");
+  EXPECT_TRUE(m.gimbal_angle_rad().empty());
+  EXPECT_TRUE(m.gimbal_rate_rad_s().empty());
+  ASSERT_EQ(m.gimbal_torque_Nm().size(), static_cast<std::size_t>(n));
+  EXPECT_TRUE(same_bits(m.gimbal_torque_Nm()[n - 1], in.gimbal_torque[n - 1]));
+  for (const ActuatorState& mm : {m, cdr_round_trip<ActuatorStatePubSubType>(m)}) {
+    ActuatorStateData out = make_actuator(n);  // angles and rates must be replaced by empty ones
+    std::string why;
+    ASSERT_TRUE(from_idl(mm, out, &why)) << why;
+    EXPECT_EQ(out.gimbal_angle.size(), 0);
+    EXPECT_EQ(out.gimbal_rate.size(), 0);
+    expect_same_actuator(in, out);
+  }
+}
+
+TEST(convert, ActuatorStateOfTorqueDrivenGimbalsWithMeasuredMotionIsAccepted) {
+  // A rig whose drives measure the gimbals sends N of everything.
+  ActuatorStateData in = make_actuator(4);
+  in.gimbal_torque = awkward_vec(4, 2) * 1e-2;
+  ActuatorStateData out;
+  std::string why;
+  ASSERT_TRUE(from_idl(to_idl(in, "gateway"), out, &why)) << why;
+  expect_same_actuator(in, out);
+  // Rate-driven gimbals: the torques stay empty.
+  ASSERT_TRUE(from_idl(to_idl(make_actuator(4), "gateway"), out, &why)) << why;
+  EXPECT_EQ(out.gimbal_torque.size(), 0);
 }
 
 TEST(convert, ActuatorStateWithoutWheelSpeedsIsAccepted) {
@@ -574,6 +626,61 @@ TEST(convertReject, ActuatorStateNonFiniteInEachFieldIsRefusedNamingTheField) {
       EXPECT_EQ(out.step, 4242u);
     }
   }
+}
+
+TEST(convertReject, ActuatorStateNonFiniteTorqueIsRefusedNamingTheField) {
+  for (const ActuatorStateData& good : {make_torque_actuator(4), [] {
+         ActuatorStateData a = make_actuator(4);
+         a.gimbal_torque = Eigen::VectorXd::Constant(4, 0.01);
+         return a;
+       }()}) {
+    for (double bad : {kNaN, kInf, -kInf}) {
+      ActuatorState m = to_idl(good, "gateway");
+      m.gimbal_torque_Nm()[2] = bad;
+      ActuatorStateData out;
+      out.step = 4242;
+      std::string why;
+      EXPECT_FALSE(from_idl(m, out, &why)) << bad << " with " << good.gimbal_angle.size() << " angles";
+      EXPECT_EQ(why, "gimbal_torque_Nm is not finite");
+      EXPECT_EQ(out.step, 4242u);
+      EXPECT_EQ(out.gimbal_torque.size(), 0);
+    }
+  }
+}
+
+TEST(convertReject, ActuatorStateTorqueSizesAreRefused) {
+  struct Case {
+    const char* why;
+    std::size_t angles, rates, wheels, torques;
+  };
+  const Case cases[] = {
+      {"gimbal_torque_Nm has 17 entries, expected at most 16", 0, 0, 0, 17},
+      {"gimbal_torque_Nm has 17 entries, expected at most 16", 4, 4, 4, 17},
+      {"gimbal_torque_Nm has 3 entries, expected 4", 4, 4, 4, 3},
+      {"gimbal_torque_Nm has 5 entries, expected 4", 4, 4, 0, 5},
+      // Without angles the torques give N: rates alone, or other wheel counts, do not fit.
+      {"gimbal_rate_rad_s has 4 entries, expected 0", 0, 4, 4, 4},
+      {"wheel_speed_rad_s has 3 entries, expected 4", 0, 0, 3, 4},
+      {"gimbal_angle_rad has 0 entries, expected 1..16", 0, 0, 4, 0},
+  };
+  for (const Case& c : cases) {
+    ActuatorState m = to_idl(make_torque_actuator(4), "gateway");
+    m.gimbal_angle_rad().assign(c.angles, 0.1);
+    m.gimbal_rate_rad_s().assign(c.rates, 0.1);
+    m.wheel_speed_rad_s().assign(c.wheels, 0.1);
+    m.gimbal_torque_Nm().assign(c.torques, 0.01);
+    ActuatorStateData out;
+    std::string why;
+    EXPECT_FALSE(from_idl(m, out, &why)) << c.angles << "/" << c.rates << "/" << c.wheels << "/" << c.torques;
+    EXPECT_EQ(why, c.why);
+  }
+  // 16 torque-driven gimbals is the largest cluster; wheels may be left out.
+  ActuatorState m = to_idl(make_torque_actuator(16), "gateway");
+  m.wheel_speed_rad_s().clear();
+  ActuatorStateData out;
+  std::string why;
+  EXPECT_TRUE(from_idl(m, out, &why)) << why;
+  EXPECT_EQ(out.gimbal_torque.size(), 16);
 }
 
 TEST(convertReject, ActuatorStateMismatchedSizesAndZeroEntriesAreRefused) {

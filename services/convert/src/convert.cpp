@@ -138,6 +138,7 @@ ActuatorCommand to_idl(const ActuatorCommandData& c, const std::string& source) 
   m.gimbal_rate_cmd_rad_s(vec(c.gimbal_rate_cmd));
   m.stepper_rate_cmd_rad_s(c.stepper_rate_cmd);
   m.wheel_speed_cmd_rad_s(vec(c.wheel_speed_cmd));
+  m.gimbal_torque_cmd_Nm(vec(c.gimbal_torque_cmd));
   return m;
 }
 
@@ -148,6 +149,7 @@ ActuatorCommandData from_idl(const ActuatorCommand& m) {
   c.gimbal_rate_cmd = eig(m.gimbal_rate_cmd_rad_s());
   c.stepper_rate_cmd = m.stepper_rate_cmd_rad_s();
   c.wheel_speed_cmd = eig(m.wheel_speed_cmd_rad_s());
+  c.gimbal_torque_cmd = eig(m.gimbal_torque_cmd_Nm());
   c.source = m.header().source().to_string();
   return c;
 }
@@ -172,14 +174,25 @@ ActuatorState to_idl(const ActuatorStateData& s, const std::string& source) {
   r.unexpected_source(s.rejected[static_cast<int>(RejectReason::kUnexpectedSource)]);
   m.rejected(r);
   m.safe_reason(s.safe_reason.substr(0, 96));
+  m.gimbal_torque_Nm(vec(s.gimbal_torque));
   return m;
 }
 
 bool from_idl(const ActuatorState& m, ActuatorStateData& out, std::string* why) {
   Check c{why};
-  const std::size_t n = m.gimbal_angle_rad().size();
-  c.cmg_count(n, "gimbal_angle_rad");
-  c.size(m.gimbal_rate_rad_s().size(), n, "gimbal_rate_rad_s");
+  // N from the measured angles; torque-driven gimbals whose drives measure no motion
+  // (sim) send no angles and rates, and then the applied torques give N.
+  const std::size_t n_angle = m.gimbal_angle_rad().size();
+  const std::size_t n_torque = m.gimbal_torque_Nm().size();
+  const bool torque_only = n_angle == 0 && n_torque > 0;
+  const std::size_t n = torque_only ? n_torque : n_angle;
+  c.at_most_cmgs(n_torque, "gimbal_torque_Nm");
+  if (torque_only)
+    c.cmg_count(n, "gimbal_torque_Nm");
+  else
+    c.cmg_count(n, "gimbal_angle_rad");
+  c.size(m.gimbal_rate_rad_s().size(), n_angle, "gimbal_rate_rad_s");
+  if (n_torque != 0) c.size(n_torque, n, "gimbal_torque_Nm");
   if (!m.wheel_speed_rad_s().empty()) c.size(m.wheel_speed_rad_s().size(), n, "wheel_speed_rad_s");
   c.finite(m.header().sim_time_s(), "header.sim_time_s");
   c.finite_all(m.gimbal_angle_rad(), "gimbal_angle_rad");
@@ -187,6 +200,7 @@ bool from_idl(const ActuatorState& m, ActuatorStateData& out, std::string* why) 
   c.finite(m.stepper_angle_rad(), "stepper_angle_rad");
   c.finite(m.stepper_rate_rad_s(), "stepper_rate_rad_s");
   c.finite_all(m.wheel_speed_rad_s(), "wheel_speed_rad_s");
+  c.finite_all(m.gimbal_torque_Nm(), "gimbal_torque_Nm");
   if (!c.ok) return false;
   out.step = m.header().step();
   out.t_s = m.header().sim_time_s();
@@ -196,6 +210,7 @@ bool from_idl(const ActuatorState& m, ActuatorStateData& out, std::string* why) 
   out.stepper_rate = m.stepper_rate_rad_s();
   out.stepper_microsteps = m.stepper_microsteps();
   out.wheel_speed = eig(m.wheel_speed_rad_s());
+  out.gimbal_torque = eig(m.gimbal_torque_Nm());
   out.fault_bits = m.fault_bits();
   out.safe = m.safe();
   out.commands_accepted = m.commands_accepted();

@@ -2,7 +2,8 @@
 //
 // State samples (PlantState, ActuatorState) are checked on the way in: every
 // number finite, per-CMG sequences of one common size N in 1..16, a unit
-// quaternion. ControllerStatus is checked on its figure fields only (torques,
+// quaternion (ActuatorState of torque-driven gimbals: N torques, and N gimbal
+// angles and rates or none, when the drives do not measure them). ControllerStatus is checked on its figure fields only (torques,
 // singular direction, damping, errors, gimbal-loop outputs: finite, per-CMG
 // sequences empty or at most 16 and of one size); its older diagnostics may be
 // non-finite. A refused sample returns false with the reason; the receiver counts
