@@ -316,7 +316,14 @@ void ModbusDriveBackend::cycle(double dt) {
 
 std::unique_ptr<DriveBackend> make_backend(const GatewayParams& p) {
   if (p.backend == "sim") return std::make_unique<SimDriveBackend>(p);
-  if (p.backend == "modbus") return std::make_unique<ModbusDriveBackend>(p);
+  if (p.backend == "modbus") {
+    // Its drives run in velocity mode: torque setpoints would be taken for rates.
+    if (p.gimbal_mode == GimbalMode::kTorque)
+      throw std::invalid_argument(
+          "hil::gateway: expected rate with backend modbus (torque mode is implemented for the sim backend only), "
+          "got torque (gateway.gimbal.mode)");
+    return std::make_unique<ModbusDriveBackend>(p);
+  }
   throw std::invalid_argument("hil::gateway: expected backend sim or modbus, got '" + p.backend + "' (gateway.backend)");
 }
 

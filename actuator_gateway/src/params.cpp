@@ -73,6 +73,7 @@ GimbalDriveParams read_gimbal(const Node& n, const GimbalDriveParams& d) {
   g.accel_max = n.number("accel_max_deg_s2", d.accel_max / kDeg, Range{1e-9, kInf}, "deg/s^2") * kDeg;
   g.bandwidth_hz = n.number("bandwidth_hz", d.bandwidth_hz, Range{0.0, 1e6}, "Hz");
   g.freeze_check = n.number("freeze_check_deg", d.freeze_check / kDeg, Range{0.0, 1e6}, "deg") * kDeg;
+  g.torque_max = n.number("torque_max_Nm", d.torque_max, Range{1e-9, 1e6}, "N m");
   g.map = read_map(n, d.map);
   return g;
 }
@@ -193,6 +194,8 @@ std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
       bad(key + ".bandwidth_hz", "bandwidth_hz >= 0 (0 = ideal)", num(g.bandwidth_hz));
     if (!std::isfinite(g.freeze_check) || g.freeze_check < 0.0)
       bad(key + ".freeze_check_deg", "freeze_check >= 0 (0 = off)", rad(g.freeze_check, ""));
+    if (!std::isfinite(g.torque_max) || g.torque_max <= 0.0)
+      bad(key + ".torque_max_Nm", "gimbal torque_max > 0 N m", num(g.torque_max) + " N m");
     if (g.encoder_counts_per_rev < 0)
       bad("gateway.gimbal.encoder_counts_per_rev", "encoder_counts_per_rev >= 0 (0 = ideal)",
           std::to_string(g.encoder_counts_per_rev));
@@ -281,6 +284,10 @@ std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
     bad("gateway.resume_holdoff_s", "resume_holdoff_s >= 0 s", num(p.resume_holdoff_s) + " s");
   if (p.backend != "sim" && p.backend != "modbus")
     bad("gateway.backend", "backend sim or modbus", "'" + p.backend + "'");
+  // A drive in velocity mode would take the torque setpoints for rates.
+  if (modbus && p.gimbal_mode == GimbalMode::kTorque)
+    bad("gateway.gimbal.mode", "rate with backend modbus (torque mode is implemented for the sim backend only)",
+        "torque");
   if (modbus) {
     const ModbusParams& m = p.modbus;
     if (m.transport != "tcp" && m.transport != "rtu")
@@ -331,6 +338,8 @@ GatewayParams loadGatewayParams(const Node& root) {
   p.allowed_sources = gw.texts("allowed_sources", {});
 
   const auto g = gw.optional_child("gimbal");
+  // One mode for the whole cluster, so not a per-drive key.
+  p.gimbal_mode = g.choice("mode", "rate", {"rate", "torque"}) == "torque" ? GimbalMode::kTorque : GimbalMode::kRate;
   p.gimbal = read_gimbal(g, GimbalDriveParams{});
   if (gw.has("gimbal_drives")) {
     for (const Node& d : gw.list("gimbal_drives", n, n)) p.gimbal_drives.push_back(read_gimbal(d, p.gimbal));

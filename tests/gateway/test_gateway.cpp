@@ -462,6 +462,31 @@ TEST(gatewayConstruct, RefusalsNameTheKeyAndTheNumbers) {
     p.wheel_speed_nominal = -1.0;
     expect_refused(p, "cluster.wheel_speed_rad_s", "got -1 rad/s");
   }
+  {
+    GatewayParams p = params();
+    p.gimbal.torque_max = 0.0;
+    expect_refused(p, "gateway.gimbal.torque_max_Nm", "expected gimbal torque_max > 0 N m, got 0 N m");
+  }
+  {
+    GatewayParams p = params();
+    p.gimbal_drives = std::vector<hil::gateway::GimbalDriveParams>(4, p.gimbal);
+    p.gimbal_drives[2].torque_max = -kInf;
+    expect_refused(p, "gateway.gimbal_drives[2].torque_max_Nm", "got -inf N m");
+  }
+  {
+    GatewayParams p = params();
+    p.backend = "modbus";
+    p.gimbal_mode = hil::gateway::GimbalMode::kTorque;
+    expect_refused(p, "gateway.gimbal.mode",
+                   "expected rate with backend modbus (torque mode is implemented for the sim backend only), got torque");
+    // The backend factory refuses it on its own too.
+    try {
+      hil::gateway::make_backend(p);
+      ADD_FAILURE() << "make_backend accepted torque mode on modbus";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("(gateway.gimbal.mode)"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(gatewayConstruct, AllProblemsAreListedAtOnce) {

@@ -9,6 +9,7 @@
 
 using hil::config::Document;
 using hil::gateway::GatewayParams;
+using hil::gateway::GimbalMode;
 using hil::gateway::loadGatewayParams;
 using hil::gateway::OverLimitPolicy;
 
@@ -93,6 +94,8 @@ TEST(gatewayParamsLoad, MinimalFileIsCleanAndOptionalKeysDefault) {
   EXPECT_TRUE(doc.issues().empty()) << (doc.issues().empty() ? "" : doc.issues().front().str());
   EXPECT_EQ(p.over_limit, OverLimitPolicy::kReject);
   EXPECT_DOUBLE_EQ(p.stepper.home_offset, 0.0);
+  EXPECT_EQ(p.gimbal_mode, GimbalMode::kRate);
+  EXPECT_DOUBLE_EQ(p.gimbal.torque_max, 1.0);
 }
 
 TEST(gatewayParamsLoad, OptionalKeysAreRead) {
@@ -215,4 +218,78 @@ TEST(gatewayParamsLoad, DriveMappingRefusalsNameTheDrive) {
                                    "bad.yaml");
   loadGatewayParams(doc.root());
   EXPECT_TRUE(has_key(doc, "gateway.modbus.layout.statusword.address"));
+}
+
+TEST(gatewayParamsLoad, TorqueModeAndTorqueLimitsAreRead) {
+  const std::string text =
+      replaced(kMinimal, "    accel_max_deg_s2: 100000.0\n",
+               "    accel_max_deg_s2: 100000.0\n    mode: torque\n    torque_max_Nm: 0.25\n") +
+      "  gimbal_drives: [{cmg: 1}, {cmg: 2, torque_max_Nm: 0.5}, {cmg: 3}, {cmg: 4}]\n";
+  const auto doc = Document::parse(text, "torque.yaml");
+  const GatewayParams p = loadGatewayParams(doc.root());
+  for (const auto& i : doc.issues()) ADD_FAILURE() << i.str();
+  EXPECT_EQ(p.gimbal_mode, GimbalMode::kTorque);
+  EXPECT_DOUBLE_EQ(p.drive(0).torque_max, 0.25);  // from gateway.gimbal
+  EXPECT_DOUBLE_EQ(p.drive(1).torque_max, 0.5);
+  EXPECT_NO_THROW(hil::gateway::Gateway{p});
+}
+
+namespace {
+
+// The issue at `key`, or an empty one.
+hil::config::Issue issue_at(const Document& d, const std::string& key) {
+  for (const auto& i : d.issues())
+    if (i.key == key) return i;
+  return {};
+}
+
+}  // namespace
+
+TEST(gatewayParamsLoad, TorqueModeRefusalsNameTheKey) {
+  // Torque mode over Modbus: the drives run CiA 402 velocity mode, so refused at load.
+  {
+    const auto doc = Document::parse(
+        replaced(replaced(kMinimal, "  backend: sim\n", "  backend: modbus\n"), "    accel_max_deg_s2: 100000.0\n",
+                 "    accel_max_deg_s2: 100000.0\n    mode: torque\n"),
+        "bad.yaml");
+    loadGatewayParams(doc.root());
+    const auto i = issue_at(doc, "gateway.gimbal.mode");
+    EXPECT_EQ(i.found, "torque");
+    EXPECT_NE(i.expected.find("torque mode is implemented for the sim backend only"), std::string::npos) << i.str();
+    EXPECT_EQ(i.file, "bad.yaml");
+    EXPECT_THROW(doc.finish(), hil::config::ConfigError);
+  }
+  // The same file in rate mode has no problem with the mode (only the missing drive scaling).
+  {
+    const auto doc = Document::parse(replaced(kMinimal, "  backend: sim\n", "  backend: modbus\n"), "ok.yaml");
+    loadGatewayParams(doc.root());
+    EXPECT_FALSE(has_key(doc, "gateway.gimbal.mode"));
+    EXPECT_TRUE(has_key(doc, "gateway.gimbal.command_lsb"));
+  }
+  struct Case {
+    const char* to;
+    const char* key;
+  };
+  const Case cases[] = {
+      {"    mode: velocity\n", "gateway.gimbal.mode"},
+      {"    mode: torque\n    torque_max_Nm: 0\n", "gateway.gimbal.torque_max_Nm"},
+      {"    torque_max_Nm: -1.0\n", "gateway.gimbal.torque_max_Nm"},
+      {"    torque_max_Nm: .nan\n", "gateway.gimbal.torque_max_Nm"},
+  };
+  for (const auto& c : cases) {
+    const auto doc = Document::parse(
+        replaced(kMinimal, "    accel_max_deg_s2: 100000.0\n", std::string("    accel_max_deg_s2: 100000.0\n") + c.to),
+        "bad.yaml");
+    loadGatewayParams(doc.root());
+    EXPECT_TRUE(has_key(doc, c.key)) << c.to << ": no issue at " << c.key << "; "
+                                     << (doc.issues().empty() ? "" : doc.issues().front().str());
+    EXPECT_THROW(doc.finish(), hil::config::ConfigError) << c.to;
+  }
+  // One mode for the cluster: not a per-drive key.
+  const auto doc = Document::parse(kMinimal + std::string("  gimbal_drives: [{cmg: 1, mode: torque}, {cmg: 2}, {cmg: 3}, {cmg: 4}]\n"),
+                                   "bad.yaml");
+  loadGatewayParams(doc.root());
+  EXPECT_THROW(doc.finish(), hil::config::ConfigError);
+  EXPECT_EQ(issue_at(doc, "gateway.gimbal_drives[0].mode").found, "unknown key")
+      << (doc.issues().empty() ? "" : doc.issues().front().str());
 }

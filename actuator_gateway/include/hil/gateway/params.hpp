@@ -55,10 +55,21 @@ struct DriveMapParams {
   int unit_id = 1;
 };
 
-/// One SGCMG gimbal drive: a rate servo (yaml: gateway.gimbal, per drive gateway.gimbal_drives[i]).
+/// How the gimbal drives are commanded (yaml: gateway.gimbal.mode).
+enum class GimbalMode {
+  kRate,    ///< "rate" (default): rate servos execute gimbal_rate_cmd
+  kTorque,  ///< "torque": torque amplifiers execute gimbal_torque_cmd; the plant holds the gimbal dynamics
+};
+
+/// One SGCMG gimbal drive: a rate servo, or a torque amplifier in torque mode
+/// (yaml: gateway.gimbal, per drive gateway.gimbal_drives[i]).
 struct GimbalDriveParams {
   /// 60 deg/s, rad/s. Largest gimbal rate the drive accepts (|cmd| above it is over limit).
+  /// Rate mode only: in torque mode the rates of a command are for monitoring.
   double rate_max = 60.0 * detail::kDeg;
+  /// 1 N m. Torque mode: largest gimbal-axis torque the drive accepts (|cmd| above it is
+  /// over limit); its amplifier never applies more.
+  double torque_max = 1.0;
   /// 1e5 deg/s^2, rad/s^2. Largest rate change of the servo. +inf = ideal (rate steps at
   /// once); only from code, the YAML reader takes finite numbers (use a large one).
   double accel_max = 1.0e5 * detail::kDeg;
@@ -67,6 +78,7 @@ struct GimbalDriveParams {
   double bandwidth_hz = 0.0;
   /// 1 deg. SAFE when a moving drive's encoder shows no change although the setpoints
   /// integrate to more than this since its last change (frozen encoder); 0 = off.
+  /// Rate mode only (torque mode has no rate setpoints to integrate).
   double freeze_check = 1.0 * detail::kDeg;
   DriveMapParams map;  ///< mounting and register scaling
   /// 0, counts/rev of the CMG. Legacy alias of map.encoder_counts_per_rev with gear 1
@@ -225,6 +237,10 @@ struct GatewayParams {
   double stepper_angle_init = 0.0;
   /// 1047.2 rad/s. Flywheel speed at start, constant for the GCMG (yaml: cluster.wheel_speed_rad_s).
   double wheel_speed_nominal = 1047.2;
+  /// rate. How every gimbal drive is commanded (yaml: gateway.gimbal.mode: rate | torque).
+  /// torque: sim backend only (CiA 402 cyclic synchronous torque is not implemented); the
+  /// sim applies the torques and measures no gimbal motion, the plant integrates it.
+  GimbalMode gimbal_mode = GimbalMode::kRate;
   GimbalDriveParams gimbal;  ///< every gimbal drive, unless gimbal_drives says otherwise
   /// empty = N copies of `gimbal` (drive i moves CMG i). Else exactly N drives.
   std::vector<GimbalDriveParams> gimbal_drives;
