@@ -41,6 +41,7 @@ Gateway::Gateway(const GatewayParams& p, std::unique_ptr<DriveBackend> backend)
   if (p_.gimbal_angle_init.size() == 0) p_.gimbal_angle_init = Eigen::VectorXd::Zero(p_.count);
   for (int i = 0; i < p_.count; ++i) drives_.push_back(p_.drive(i));
   active_.gimbal_rate_cmd = Eigen::VectorXd::Zero(p_.count);
+  if (torque_mode()) active_.gimbal_torque_cmd = Eigen::VectorXd::Zero(p_.count);
   setpoint_ = Eigen::VectorXd::Zero(p_.count);
   unseen_ = Eigen::VectorXd::Zero(p_.count);
   const DriveReadout& r = backend_->read();
@@ -50,6 +51,7 @@ Gateway::Gateway(const GatewayParams& p, std::unique_ptr<DriveBackend> backend)
   last_.stepper_rate = r.stepper_rate;
   last_.stepper_microsteps = r.stepper_microsteps;
   last_.wheel_speed = r.wheel_speed;
+  if (torque_mode()) last_.gimbal_torque = r.gimbal_torque;
   last_angle_ = r.gimbal_angle;
   // A bus that failed while opening reports it in its first readout.
   if (r.error || (r.fault_bits & kBackendCauses)) {
@@ -105,15 +107,23 @@ bool Gateway::submit(const ActuatorCommandData& c, double now_s, RejectReason* w
 
   // A non-finite clock would disable the watchdog, so it is refused like a bad field.
   if (!std::isfinite(c.t_s) || !std::isfinite(c.stepper_rate_cmd) || !c.gimbal_rate_cmd.allFinite() ||
-      !c.wheel_speed_cmd.allFinite() || !std::isfinite(now_s))
+      !c.gimbal_torque_cmd.allFinite() || !c.wheel_speed_cmd.allFinite() || !std::isfinite(now_s))
     return reject(RejectReason::kNotFinite);
 
+  // A command is checked as a whole: in torque mode its rates only monitor, yet they must
+  // fit the cluster; in rate mode its torques are not executed, yet they must be 0 or N.
   const Eigen::Index n = p_.count;
-  if (c.gimbal_rate_cmd.size() != n || (c.wheel_speed_cmd.size() != 0 && c.wheel_speed_cmd.size() != n))
+  const bool torque = torque_mode();
+  const Eigen::Index n_tau = c.gimbal_torque_cmd.size();
+  if (c.gimbal_rate_cmd.size() != n || (c.wheel_speed_cmd.size() != 0 && c.wheel_speed_cmd.size() != n) ||
+      (torque ? n_tau != n : n_tau != 0 && n_tau != n))
     return reject(RejectReason::kWrongSize);
 
+  // Only what a drive executes has a limit: torques in torque mode, rates otherwise.
   bool gimbal_over = false;
-  for (const auto& d : drives_) gimbal_over |= std::abs(c.gimbal_rate_cmd(d.map.cmg)) > d.rate_max;
+  for (const auto& d : drives_)
+    gimbal_over |= torque ? std::abs(c.gimbal_torque_cmd(d.map.cmg)) > d.torque_max
+                          : std::abs(c.gimbal_rate_cmd(d.map.cmg)) > d.rate_max;
   const double s_max = p_.stepper.rate_max;
   const bool stepper_over = std::abs(c.stepper_rate_cmd) > s_max;
   const double w_max = p_.wheels.speed_max;
@@ -129,8 +139,13 @@ bool Gateway::submit(const ActuatorCommandData& c, double now_s, RejectReason* w
     // Each drive saturates on its own, as the hardware would; the controller does
     // the direction-preserving common scaling (P1 eq. 87) before this point.
     for (const auto& d : drives_) {
-      double& r = active_.gimbal_rate_cmd(d.map.cmg);
-      r = std::clamp(r, -d.rate_max, d.rate_max);
+      if (torque) {
+        double& t = active_.gimbal_torque_cmd(d.map.cmg);
+        t = std::clamp(t, -d.torque_max, d.torque_max);
+      } else {
+        double& r = active_.gimbal_rate_cmd(d.map.cmg);
+        r = std::clamp(r, -d.rate_max, d.rate_max);
+      }
     }
     active_.stepper_rate_cmd = std::clamp(c.stepper_rate_cmd, -s_max, s_max);
     if (wheel_over) active_.wheel_speed_cmd = c.wheel_speed_cmd.cwiseMax(-w_max).cwiseMin(w_max);
@@ -188,12 +203,21 @@ ActuatorStateData Gateway::advance(double dt, double now_s) {
   }
 
   const Eigen::Index n = p_.count;
+  const bool torque = torque_mode();
   DriveSetpoints sp;
-  sp.gimbal_rate = Eigen::VectorXd::Zero(n);
+  // Torque mode writes no rate setpoints (a command's rates only monitor) and, in SAFE,
+  // zero torque at once: the gimbals coast, as the gateway cannot brake them.
+  sp.gimbal_rate = Eigen::VectorXd::Zero(torque ? 0 : n);
+  if (torque) sp.gimbal_torque = Eigen::VectorXd::Zero(n);
   if (!safe_) {
-    sp.gimbal_rate = active_.gimbal_rate_cmd;
+    if (torque)
+      sp.gimbal_torque = active_.gimbal_torque_cmd;
+    else
+      sp.gimbal_rate = active_.gimbal_rate_cmd;
     sp.stepper_rate = active_.stepper_rate_cmd;
     if (p_.wheels.commanded && active_.wheel_speed_cmd.size() == n) sp.wheel_speed = active_.wheel_speed_cmd;
+  } else if (torque) {
+    // Zero torque, set above.
   } else if (std::isfinite(dt) && dt > 0.0) {
     // Ramp, not step: real drives may decelerate faster than the limit on a zero.
     for (const auto& d : drives_) {
@@ -207,7 +231,7 @@ ActuatorStateData Gateway::advance(double dt, double now_s) {
   }
   backend_->write(sp);
   backend_->cycle(dt);
-  setpoint_ = sp.gimbal_rate;
+  if (!torque) setpoint_ = sp.gimbal_rate;
   const DriveReadout& r = backend_->read();
   check_readout(r, sp.gimbal_rate, dt, now_s);
 
@@ -218,10 +242,16 @@ ActuatorStateData Gateway::advance(double dt, double now_s) {
   faults |= r.fault_bits;
   // Relative slack so a command exactly at the limit counts as at the limit.
   bool at_limit = false;
-  for (const auto& d : drives_) at_limit |= std::abs(sp.gimbal_rate(d.map.cmg)) >= d.rate_max * (1.0 - 1e-12);
-  if (clamped_since_advance_ || at_limit) faults |= kFaultGimbalRateLimit;
+  for (const auto& d : drives_)
+    at_limit |= torque ? std::abs(sp.gimbal_torque(d.map.cmg)) >= d.torque_max * (1.0 - 1e-12)
+                       : std::abs(sp.gimbal_rate(d.map.cmg)) >= d.rate_max * (1.0 - 1e-12);
+  if (clamped_since_advance_ || at_limit) faults |= torque ? kFaultGimbalTorqueLimit : kFaultGimbalRateLimit;
 
-  const bool sizes_ok = r.gimbal_angle.size() == n && r.gimbal_rate.size() == n && r.wheel_speed.size() == n;
+  // Torque mode: N applied torques, and N measured angles and rates or none (the sim
+  // measures no gimbal motion; the plant integrates it).
+  const Eigen::Index n_angle = r.gimbal_angle.size();
+  const bool sizes_ok = r.wheel_speed.size() == n && r.gimbal_rate.size() == n_angle &&
+                        (torque ? (n_angle == 0 || n_angle == n) && r.gimbal_torque.size() == n : n_angle == n);
   if (r.error || !sizes_ok) faults |= kFaultBackend;
   // A malformed readout keeps the last good values rather than reporting garbage.
   if (sizes_ok) {
@@ -231,6 +261,7 @@ ActuatorStateData Gateway::advance(double dt, double now_s) {
     last_.stepper_rate = r.stepper_rate;
     last_.stepper_microsteps = r.stepper_microsteps;
     last_.wheel_speed = r.wheel_speed;
+    if (torque) last_.gimbal_torque = r.gimbal_torque;
   }
   last_.step = 0;
   last_.t_s = 0.0;
@@ -263,8 +294,9 @@ void Gateway::check_readout(const DriveReadout& r, const Eigen::VectorXd& gimbal
             ", position " + std::to_string(r.stepper_microsteps) + ", limit " +
             std::to_string(p_.stepper.slip_limit) + ")";
   }
-  // Frozen encoder: commanded motion the encoder never shows.
-  if (!r.error && r.gimbal_angle.size() == n && last_angle_.size() == n && std::isfinite(dt) && dt > 0.0) {
+  // Frozen encoder: commanded motion the encoder never shows. Torque mode has no rate
+  // setpoints to integrate, so nothing to compare the encoder with.
+  if (!torque_mode() && !r.error && r.gimbal_angle.size() == n && last_angle_.size() == n && std::isfinite(dt) && dt > 0.0) {
     for (std::size_t i = 0; i < drives_.size(); ++i) {
       const int c = drives_[i].map.cmg;
       if (r.gimbal_angle(c) != last_angle_(c)) {

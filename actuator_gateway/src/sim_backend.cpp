@@ -20,7 +20,11 @@ bool active(double from_s, double t) { return from_s >= 0.0 && t >= from_s; }
 }  // namespace
 
 SimDriveBackend::SimDriveBackend(const GatewayParams& p)
-    : p_(p), drives_(all_drives(p)), stepper_(p.stepper, p.stepper_angle_init), stepper_map_(p.stepper) {
+    : p_(p),
+      drives_(all_drives(p)),
+      stepper_(p.stepper, p.stepper_angle_init),
+      stepper_map_(p.stepper),
+      torque_(p.gimbal_mode == GimbalMode::kTorque) {
   const Eigen::Index n = p.count;
   for (const auto& d : drives_) {
     maps_.emplace_back(d.map);
@@ -35,12 +39,18 @@ SimDriveBackend::SimDriveBackend(const GatewayParams& p)
   wheel_cmd_ = Eigen::VectorXd::Constant(n, p.wheel_speed_nominal);
   angle_ = p.gimbal_angle_init.size() == n ? p.gimbal_angle_init : Eigen::VectorXd::Zero(n);
 
-  out_.gimbal_angle = Eigen::VectorXd::Zero(n);
-  for (std::size_t i = 0; i < drives_.size(); ++i) {
-    const int c = drives_[i].map.cmg;
-    out_.gimbal_angle(c) = maps_[i].measure(angle_(c));
+  torque_cmd_ = Eigen::VectorXd::Zero(torque_ ? n : 0);
+  if (torque_) {
+    // No gimbal physics here in torque mode: nothing to measure (see the header).
+    out_.gimbal_torque = torque_cmd_;
+  } else {
+    out_.gimbal_angle = Eigen::VectorXd::Zero(n);
+    for (std::size_t i = 0; i < drives_.size(); ++i) {
+      const int c = drives_[i].map.cmg;
+      out_.gimbal_angle(c) = maps_[i].measure(angle_(c));
+    }
+    out_.gimbal_rate = rate_cmd_;
   }
-  out_.gimbal_rate = rate_cmd_;
   out_.stepper_microsteps = stepper_.position();
   out_.stepper_pulses = stepper_.pulses();
   out_.stepper_angle = stepper_map_.angle(stepper_.position());
@@ -57,6 +67,14 @@ void SimDriveBackend::write(const DriveSetpoints& s) {
     const int c = drives_[i].map.cmg;
     rate_cmd_(c) = std::clamp(rate_cmd_(c), -drives_[i].rate_max, drives_[i].rate_max);
   }
+  for (Eigen::Index c = 0; c < torque_cmd_.size(); ++c) {
+    const double t = c < s.gimbal_torque.size() ? s.gimbal_torque(c) : 0.0;
+    torque_cmd_(c) = std::isfinite(t) ? t : 0.0;
+  }
+  for (std::size_t i = 0; torque_ && i < drives_.size(); ++i) {
+    const int c = drives_[i].map.cmg;
+    torque_cmd_(c) = std::clamp(torque_cmd_(c), -drives_[i].torque_max, drives_[i].torque_max);
+  }
   stepper_cmd_ = std::isfinite(s.stepper_rate) ? std::clamp(s.stepper_rate, -p_.stepper.rate_max, p_.stepper.rate_max)
                                                : 0.0;
   if (s.wheel_speed.size() == wheel_cmd_.size() && s.wheel_speed.allFinite())
@@ -70,6 +88,7 @@ void SimDriveBackend::cycle(double dt) {
   out_.fault.clear();
   if (!std::isfinite(dt) || dt <= 0.0) {
     out_.gimbal_rate.setZero();
+    out_.gimbal_torque.setZero();  // nothing applied over no time
     out_.stepper_rate = 0.0;
     return;
   }
@@ -82,8 +101,8 @@ void SimDriveBackend::cycle(double dt) {
 
   for (std::size_t i = 0; i < drives_.size(); ++i) {
     const int c = drives_[i].map.cmg;
-    const double mean = servos_[i].step(rate_cmd_(c), dt);
-    angle_(c) += mean * dt;
+    const double mean = torque_ ? 0.0 : servos_[i].step(rate_cmd_(c), dt);
+    if (!torque_) angle_(c) += mean * dt;
     const bool silent = active(f.silent_from_s, t_) && static_cast<int>(i) == f.silent_drive;
     const bool frozen = active(f.freeze_from_s, t_) && static_cast<int>(i) == f.frozen_drive;
     if (silent) {
@@ -92,6 +111,12 @@ void SimDriveBackend::cycle(double dt) {
       out_.error = true;
       out_.fault_bits |= kFaultBackend;
       if (out_.fault.empty()) out_.fault = "gimbal drive " + std::to_string(i + 1) + " not answering";
+      continue;
+    }
+    // Ideal amplifier: the setpoint is the torque over the whole cycle. No encoder is
+    // read in torque mode, so a frozen one cannot show.
+    if (torque_) {
+      out_.gimbal_torque(c) = torque_cmd_(c);
       continue;
     }
     // A frozen encoder also freezes the velocity measured from it.

@@ -34,16 +34,32 @@ inline hil::ActuatorCommandData cmd(std::uint64_t step, double gimbal_all, doubl
   return cmd(step, Eigen::VectorXd::Constant(4, gimbal_all), stepper, dt);
 }
 
+/// Torque-mode command: gimbal torques (N m) and the rates expected of them (monitoring).
+inline hil::ActuatorCommandData torque_cmd(std::uint64_t step, const Eigen::VectorXd& torque, double rate_all = 0.0,
+                                           double stepper = 0.0, double dt = 0.01) {
+  hil::ActuatorCommandData c = cmd(step, rate_all, stepper, dt);
+  c.gimbal_torque_cmd = torque;
+  return c;
+}
+
+/// Defaults in torque mode (torque_max 1 N m).
+inline hil::gateway::GatewayParams torque_params() {
+  hil::gateway::GatewayParams p = params();
+  p.gimbal_mode = hil::gateway::GimbalMode::kTorque;
+  return p;
+}
+
 /// Sim drives that remember every setpoint the gateway wrote.
 class SpyBackend final : public hil::gateway::DriveBackend {
  public:
   struct Write {
     Eigen::VectorXd gimbal;
     double stepper;
+    Eigen::VectorXd torque;  ///< gimbal torques (torque mode; empty in rate mode)
   };
   explicit SpyBackend(const hil::gateway::GatewayParams& p, std::vector<Write>* log) : sim_(p), log_(log) {}
   void write(const hil::gateway::DriveSetpoints& s) override {
-    log_->push_back({s.gimbal_rate, s.stepper_rate});
+    log_->push_back({s.gimbal_rate, s.stepper_rate, s.gimbal_torque});
     sim_.write(s);
   }
   void cycle(double dt) override { sim_.cycle(dt); }

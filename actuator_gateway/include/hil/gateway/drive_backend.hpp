@@ -23,15 +23,19 @@ namespace hil::gateway {
 
 /// Setpoints of one cycle, per CMG in SI units.
 struct DriveSetpoints {
-  Eigen::VectorXd gimbal_rate;  ///< rad/s, size N
+  Eigen::VectorXd gimbal_rate;  ///< rad/s, size N (rate mode; empty in torque mode)
   double stepper_rate = 0.0;    ///< rad/s; 0 holds the stepper where it is
   Eigen::VectorXd wheel_speed;  ///< rad/s, size N; empty = wheels hold their speed
+  Eigen::VectorXd gimbal_torque;  ///< N m, size N (torque mode; empty in rate mode)
 };
 
 /// What the drives report after one cycle.
 struct DriveReadout {
-  Eigen::VectorXd gimbal_angle;  ///< measured gimbal angles at the end of the cycle, rad
-  Eigen::VectorXd gimbal_rate;   ///< mean achieved gimbal rates over the cycle, rad/s
+  /// Measured gimbal angles at the end of the cycle, rad (size N; torque mode: empty when
+  /// the drives do not measure them, as in sim).
+  Eigen::VectorXd gimbal_angle;
+  Eigen::VectorXd gimbal_rate;   ///< mean achieved gimbal rates over the cycle, rad/s (sized as gimbal_angle)
+  Eigen::VectorXd gimbal_torque; ///< torque mode: gimbal torques applied over the cycle, N m (size N; empty in rate mode)
   double stepper_angle = 0.0;    ///< stepper angle at the end of the cycle (whole microsteps), rad
   double stepper_rate = 0.0;     ///< (angle_end - angle_start) / dt, rad/s
   std::int64_t stepper_microsteps = 0;  ///< absolute stepper position (feedback), microsteps
@@ -59,13 +63,21 @@ class DriveBackend {
 
   /// Gimbal and stepper rates; wheels hold their speed.
   void write_rates(const Eigen::VectorXd& gimbal_rate, double stepper_rate) {
-    write({gimbal_rate, stepper_rate, Eigen::VectorXd()});
+    DriveSetpoints s;
+    s.gimbal_rate = gimbal_rate;
+    s.stepper_rate = stepper_rate;
+    write(s);
   }
 };
 
 /// Software drive models: rate servos (RateServo) on the gimbals and wheels, the
 /// stepper's pulse accounting (StepperModel), encoders through DriveMap::measure.
 /// Faults from GatewayParams::sim_faults are injected at their simulated time.
+/// Torque mode: each gimbal drive is an ideal torque amplifier (the setpoint, within
+/// torque_max, is applied over the whole cycle, no lag, no ripple). The gimbal motion
+/// it causes depends on the gimbal inertia and the body rates, which only the plant
+/// knows, so the readout has no gimbal angles or rates, and the frozen-encoder fault
+/// does not apply; a silent drive and a drive error code do.
 class SimDriveBackend final : public DriveBackend {
  public:
   /// Expects params that passed checkGatewayParams (Gateway guarantees it).
@@ -77,6 +89,7 @@ class SimDriveBackend final : public DriveBackend {
   void clear_faults() override { error_latched_ = 0; }
 
   /// True gimbal angles per CMG (not quantised), rad. For tests and diagnostics.
+  /// Torque mode: the initial angles, never integrated (see above).
   const Eigen::VectorXd& gimbal_angle_true() const { return angle_; }
   /// Fractional microsteps commanded but not yet emitted, in [-0.5, 0.5].
   double stepper_carry() const { return stepper_.carry(); }
@@ -95,7 +108,9 @@ class SimDriveBackend final : public DriveBackend {
   StepperModel stepper_;
   StepperMap stepper_map_;
 
+  bool torque_ = false;        // gimbal_mode torque
   Eigen::VectorXd rate_cmd_;   // per CMG, rad/s
+  Eigen::VectorXd torque_cmd_; // per CMG, N m (torque mode)
   Eigen::VectorXd wheel_cmd_;  // per CMG, rad/s
   double stepper_cmd_ = 0.0;   // rad/s
   Eigen::VectorXd angle_;      // true gimbal angles per CMG, rad
@@ -106,7 +121,8 @@ class SimDriveBackend final : public DriveBackend {
 };
 
 /// The backend named by p.backend ("sim" or "modbus"). Throws std::invalid_argument
-/// on a name it does not know or a bus it cannot open (with the reason).
+/// on a name it does not know, a bus it cannot open (with the reason), or modbus with
+/// gimbal_mode torque.
 std::unique_ptr<DriveBackend> make_backend(const GatewayParams& p);
 
 }  // namespace hil::gateway

@@ -19,8 +19,10 @@
 // emergency stop is engaged; (c) the backend reports a fault (drive not answering,
 // Modbus timeout or exception, drive error code, stepper soft limit reached, lost
 // steps, frozen encoder). In SAFE each gimbal setpoint ramps to zero at its drive's
-// accel_max, the stepper holds its microstep, the wheels hold their speed, and the
-// state carries safe = true, the cause's fault bit and safe_reason.
+// accel_max (torque mode: every gimbal torque is zero at once, so the gimbals coast;
+// the gateway cannot brake them and a torque-mode bench needs its own brake), the
+// stepper holds its microstep, the wheels hold their speed, and the state carries
+// safe = true, the cause's fault bit and safe_reason.
 // SAFE is left only when every cause is gone (commands accepted again, e-stop
 // released, backend readouts clean) and then, per gateway.resume: holdoff: valid
 // commands have been accepted for resume_holdoff_s without a watchdog gap (0 = at
@@ -51,12 +53,16 @@ class Gateway {
 
   /// Validates `c` before anything reaches a drive, in this order: Header.source not
   /// in allowed_sources (when configured) -> kUnexpectedSource; non-finite value
-  /// (any field, incl. t_s) -> kNotFinite; gimbal_rate_cmd size != N or wheel_speed_cmd
-  /// size not 0 or N -> kWrongSize; |gimbal rate| > its drive's rate_max, |stepper rate|
-  /// > stepper.rate_max or (commanded wheels) |wheel speed| > wheels.speed_max ->
-  /// kOverLimit (policy reject) or clamped per drive and accepted (policy clamp;
-  /// kFaultGimbalRateLimit in the next state, counted in clamped()); c.step <= last
-  /// accepted step -> kStale (the first command may have step 0).
+  /// (any field, incl. t_s) -> kNotFinite; gimbal_rate_cmd size != N, wheel_speed_cmd
+  /// size not 0 or N, or gimbal_torque_cmd size != N (torque mode) or not 0 or N (rate
+  /// mode) -> kWrongSize; |gimbal rate| > its drive's rate_max (rate mode) or |gimbal
+  /// torque| > its drive's torque_max (torque mode), |stepper rate| > stepper.rate_max
+  /// or (commanded wheels) |wheel speed| > wheels.speed_max -> kOverLimit (policy
+  /// reject) or clamped per drive and accepted (policy clamp; kFaultGimbalRateLimit,
+  /// torque mode kFaultGimbalTorqueLimit, in the next state, counted in clamped());
+  /// c.step <= last accepted step -> kStale (the first command may have step 0).
+  /// Torque mode executes gimbal_torque_cmd; its gimbal rates are for monitoring and
+  /// have no limit. Rate mode never executes gimbal_torque_cmd.
   /// Accepted: becomes the active command, feeds the watchdog; returns true.
   /// Rejected: counted by reason, kFaultCommandRejected in the next state, the active
   /// command is unchanged; returns false and sets *why. Never throws.
@@ -70,14 +76,16 @@ class Gateway {
   /// the first accepted command), after evaluating the watchdog and the resume rule at
   /// now_s (see top). Returns gimbal angles at the end of the interval, mean achieved
   /// rates, stepper angle/rate/microsteps, wheel speeds, fault bits, safe flag and
-  /// reason, counters; step and t_s are left 0 for the caller to stamp. dt <= 0 or
-  /// non-finite: the drives do not move. Never throws.
+  /// reason, counters; step and t_s are left 0 for the caller to stamp. Torque mode:
+  /// also the applied gimbal torques (size N), and gimbal angles and rates only if the
+  /// backend measures them (sim: empty). dt <= 0 or non-finite: the drives do not
+  /// move. Never throws.
   ActuatorStateData advance(double dt, double now_s);
 
   /// The state returned by the last advance() (initial position before any).
   const ActuatorStateData& last() const { return last_; }
-  /// The last accepted command (after clamping); gimbal_rate_cmd is all zero, size N,
-  /// before any command was accepted.
+  /// The last accepted command (after clamping); gimbal_rate_cmd (and in torque mode
+  /// gimbal_torque_cmd) is all zero, size N, before any command was accepted.
   const ActuatorCommandData& active_command() const { return active_; }
   /// True once a command has been accepted.
   bool has_command() const { return has_command_; }
@@ -91,6 +99,7 @@ class Gateway {
   const DriveBackend& backend() const { return *backend_; }
 
  private:
+  bool torque_mode() const { return p_.gimbal_mode == GimbalMode::kTorque; }
   void arm(double now_s);
   void enter_safe(std::uint32_t cause, const std::string& reason);
   void check_readout(const DriveReadout& r, const Eigen::VectorXd& gimbal_sp, double dt, double now_s);

@@ -62,13 +62,14 @@ enum FaultBit : std::uint32_t {
   kFaultStepperSlip = 1u << 7,     ///< the stepper position disagrees with the pulses sent
   kFaultEncoderFrozen = 1u << 8,   ///< a gimbal encoder stopped changing while the drive moves
   kFaultAwaitRearm = 1u << 9,      ///< SAFE cause cleared; waiting for the hold-off or a re-arm
+  kFaultGimbalTorqueLimit = 1u << 10,  ///< torque-driven gimbals: a drive is at its torque limit
 };
 
 /// Why a command was refused before it could reach a drive.
 enum class RejectReason : int {
   kNotFinite = 0,   ///< NaN or infinity in any field
   kWrongSize = 1,   ///< wrong number of gimbal or wheel entries
-  kOverLimit = 2,   ///< a rate above the drive limit
+  kOverLimit = 2,   ///< a rate (torque-driven gimbals: a gimbal torque) above the drive limit
   kStale = 3,       ///< step index older than or equal to the last accepted one
   kUnexpectedSource = 4,  ///< Header.source not among the configured allowed sources
   kCount = 5
