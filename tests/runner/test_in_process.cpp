@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 namespace {
@@ -83,4 +84,20 @@ TEST(runnerInProcess, ControllerOnSeededSensorsCompletesTheManoeuvreReproducibly
   for (const auto& row : a.rows) ASSERT_FALSE(row.has_status && row.status.invalid_state) << "t = " << row.state.t_s;
   s.plant.sensors.seed = 8;
   EXPECT_FALSE(csv(hil::runner::run_in_process(s)) == csv(a)) << "another seed, other readings";
+}
+
+TEST(runnerInProcess, ARefusedActuatorStateStopsTheRunNamingTheStep) {
+  // Torque-driven gimbals: the gateway reports torques and no gimbal angles, which the
+  // rate-integrating plant refuses (until it integrates gimbal torques, P2 eq. 30-35).
+  // The run must stop there, not go on with a plant that stands still.
+  auto s = scenario();
+  s.gateway.gimbal_mode = hil::gateway::GimbalMode::kTorque;
+  try {
+    hil::runner::run_in_process(s);
+    ADD_FAILURE() << "the run went on past a refused actuator state";
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("the plant refused the actuator state for step 0: "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("gimbal_rate has 0 entries"), std::string::npos) << msg;
+  }
 }

@@ -2,6 +2,9 @@
 
 #include "hil/gateway/lockstep.hpp"
 
+#include <stdexcept>
+#include <string>
+
 namespace hil::runner {
 
 Record run_in_process(const Scenario& s) {
@@ -21,7 +24,11 @@ Record run_in_process(const Scenario& s) {
     if (k == n) break;
     ActuatorStateData a;
     gateway::execute_lockstep(gw, cmd, s.run.dt_s, a);  // always fresh: one command per step
-    plant->step(a);
+    // A refused state would leave the plant where it is while the run goes on, e.g. the
+    // gateway's torque mode (no gimbal angles) with a plant that integrates rates only.
+    std::string why;
+    if (!plant->step(a, &why))
+      throw std::runtime_error("the plant refused the actuator state for step " + std::to_string(k) + ": " + why);
   }
   return rec;
 }

@@ -7,6 +7,8 @@
 
 namespace hil::runner {
 
+/// Throws std::runtime_error naming the step and the reason when the plant refuses an
+/// actuator state (it would otherwise stand still while the run goes on).
 Record run_in_process(const Scenario& s);
 
 }  // namespace hil::runner
