@@ -87,9 +87,9 @@ TEST(runnerInProcess, ControllerOnSeededSensorsCompletesTheManoeuvreReproducibly
 }
 
 TEST(runnerInProcess, ARefusedActuatorStateStopsTheRunNamingTheStep) {
-  // Torque-driven gimbals: the gateway reports torques and no gimbal angles, which the
-  // rate-integrating plant refuses (until it integrates gimbal torques, P2 eq. 30-35).
-  // The run must stop there, not go on with a plant that stands still.
+  // Torque-driven gimbals: the gateway reports torques and no gimbal angles, which a
+  // plant that integrates gimbal rates (this scenario's) refuses. The run must stop
+  // there, not go on with a plant that stands still.
   auto s = scenario();
   s.gateway.gimbal_mode = hil::gateway::GimbalMode::kTorque;
   try {

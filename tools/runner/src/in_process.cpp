@@ -25,7 +25,7 @@ Record run_in_process(const Scenario& s) {
     ActuatorStateData a;
     gateway::execute_lockstep(gw, cmd, s.run.dt_s, a);  // always fresh: one command per step
     // A refused state would leave the plant where it is while the run goes on, e.g. the
-    // gateway's torque mode (no gimbal angles) with a plant that integrates rates only.
+    // gateway's torque mode (no gimbal angles) with a plant that integrates gimbal rates.
     std::string why;
     if (!plant->step(a, &why))
       throw std::runtime_error("the plant refused the actuator state for step " + std::to_string(k) + ": " + why);
