@@ -4,7 +4,8 @@
 # A constant torque L_r = [0, -0.5, 0.5] N m, perpendicular to the singular direction
 # [1, 1, 1]/sqrt(3), is requested from a gimbal state next to that singularity, with the
 # gimbals already moving at rates that give L_r. No attitude loop (torque_law: constant).
-# The full-order model (P2 eq. 30-35) with P2's acceleration steering (eq. 54-57).
+# The full-order model (P2 eq. 30-35) driven by gimbal torques, with P2's acceleration
+# steering (eq. 54-57): the controller sends eq. 57's torques to torque-driven gimbals.
 # The controller runs SDA and, as a reference that is never commanded, SR on the same D
 # and L_r, so P2 eq. 80 (SDA's error never exceeds SR's) is checked at every step.
 # Geometry and inertias as read in DESIGN.md: P1's pyramid, I_s = 0.05, I_t = 0.04,
@@ -48,6 +49,7 @@ plant:
   integrator: rk4
   substeps: 1
   fidelity: full_order       # P2 eq. 30-35
+  gimbal_input: torque       # the gimbal torques g_g drive the model (P2 eq. 31-32); rate: the measured motion
 
 controller:
   torque_law: constant
@@ -59,6 +61,7 @@ controller:
     mu: 1.0
     rule: eq61               # alpha = alpha_0 exp(-mu det(D D^T)) (P2 eq. 61)
   gimbal_loop: acceleration  # P2 eq. 56-57
+  gimbal_command: torque     # send eq. 57's gimbal torques (rate: send eq. 56's rates to rate servos)
   k_delta_per_s: 100.0       # K_delta (P2 Table 2)
   gimbal_rate_max_deg_s: 100.0   # far above what the run needs: P2 has no saturation
 
@@ -66,6 +69,8 @@ gateway:
   backend: sim
   watchdog_s: 0.1
   gimbal:
+    mode: torque             # torque-driven gimbals (the sim is an ideal torque amplifier)
+    torque_max_Nm: 1.0       # far above eq. 57's needs here (max 0.025 N m in example 1, 0.065 in 2)
     rate_max_deg_s: 120.0
     accel_max_deg_s2: 1.0e6  # ideal gimbal drives: the commanded rate within one 1 ms step
   stepper:                   # present on the drive bus, unused (no stepper in an SGCMG cluster)

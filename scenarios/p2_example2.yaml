@@ -3,7 +3,8 @@
 #
 # A rest-to-rest reorientation started from the singular gimbal state [-90, 0, 90, 0] deg
 # (an elliptic singularity, see `hil analyze`), with P2's Lyapunov law (eq. 47, omega_f = 0)
-# and acceleration steering (eq. 56-57) on the full-order model (eq. 30-35).
+# and acceleration steering (eq. 56-57) sending eq. 57's gimbal torques to the full-order
+# model driven by them (eq. 30-35).
 # Case 1 is `avoidance.rule: eq61`; case 3 is `lambda0: 0.5` with eq87. P2's claim is
 # qualitative: eq. 87 gives a smoother produced torque than eq. 61 and the attitudes are
 # nearly identical at 50 s; tests/physics/test_p2_scenarios.cpp runs the three cases.
@@ -44,6 +45,7 @@ plant:
   integrator: rk4
   substeps: 1
   fidelity: full_order       # P2 eq. 30-35
+  gimbal_input: torque       # the gimbal torques g_g drive the model (P2 eq. 31-32); rate: the measured motion
 
 controller:
   torque_law: lyapunov       # L_r = K omega + k q_err_v + h x omega (P2 eq. 47)
@@ -55,6 +57,7 @@ controller:
     rule: eq87               # case 2 (eq. 61 is case 1)
     k_sigma: 10.0            # P2 case 2
   gimbal_loop: acceleration  # P2 eq. 56-57
+  gimbal_command: torque     # send eq. 57's gimbal torques (rate: send eq. 56's rates to rate servos)
   k_delta_per_s: 1.0         # K_delta (P2 Table 3)
   gimbal_rate_max_deg_s: 100.0   # P2 has no saturation
   targets:
@@ -65,6 +68,8 @@ gateway:
   backend: sim
   watchdog_s: 0.1
   gimbal:
+    mode: torque             # torque-driven gimbals (the sim is an ideal torque amplifier)
+    torque_max_Nm: 1.0       # far above eq. 57's needs here (max 0.025 N m in example 1, 0.065 in 2)
     rate_max_deg_s: 120.0
     accel_max_deg_s2: 1.0e5
   stepper:

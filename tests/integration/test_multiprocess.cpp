@@ -57,6 +57,24 @@ TEST(Lockstep, ThreeProcessesReproduceP1AndEqualTheInProcessRun) {
   EXPECT_EQ(s["steps"].as<int>(), 2000);
 }
 
+TEST(Lockstep, P2Example1WithTorqueDrivenGimbalsPassesItsCheckAndEqualsTheInProcessRun) {
+  // The P2 path end to end: constant L_r, SDA with SR as reference, eq. 57 torques on the
+  // wire (ActuatorCommand.gimbal_torque_cmd_Nm, ActuatorState.gimbal_torque_Nm) to the
+  // torque-driven full-order plant.
+  TempDir dir;
+  const std::string p2 = source("scenarios/p2_example1.yaml");
+  const auto dist = run(dir, {bin("hil"), "run", p2, "--domain", "112", "--out", dir / "dist"}, 90, "dist");
+  ASSERT_EQ(dist.code, 0) << dist.out << dist.err;  // exit 3 if a paper figure missed
+  EXPECT_NE(dist.out.find("2 of 2 figures within tolerance"), std::string::npos) << dist.out;
+  const auto inproc = run(dir, {bin("hil"), "run", p2, "--in-process", "--out", dir / "inproc"}, 60, "in");
+  ASSERT_EQ(inproc.code, 0) << inproc.err;
+  const std::string a = read_file(dir / "dist/timeseries.csv"), b = read_file(dir / "inproc/timeseries.csv");
+  ASSERT_GT(a.size(), 100000u);
+  EXPECT_TRUE(a == b) << "timeseries.csv differs between 3 processes and in-process";
+  EXPECT_NE(a.find("gimbal_torque_cmd_1_Nm"), std::string::npos);
+  EXPECT_EQ(summary(dir / "dist")["steps"].as<int>(), 2000);
+}
+
 TEST(Lockstep, StartOrderDoesNotChangeTheResult) {
   TempDir dir;
   const auto rev = run(dir, {bin("hil"), "run", kScenario, "--domain", "102", "--reverse-start", "--out", dir / "rev"}, 90);

@@ -118,3 +118,40 @@ TEST(P2Example2Scenario, Eq87GivesASmootherProducedTorqueThanEq61AndTheSameAttit
   for (const Record* r : {&c1, &c2, &c3})
     for (const auto& row : r->rows) ASSERT_TRUE(row.state.q_BN.allFinite() && row.status.torque_produced_B.allFinite());
 }
+
+TEST(P2Scenarios, TorqueDrivenGimbalsFollowWhatRateServosWouldDo) {
+  // The shipped scenarios send eq. 57's torques to the torque-driven full-order model.
+  // The same runs with rate servos (eq. 56's rates, the kinematically driven model) must
+  // follow the same path: eq. 57 realises the accelerations the loop asked for. The torque
+  // is held over each step where the servo's rate jumps, so the two differ by a first-order
+  // hold error: halving the step halves the difference.
+  const auto difference = [](hil::runner::Scenario s, double dt, double* final_deg) {
+    s.run.dt_s = s.plant.dt_s = s.controller.dt_s = dt;
+    const Record tq = hil::runner::run_in_process(s);
+    s.plant.gimbal_input = hil::plant::GimbalInput::kRate;
+    s.controller.gimbal_command = hil::controller::GimbalCommand::kRate;
+    s.gateway.gimbal_mode = hil::gateway::GimbalMode::kRate;
+    const Record rt = hil::runner::run_in_process(s);
+    EXPECT_EQ(tq.rows.size(), rt.rows.size());
+    double dq = 0.0, dd = 0.0;
+    for (std::size_t i = 0; i < tq.rows.size() && i < rt.rows.size(); ++i) {
+      const Eigen::Vector4d a = tq.rows[i].state.q_BN, b = rt.rows[i].state.q_BN;
+      dq = std::max(dq, 2.0 * std::acos(std::min(1.0, std::abs(a.dot(b)))) * 180.0 / M_PI);
+      dd = std::max(dd, (tq.rows[i].state.gimbal_angle - rt.rows[i].state.gimbal_angle).cwiseAbs().maxCoeff() * 180.0 / M_PI);
+      EXPECT_EQ(tq.rows[i].status.gimbal_torque_cmd.size(), 4) << "t = " << tq.rows[i].state.t_s;
+    }
+    *final_deg = (tq.rows.back().state.gimbal_angle - rt.rows.back().state.gimbal_angle).cwiseAbs().maxCoeff() * 180.0 / M_PI;
+    std::cout << s.run.name << " at dt " << dt << " s: torque- vs rate-driven gimbals, worst attitude difference " << dq
+              << " deg, worst gimbal difference " << dd << " deg, final " << *final_deg << " deg\n";
+    return dd;
+  };
+  for (const char* name : {"p2_example1.yaml", "p2_example2.yaml"}) {
+    const auto s = load(name);
+    ASSERT_EQ(s.plant.gimbal_input, hil::plant::GimbalInput::kTorque) << name;
+    double f1 = 0, f2 = 0;
+    const double d1 = difference(s, s.run.dt_s, &f1), d2 = difference(s, s.run.dt_s / 2, &f2);
+    EXPECT_GT(d1 / d2, 1.6) << name;  // first order: ~2
+    EXPECT_LT(d1 / d2, 2.6) << name;
+    EXPECT_LT(f1, 0.1) << name;  // and where the manoeuvre ends
+  }
+}
