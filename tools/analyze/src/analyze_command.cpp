@@ -76,12 +76,13 @@ std::string json_mat(const Eigen::MatrixXd& m) {
   return s + "]";
 }
 
-void print_json(const std::string& file, const controller::ConfigurationAnalysis& a) {
+void print_json(const std::string& file, const controller::ConfigurationAnalysis& a, bool stepper) {
   std::printf("{\n");
   std::printf("  \"scenario\": \"%s\",\n", file.c_str());
   std::printf("  \"gimbal_deg\": %s,\n", json_vec(a.delta / kDeg).c_str());
   std::printf("  \"theta_z_deg\": %s,\n", g(a.theta_z / kDeg, 12).c_str());
   std::printf("  \"h_f_Nms\": %s,\n", g(a.h_f, 12).c_str());
+  std::printf("  \"has_stepper\": %s,\n", stepper ? "true" : "false");
   std::printf("  \"jacobian_Nms\": %s,\n", json_mat(a.jacobian).c_str());
   std::printf("  \"jacobian_unit\": %s,\n", json_mat(a.jacobian_unit).c_str());
   std::printf("  \"momentum_Nms\": %s,\n", json_vec(a.h).c_str());
@@ -104,7 +105,7 @@ void print_json(const std::string& file, const controller::ConfigurationAnalysis
   std::printf("}\n");
 }
 
-void print_text(const std::string& file, const controller::ConfigurationAnalysis& a) {
+void print_text(const std::string& file, const controller::ConfigurationAnalysis& a, bool stepper) {
   std::printf("Singularity analysis: %s\n", file.c_str());
   std::printf("  gimbal angles  [%s] deg, theta_z %s deg, h_f %s N m s\n",
               row((a.delta / kDeg).transpose(), 0, 6, 8).c_str(), g(a.theta_z / kDeg).c_str(), g(a.h_f).c_str());
@@ -112,8 +113,11 @@ void print_text(const std::string& file, const controller::ConfigurationAnalysis
   print_matrix("Jacobian Rz A / h_f (P1 eq. 36, 75):", a.jacobian_unit);
   std::printf("singular values of Rz A        [%s] N m s\n", row(a.singular_values.transpose(), 0, 5, 10).c_str());
   std::printf("manipulability sqrt(det(A A^T)) %s (P1 eq. 25), rank %d of 3\n", g(a.manipulability).c_str(), a.rank);
-  std::printf("with the stepper column D = [%s] N m s: manipulability of R %s, rank %d\n",
-              row(a.stepper_column.transpose(), 0, 4, 9).c_str(), g(a.manipulability_R).c_str(), a.rank_R);
+  if (stepper)
+    std::printf("with the stepper column D = [%s] N m s: manipulability of R %s, rank %d\n",
+                row(a.stepper_column.transpose(), 0, 4, 9).c_str(), g(a.manipulability_R).c_str(), a.rank_R);
+  else
+    std::printf("no stepper (cluster.type without one): R = A\n");
   std::printf("smallest singular direction u  [%s]\n", row(a.u.transpose(), 0, 4, 9).c_str());
   if (a.type == controller::SingularityType::kNone) {
     std::printf("singularity type               none (full rank)\n");
@@ -127,8 +131,11 @@ void print_text(const std::string& file, const controller::ConfigurationAnalysis
                 a.type == controller::SingularityType::kElliptic ? "V sign-definite, no null motion escapes it"
                                                                   : "V not sign-definite, null motion exists");
   }
-  std::printf("controllability rank (P1 eq. 85) %d of 6 with the gimbals, %d of 6 with gimbals + stepper\n",
-              a.controllability_rank, a.controllability_rank_stepper);
+  if (stepper)
+    std::printf("controllability rank (P1 eq. 85) %d of 6 with the gimbals, %d of 6 with gimbals + stepper\n",
+                a.controllability_rank, a.controllability_rank_stepper);
+  else
+    std::printf("controllability rank (P1 eq. 85) %d of 6 with the gimbals\n", a.controllability_rank);
 }
 
 }  // namespace
@@ -206,8 +213,9 @@ int analyze_command(int argc, char** argv) {
   try {
     const core::GcmgCluster cluster(s.plant.cluster);
     const auto a = controller::analyze_configuration(cluster, delta, theta, s.plant.inertia_B);
-    if (json) print_json(file, a);
-    else print_text(file, a);
+    const bool stepper = s.plant.cluster.has_stepper();
+    if (json) print_json(file, a, stepper);
+    else print_text(file, a, stepper);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil analyze: %s\n", e.what());
     return 1;
