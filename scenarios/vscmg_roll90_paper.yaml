@@ -7,6 +7,8 @@
 # conserving (the run loses ~26 % of |H| over 20 s); vscmg_roll90_physical.yaml is the
 # physical run. J_s erratum (DESIGN.md): Table 1 prints J_s = 9.5e-5 kg m^2; P1's other
 # figures (m(0) = 0.446, "1.15 Nms") follow from 9.5e-4, with J_t = J_g = 9.5e-5.
+# controller.vscmg.compensate_omega_x_h: false follows P1 eq. 11/19 (b = T_c), which gives P1's
+# pitch/yaw deviations (-0.18 / +0.9 deg); see the comment there.
 run:
   name: vscmg_roll90_paper
   clock: lockstep
@@ -54,6 +56,12 @@ controller:
     rho: 1.0
     g_rw: 1.0
     g_cmg: 0.0
+    # P1 eq. 11 and 19 (R p_dot = T_c) request T_c itself for the VSCMG, unlike the GCMG's
+    # eq. 42 (T_c - omega x h). Left uncompensated, omega x h disturbs pitch and yaw: this
+    # reproduces P1's "maximum deviation of the attitude angle about pitch and yaw is -0.18 deg
+    # and 0.9 deg" (section 5, Fig. 5b) and brings the final gimbals to -74.28 / 71.11 deg
+    # (P1: -74.3 / 71.1). With compensation (the default) pitch/yaw stay within 0.001 deg.
+    compensate_omega_x_h: false
   gimbal_rate_max_deg_s: 50.0   # delta_dot_th, common scaling (P1 eq. 87)
   targets:
     - t_s: 2.0
@@ -87,3 +95,5 @@ expect:
     - {figure: final_manipulability_A, paper: 0.47, tol: 0.005, note: "Fig. 5h, steady state"}
     - {figure: max_wheel_deviation_pct, paper: 0.31, tol: 0.01, note: "Fig. 6, at t = 2 s"}
     - {figure: max_abs_omega_x_deg_s, paper: 18.9, tol: 0.2, note: "Fig. 5c"}
+    - {figure: min_pitch_deg, paper: -0.18, tol: 0.05, note: "Fig. 5b, needs compensate_omega_x_h: false"}
+    - {figure: max_yaw_deg, paper: 0.9, tol: 0.05, note: "Fig. 5b, needs compensate_omega_x_h: false"}

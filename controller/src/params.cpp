@@ -127,6 +127,7 @@ ControllerParams loadControllerParams(const hil::config::Node& root) {
   v.rho = vs.number("rho", v.rho, {0.0, 1e6}, "1/s");
   v.g_rw = vs.number("g_rw", v.g_rw, {0.0, 1.0}, "-");
   v.g_cmg = vs.number("g_cmg", v.g_cmg, {0.0, 1.0}, "-");
+  v.compensate_omega_x_h = vs.boolean("compensate_omega_x_h", v.compensate_omega_x_h);
   const Eigen::VectorXd od = vs.vector("omega_des_rad_s", Eigen::VectorXd::Constant(n, p.cluster.wheel_speed),
                                        {0.0, 1e6}, "rad/s");
   if (od.size() == n) v.omega_des = od;

@@ -125,7 +125,8 @@ ActuatorCommandData VscmgController::compute(const PlantStateData& s, Controller
   st.attitude_error_B = qe.tail<3>();
   st.torque_cmd_B = Tc;
   const Eigen::Vector3d h = Rz * cluster_.momentum(delta, Om);
-  const Eigen::Vector3d b = Tc - w.cross(h);
+  // P1 eq. 11/19 request T_c itself; compensate_omega_x_h (default) also cancels omega x h.
+  const Eigen::Vector3d b = p_.vscmg.compensate_omega_x_h ? Eigen::Vector3d(Tc - w.cross(h)) : Tc;
   st.torque_request_B = b;
   st.singular_direction_B = ss.singular_direction;
 

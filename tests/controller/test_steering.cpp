@@ -314,7 +314,7 @@ TEST(Steering, YamlKeysOfTheLaws) {
       "controller:\n  steering: sda\n"
       "  avoidance: {lambda0: 0.5, mu: 2.0, rule: eq87, k_sigma: 12}\n"
       "  vscmg: {zeta: 1.0e-3, w_rw0: 5.0e5, w_cmg: 11, rho: 2, g_rw: 0, g_cmg: 1,\n"
-      "          omega_des_rad_s: [1000, 1001, 1002, 1003]}\n");
+      "          omega_des_rad_s: [1000, 1001, 1002, 1003], compensate_omega_x_h: false}\n");
   const auto p = loadControllerParams(doc.root());
   EXPECT_NO_THROW(doc.finish());
   EXPECT_EQ(p.steering, Steering::kSda);
@@ -331,6 +331,8 @@ TEST(Steering, YamlKeysOfTheLaws) {
   EXPECT_DOUBLE_EQ(p.vscmg.g_rw, 0);
   EXPECT_DOUBLE_EQ(p.vscmg.g_cmg, 1);
   EXPECT_EQ(p.vscmg.omega_des, (Eigen::VectorXd(4) << 1000, 1001, 1002, 1003).finished());
+  EXPECT_FALSE(p.vscmg.compensate_omega_x_h);
+  EXPECT_TRUE(ControllerParams{}.vscmg.compensate_omega_x_h);
   for (const char* law : {"moore_penrose", "gcmg_null_motion", "vscmg_weighted", "singularity_robust", "sda"}) {
     const auto d = hil::config::Document::parse(std::string("cluster: {type: gcmg}\ncontroller: {steering: ") + law + "}\n");
     EXPECT_STREQ(steering_name(loadControllerParams(d.root()).steering), law);

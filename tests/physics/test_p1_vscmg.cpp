@@ -41,12 +41,13 @@ struct Figures {
   double momentum_drift = 0;
 };
 
-Figures run(const hil::plant::PlantParams& pp) {
+Figures run(const hil::plant::PlantParams& pp, bool compensate_omega_x_h = true) {
   const auto plant = hil::plant::make_plant(pp);
   hil::controller::ControllerParams cp;  // P1 Tables 1-2 defaults
   cp.cluster = pp.cluster;
   cp.steering = hil::controller::Steering::kVscmgWeighted;
   cp.dt_s = pp.dt_s;
+  cp.vscmg.compensate_omega_x_h = compensate_omega_x_h;
   hil::AttitudeTargetData t;
   t.t_from_s = 2.0;
   t.q_des = hil::controller::quat_from_euler321(Eigen::Vector3d(-90.0 * kDeg, 0.0, 0.0));
@@ -100,8 +101,11 @@ void print(const char* name, const Figures& f) {
 TEST(P1Vscmg, PaperReplicationReproducesFigures5And6) {
   using hil::plant::Fidelity;
   using hil::plant::WheelModel;
-  const Figures f = run(p1_vscmg(WheelModel::kPaperReplication, Fidelity::kFullOrder));
+  // b = T_c as P1 eq. 11/19 print it (the scenario's compensate_omega_x_h: false).
+  const Figures f = run(p1_vscmg(WheelModel::kPaperReplication, Fidelity::kFullOrder), false);
   print("vscmg paper_replication", f);
+  EXPECT_NEAR(f.pitch_min_deg, -0.18, 0.05);        // Figure 5b: "-0.18 deg and 0.9 deg"
+  EXPECT_NEAR(f.yaw_max_deg, 0.9, 0.05);
   EXPECT_NEAR(f.gimbal_final_deg[0], -74.3, 0.3);   // Figure 5e
   EXPECT_NEAR(f.gimbal_final_deg[2], 71.1, 0.3);    // Figure 5e
   EXPECT_NEAR(f.m0, 0.446, 0.005);                  // Figure 5h, t = 0
@@ -112,6 +116,10 @@ TEST(P1Vscmg, PaperReplicationReproducesFigures5And6) {
   EXPECT_NEAR(f.t_max_wheel_dev, 2.0, 0.05);
   // Not momentum-conserving, by construction (DESIGN errata).
   EXPECT_GT(f.momentum_drift, 1e-3);
+  // Cancelling omega x h (the default) keeps the eigenaxis roll: no pitch/yaw error to speak of.
+  const Figures c = run(p1_vscmg(WheelModel::kPaperReplication, Fidelity::kFullOrder), true);
+  EXPECT_GT(c.pitch_min_deg, -0.01);
+  EXPECT_LT(c.yaw_max_deg, 0.01);
 }
 
 TEST(P1Vscmg, PhysicalWheelsCompleteTheManoeuvreAndConserveMomentum) {
@@ -148,6 +156,7 @@ TEST(P1Vscmg, ScenarioFilesAreTheSameRuns) {
     EXPECT_DOUBLE_EQ(pp.cluster.gimbal_inertia, code.cluster.gimbal_inertia) << file;
     EXPECT_LT((pp.gimbal_angle0 - code.gimbal_angle0).norm(), 1e-15) << file;
     EXPECT_EQ(cp.steering, hil::controller::Steering::kVscmgWeighted) << file;
+    EXPECT_EQ(cp.vscmg.compensate_omega_x_h, wheels != WheelModel::kPaperReplication) << file;
     EXPECT_EQ(pp.inertia_B, code.inertia_B) << file;
   }
 }

@@ -63,6 +63,10 @@ struct VscmgSteeringParams {
   double g_rw = 1.0;         ///< G_RW of eq. 27: 1 follows Omega_des, 0 ignores it (P1: 1)
   double g_cmg = 0.0;        ///< G_CMG of eq. 27: 1 follows delta_des, 0 ignores it (P1: 0)
   Eigen::VectorXd omega_des; ///< Omega_des, rad/s (size N; empty: the cluster's wheel_speed)
+  /// Request to the steering law: true: b = T_c - omega x h (as P1 eq. 42 for the GCMG; the body
+  /// then follows J omega_dot = -Kp q_v - Kw omega exactly); false: b = T_c, P1 eq. 11 and 19 as
+  /// printed for the VSCMG (omega x h left to the feedback; P1's pitch/yaw deviations, DESIGN).
+  bool compensate_omega_x_h = true;
 };
 
 /// Controller datasheet. Defaults are the P1 GCMG case (Tables 1 and 3), no targets.
@@ -97,7 +101,8 @@ struct ControllerParams {
 
 /// Reads run.dt_s, cluster.*, controller.{kp, kw, steering, null_motion.{kappa, gamma,
 /// gimbal_target_deg, stepper_target_deg}, avoidance.{lambda0, mu, rule: eq61 | eq87,
-/// k_sigma}, vscmg.{zeta, w_rw0, w_cmg, rho, g_rw, g_cmg, omega_des_rad_s},
+/// k_sigma}, vscmg.{zeta, w_rw0, w_cmg, rho, g_rw, g_cmg, omega_des_rad_s,
+/// compensate_omega_x_h},
 /// gimbal_rate_max_deg_s, stepper_rate_max_deg_s, stepper_angle_limits_deg,
 /// targets: [{t_s, euler321_deg: [r, p, y]} | {t_s, q: [4]}], torque_law (pd | lyapunov |
 /// constant), constant_torque_Nm, gimbal_loop (rate | acceleration), k_delta_per_s,
