@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
@@ -100,4 +101,29 @@ TEST(runnerInProcess, ARefusedActuatorStateStopsTheRunNamingTheStep) {
     EXPECT_NE(msg.find("the plant refused the actuator state for step 0: "), std::string::npos) << msg;
     EXPECT_NE(msg.find("gimbal_rate has 0 entries"), std::string::npos) << msg;
   }
+}
+
+TEST(runnerInProcess, EveryShippedScenarioPassesItsOwnPaperCheck) {
+  // Each file in scenarios/ that carries `expect:` must reproduce its figures in process
+  // (the modbus one needs hil-drive-sim and runs in the integration tests).
+  ::unsetenv("HIL_DOMAIN_ID");
+  int checked = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(HIL_SOURCE_DIR) + "/scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    const auto s = hil::runner::loadScenario(entry.path().string());
+    if (s.gateway.backend != "sim" || s.expect.figures.empty()) continue;
+    const auto r = hil::runner::run_in_process(s);
+    Eigen::Vector4d q(1, 0, 0, 0);  // the latest target, as `hil run` takes it
+    double t_latest = -1;
+    for (const auto& t : s.controller.targets)
+      if (t.t_from_s >= t_latest) t_latest = t.t_from_s, q = t.q_des;
+    const auto rows = hil::runner::check(s.expect, r, q, s.run.dt_s);
+    ASSERT_EQ(rows.size(), s.expect.figures.size()) << entry.path();
+    for (const auto& row : rows) EXPECT_TRUE(row.ok) << entry.path().filename() << ": " << row.e.figure << " = "
+                                                     << (row.value ? std::to_string(*row.value) : "n/a")
+                                                     << ", paper " << row.e.paper << " +- " << row.e.tol;
+    ++checked;
+  }
+  std::cout << checked << " scenarios checked\n";
+  EXPECT_GE(checked, 5);  // gcmg_roll90, vscmg_roll90_paper, vscmg_roll90_physical, p2_example1, p2_example2
 }
