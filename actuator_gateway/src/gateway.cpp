@@ -216,9 +216,7 @@ ActuatorStateData Gateway::advance(double dt, double now_s) {
       sp.gimbal_rate = active_.gimbal_rate_cmd;
     sp.stepper_rate = active_.stepper_rate_cmd;
     if (p_.wheels.commanded && active_.wheel_speed_cmd.size() == n) sp.wheel_speed = active_.wheel_speed_cmd;
-  } else if (torque) {
-    // Zero torque, set above.
-  } else if (std::isfinite(dt) && dt > 0.0) {
+  } else if (!torque && std::isfinite(dt) && dt > 0.0) {  // torque mode: the zero torque set above
     // Ramp, not step: real drives may decelerate faster than the limit on a zero.
     for (const auto& d : drives_) {
       const int c = d.map.cmg;

@@ -4,6 +4,7 @@
 #include "hil/controller/steering.hpp"
 #include "hil/core/attitude.hpp"
 #include "hil/core/format.hpp"
+#include "hil/core/inertia.hpp"
 
 #include <Eigen/Dense>
 
@@ -65,10 +66,8 @@ const ControllerParams& checked(const ControllerParams& p) {
   if (p.has_reference && p.reference_steering == Steering::kVscmgWeighted)
     refuse("reference_steering vscmg_weighted is not a gimbal-only law");
   if (p.torque_law == TorqueLaw::kLyapunov || p.gimbal_loop == GimbalLoop::kAcceleration) {
-    const Eigen::Matrix3d& J = p.spacecraft_inertia_B;
-    if (!J.allFinite() || (J - J.transpose()).cwiseAbs().maxCoeff() > 1e-9 * J.cwiseAbs().maxCoeff() ||
-        J.ldlt().info() != Eigen::Success || !(J.ldlt().vectorD().array() > 0.0).all())
-      refuse("spacecraft_inertia_B must be symmetric positive definite, got " + vec(J) + " kg m^2");
+    const std::string jp = core::inertia_problem(p.spacecraft_inertia_B);
+    if (!jp.empty()) refuse("spacecraft_inertia_B " + jp);
   }
   for (std::size_t i = 0; i < p.targets.size(); ++i)
     if (!TargetSchedule::usable(p.targets[i]))
@@ -190,11 +189,11 @@ ActuatorCommandData GcmgController::compute(const PlantStateData& s, ControllerS
       // P2 eq. 47: h x omega with the TOTAL momentum; P1's b already holds h_cmg x omega,
       // so the body's (J + I_cmg) omega, the gimbal frames' I_g delta_dot g and the
       // stepper's momentum are added.
-      Eigen::Vector3d h_rest = (p_.spacecraft_inertia_B + cmg_inertia(cluster_, delta, theta)) * w;
+      const Eigen::Matrix3d I_cmg = cmg_inertia(cluster_, delta, theta);
+      Eigen::Vector3d h_rest = (p_.spacecraft_inertia_B + I_cmg) * w;
       if (rates_known) h_rest += p_.cluster.gimbal_inertia * (core::Rz(theta) * cluster_.gimbal_axes() * s.gimbal_rate);
       if (stepper)  // the cluster turning on the stepper (P1 eq. 32, full order: + I_cmg theta_z_dot e_z)
-        h_rest += (jzz * Eigen::Matrix3d::Identity() + cmg_inertia(cluster_, delta, theta)) *
-                  (theta_dot * Eigen::Vector3d::UnitZ());
+        h_rest += (jzz * Eigen::Matrix3d::Identity() + I_cmg) * (theta_dot * Eigen::Vector3d::UnitZ());
       b += h_rest.cross(w);
     }
   } else {

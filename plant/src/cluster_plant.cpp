@@ -80,11 +80,15 @@ Eigen::Vector3d ClusterPlant::omega_of(const Eigen::Vector3d& H, const Config& c
   return (p_.inertia_B + I_cmg).ldlt().solve(H - h);  // P2 eq. 33
 }
 
-Eigen::Vector3d ClusterPlant::omega_torque(const Eigen::Vector3d& H, const Eigen::VectorXd& hg, Config* c) const {
+ClusterPlant::Axes ClusterPlant::axes_of(const Config& c) const {
+  const Eigen::Matrix3d rz = core::Rz(c.th);
+  return {rz * cluster_.spin_axes(c.d), rz * cluster_.torque_axes(c.d), rz * cluster_.gimbal_axes()};
+}
+
+Eigen::Vector3d ClusterPlant::omega_torque(const Eigen::Vector3d& H, const Eigen::VectorXd& hg, const Axes& a,
+                                           Config* c) const {
   const auto& cp = p_.cluster;
-  const Eigen::Matrix3d rz = core::Rz(c->th);
-  const Eigen::Matrix3Xd S = rz * cluster_.spin_axes(c->d), T = rz * cluster_.torque_axes(c->d);
-  const Eigen::Matrix3Xd G = rz * cluster_.gimbal_axes();
+  const Eigen::Matrix3Xd &S = a.S, &T = a.T, &G = a.G;
   const Eigen::Vector3d ez = Eigen::Vector3d::UnitZ();
   // I_cmg without the gimbal-axis part, which h_ga carries (P2 eq. 33).
   const Eigen::Matrix3d I_st = cp.spin_inertia() * S * S.transpose() + cp.transverse_inertia * T * T.transpose();
@@ -119,15 +123,15 @@ void ClusterPlant::advance_torque(const Eigen::VectorXd& gimbal_torque, double s
     Eigen::VectorXd d, hg;
   };
   const double th0 = y_.th;
+  Config c = y_;  // the configuration of each evaluation (reused: no allocation per stage)
   // Derivative of the state at time tau into the step (the stepper angle moves kinematically).
   const auto f = [&](const X& x, double tau) {
-    Config c = y_;
     c.d = x.d;
     c.th = th0 + tau * y_.th_dot;
-    const Eigen::Vector3d w = omega_torque(x.H, x.hg, &c);
+    const Axes a = axes_of(c);
+    const Eigen::Vector3d w = omega_torque(x.H, x.hg, a, &c);
     const Eigen::Vector3d wc = w + c.th_dot * ez;
-    const Eigen::Matrix3d rz = core::Rz(c.th);
-    const Eigen::Matrix3Xd S = rz * cluster_.spin_axes(c.d), T = rz * cluster_.torque_axes(c.d);
+    const Eigen::Matrix3Xd &S = a.S, &T = a.T;
     X dx;
     dx.q = att::derivative(x.q, w);
     dx.H = x.H.cross(w);  // P2 eq. 30
@@ -270,7 +274,7 @@ bool ClusterPlant::step(const ActuatorStateData& a, std::string* why) {
 }
 
 void ClusterPlant::refresh() {
-  w_ = torque_ ? omega_torque(H_, hg_, &y_) : omega_of(H_, y_);  // torque: y_.d_dot from h_ga too
+  w_ = torque_ ? omega_torque(H_, hg_, axes_of(y_), &y_) : omega_of(H_, y_);  // torque: y_.d_dot from h_ga too
   state_.step = k_;
   state_.t_s = static_cast<double>(k_) * p_.dt_s;
   state_.q_BN = q_;

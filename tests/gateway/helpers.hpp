@@ -6,12 +6,16 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
 namespace gwtest {
 
 constexpr double kDeg = hil::gateway::detail::kDeg;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+inline int idx(hil::RejectReason r) { return static_cast<int>(r); }
 
 inline hil::gateway::GatewayParams params() {
   hil::gateway::GatewayParams p;  // defaults: N = 4, 60 deg/s drives, 1.8 deg / 256, +-180 deg

@@ -18,11 +18,7 @@ using namespace gwtest;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDt = 0.01;
-
-int idx(RejectReason r) { return static_cast<int>(r); }
 
 // A gateway on a spy backend, already running on an accepted command of 0.2 rad/s.
 struct Rig {

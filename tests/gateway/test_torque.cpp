@@ -18,11 +18,7 @@ using namespace gwtest;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDt = 0.01;
-
-int idx(RejectReason r) { return static_cast<int>(r); }
 
 const Eigen::Vector4d kGood(0.2, -0.1, 0.05, -0.3);  // N m
 

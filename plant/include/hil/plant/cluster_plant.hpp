@@ -84,8 +84,13 @@ class ClusterPlant final : public Plant {
     double th = 0.0, th_dot = 0.0;
   };
   Eigen::Vector3d omega_of(const Eigen::Vector3d& H, const Config& c) const;
-  // Torque mode: omega (and delta_dot into c->d_dot) from H and h_ga (P2 eq. 32-33).
-  Eigen::Vector3d omega_torque(const Eigen::Vector3d& H, const Eigen::VectorXd& hg, Config* c) const;
+  // Body-frame spin, torque and gimbal axes of configuration c.
+  struct Axes {
+    Eigen::Matrix3Xd S, T, G;
+  };
+  Axes axes_of(const Config& c) const;
+  // Torque mode: omega (and delta_dot into c->d_dot) from H and h_ga (P2 eq. 32-33), a = axes_of(*c).
+  Eigen::Vector3d omega_torque(const Eigen::Vector3d& H, const Eigen::VectorXd& hg, const Axes& a, Config* c) const;
   Eigen::Vector3d relative_momentum(const Config& c, Eigen::Matrix3d* I_cmg) const;
   void refresh();
 
