@@ -194,13 +194,9 @@ Record in_window(const Record& r, const Window& w) {
 /// A figure over the rows inside `w`, with their own summary; nullopt for no row.
 std::optional<double> windowed(const Entry& e, const Record& r, const Eigen::Vector4d& target_q, double dt_s,
                                const Window& w) {
-  if (w.whole_run()) {
-    if (r.rows.empty()) return std::nullopt;
-    return e.fn(r, summarize(r, target_q, dt_s), dt_s);
-  }
-  const Record sub = in_window(r, w);
-  if (sub.rows.empty()) return std::nullopt;
-  return e.fn(sub, summarize(sub, target_q, dt_s), dt_s);
+  if (!w.whole_run()) return windowed(e, in_window(r, w), target_q, dt_s, Window{});
+  if (r.rows.empty()) return std::nullopt;
+  return e.fn(r, summarize(r, target_q, dt_s), dt_s);
 }
 
 }  // namespace
