@@ -4,6 +4,7 @@ add_subdirectory(config)
 add_subdirectory(core)
 add_subdirectory(run)
 add_subdirectory(lockstep)
+add_subdirectory(fields)  # hil::columns always; hil::fields with DDS
 if(HIL_WITH_DDS)
   add_subdirectory(dds)
   add_subdirectory(convert)
