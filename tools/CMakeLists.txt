@@ -1,6 +1,8 @@
 # Operator tools: the runner library and the `hil` command line (in-process and analysis
 # without DDS; distributed runs with it), and the drive emulator.
 add_subdirectory(runner)
+add_subdirectory(recording)  # the SQLite recording (no DDS)
+add_subdirectory(mcap)       # the MCAP writer (no DDS)
 add_subdirectory(analyze)
 add_subdirectory(hil)
 # Emulated drives for the gateway's modbus backend (no DDS).

@@ -31,6 +31,7 @@ using Value = std::variant<std::monostate, double, std::int64_t, std::uint64_t, 
 struct Column {
   std::string name;  ///< e.g. "omega_B_rad_s_x"
   Kind kind;
+  bool operator==(const Column& o) const { return name == o.name && kind == o.kind; }
 };
 
 /// The SQL type a column is declared with in a recording ("REAL", "INTEGER", "UNSIGNED
