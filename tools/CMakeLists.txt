@@ -4,6 +4,10 @@ add_subdirectory(runner)
 add_subdirectory(recording)  # the SQLite recording (no DDS)
 add_subdirectory(mcap)       # the MCAP writer (no DDS)
 add_subdirectory(analyze)
+if(HIL_WITH_DDS)
+  add_subdirectory(bus)      # topics, echo, hz, status, target, estop, record, play
+endif()
+add_subdirectory(export)     # hil export, hil info (no DDS)
 add_subdirectory(hil)
 # Emulated drives for the gateway's modbus backend (no DDS).
 add_subdirectory(drive_sim)

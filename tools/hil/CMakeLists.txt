@@ -2,15 +2,18 @@
 if(HIL_WITH_DDS)
   set(HIL_RUN_BACKEND distributed.cpp)
 else()
-  set(HIL_RUN_BACKEND no_dds.cpp)
+  set(HIL_RUN_BACKEND no_dds.cpp no_bus.cpp)
 endif()
 add_executable(hil
   main.cpp
   run_command.cpp
   ${HIL_RUN_BACKEND}
 )
-target_link_libraries(hil PRIVATE hil::runner hil::analyze_cmd hil::cli)
+target_link_libraries(hil PRIVATE hil::runner hil::analyze_cmd hil::export_cmd hil::cli)
 if(HIL_WITH_DDS)
-  target_link_libraries(hil PRIVATE hil::dds hil::convert)
+  target_link_libraries(hil PRIVATE hil::dds hil::convert hil::bus_cmd)
+else()
+  # no_bus.cpp: the (empty) registration of the bus commands, declared in tools/bus.
+  target_include_directories(hil PRIVATE ${PROJECT_SOURCE_DIR}/tools/bus/include)
 endif()
 hil_warnings(hil)

@@ -3,10 +3,14 @@
 #include "run_command.hpp"
 
 #include "hil/tools/analyze_command.hpp"
+#include "hil/tools/bus_commands.hpp"
+#include "hil/tools/export_command.hpp"
 
 int main(int argc, char** argv) {
   hil::cli::Program hil("hil", "hil: the operator's command line for the GCMG testbed");
   hil::tools::add_run_command(hil);
   hil::tools::add_analyze_command(hil);
+  hil::tools::add_bus_commands(hil);  // topics, echo, hz, status, target, estop, record, play (DDS)
+  hil::tools::add_export_commands(hil);  // export, info (no DDS)
   return hil.run(argc, argv);
 }

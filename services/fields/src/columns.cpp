@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace hil::fields {
 
@@ -75,8 +76,12 @@ std::string csv_cell(const Value& v) {
     std::string operator()(double x) const {
       if (std::isnan(x)) return "nan";
       if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+      // The shortest text that reads back as the same double (0.05, not 0.050000000000000003).
       char b[32];
-      std::snprintf(b, sizeof b, "%.17g", x);
+      for (int prec = 15; prec <= 17; ++prec) {
+        std::snprintf(b, sizeof b, "%.*g", prec, x);
+        if (std::strtod(b, nullptr) == x) break;
+      }
       return b;
     }
     std::string operator()(std::int64_t x) const { return std::to_string(x); }

@@ -286,11 +286,15 @@ void Writer::close() {
   } catch (const Error& e) {
     failure = e.what();
   }
+  // A finished recording is one self-contained file: back to a rollback journal, so
+  // readers (read-only) need no -wal and -shm beside it. A recorder killed before this
+  // leaves WAL mode, which readers handle.
   for (auto* s : insert_) sqlite3_finalize(s);
   insert_.clear();
   sqlite3_finalize(meta_);
   sqlite3_finalize(process_);
   meta_ = process_ = nullptr;
+  if (failure.empty()) sqlite3_exec(db, "PRAGMA journal_mode=DELETE", nullptr, nullptr, nullptr);
   db_ = nullptr;
   // The last connection checkpoints the WAL into the file and removes it.
   if (sqlite3_close(db) != SQLITE_OK && failure.empty()) failure = "cannot close " + file_ + ": " + errmsg(db);
@@ -481,25 +485,29 @@ ReadEnd Reader::scan(const Topic& t, const std::function<bool(const Row&)>& f, b
 }
 
 ReadEnd Reader::scan(const std::vector<const Topic*>& ts, const std::function<bool(std::size_t, const Row&)>& f,
-                     bool with_sample) const {
+                     bool with_sample, bool stop_at_damage) const {
   std::vector<std::unique_ptr<Cursor>> cs;
-  std::vector<bool> has;
+  std::vector<bool> has, reported;
   for (const Topic* t : ts) {
     cs.push_back(std::make_unique<Cursor>(db_, *t, with_sample));
     has.push_back(cs.back()->next());
+    reported.push_back(false);
   }
   ReadEnd end;
+  auto note = [&](std::size_t i) {
+    if (reported[i] || has[i] || !cs[i]->end().damaged) return false;
+    reported[i] = true;
+    end.where += (end.damaged ? "; " : "") + cs[i]->end().where;
+    end.damaged = true;
+    return true;
+  };
   for (;;) {
+    bool damaged_now = false;
+    for (std::size_t i = 0; i < cs.size(); ++i) damaged_now = note(i) || damaged_now;
+    if (damaged_now && stop_at_damage) return end;
     std::size_t at = cs.size();
     for (std::size_t i = 0; i < cs.size(); ++i)
       if (has[i] && (at == cs.size() || cs[i]->row.seq < cs[at]->row.seq)) at = i;
-    // A damaged table ends the merge where it stopped: later rows of the others would
-    // be out of order with what is missing.
-    for (std::size_t i = 0; i < cs.size(); ++i)
-      if (!has[i] && cs[i]->end().damaged && (at == cs.size() || !end.damaged)) {
-        end = cs[i]->end();
-        at = cs.size();
-      }
     if (at == cs.size()) return end;
     if (!f(at, cs[at]->row)) return end;
     has[at] = cs[at]->next();

@@ -143,8 +143,11 @@ class Reader {
   /// beyond its count only. `with_sample`: also read the serialized sample.
   ReadEnd scan(const Topic& t, const std::function<bool(const Row&)>& f, bool with_sample = true) const;
   /// The rows of several topics merged in recorded order (seq): f(index into `ts`, row).
+  /// A damaged table ends the whole read there (`stop_at_damage`: what follows would be
+  /// out of order with what is missing), or only its own part (the others go on; every
+  /// damage is in the result).
   ReadEnd scan(const std::vector<const Topic*>& ts, const std::function<bool(std::size_t, const Row&)>& f,
-               bool with_sample = true) const;
+               bool with_sample = true, bool stop_at_damage = true) const;
   /// Rows of a topic (a count, without reading them; -1 when damaged).
   std::int64_t count(const Topic& t) const;
 
