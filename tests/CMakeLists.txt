@@ -4,7 +4,7 @@ foreach(suite core config lockstep plant controller physics gateway runner cli p
   add_subdirectory(${suite})
 endforeach()
 if(HIL_WITH_DDS)
-  foreach(suite convert dds fields integration)
+  foreach(suite convert dds fields integration bustools)
     add_subdirectory(${suite})
   endforeach()
 endif()

@@ -22,16 +22,17 @@ struct HzOptions {
   double window_s = 1.0;
   double duration_s = 0.0;
   double timeout_s = 5.0;
+  double gap = 3.0;
 };
 
 /// Rate and period figures over a set of reception times.
 struct Figures {
   std::size_t samples = 0;
   double span_s = 0, rate_hz = 0, p50_s = 0, p99_s = 0, max_s = 0;
-  std::size_t gaps = 0;  ///< periods longer than twice the median
+  std::size_t gaps = 0;  ///< periods longer than `gap` times the median
 };
 
-Figures figures(std::vector<std::int64_t> t) {
+Figures figures(std::vector<std::int64_t> t, double gap) {
   Figures f;
   f.samples = t.size();
   if (t.size() < 2) return f;
@@ -47,7 +48,7 @@ Figures figures(std::vector<std::int64_t> t) {
   f.p99_s = q(0.99);
   f.max_s = sorted.back();
   for (double x : p)
-    if (x > 2.0 * f.p50_s) ++f.gaps;
+    if (x > gap * f.p50_s) ++f.gaps;
   return f;
 }
 
@@ -57,14 +58,14 @@ std::string ms(double s) {
   return b;
 }
 
-std::string line(const char* topic, const Figures& f, std::uint64_t missing, bool steps, double window_s) {
+std::string line(const char* topic, const Figures& f, std::uint64_t missing, bool steps, double window_s, double gap) {
   char b[256];
   if (f.samples < 2) {
     std::snprintf(b, sizeof b, "%s: %zu samples in %.2f s", topic, f.samples, window_s);
     return b;
   }
-  std::snprintf(b, sizeof b, "%s: %.1f Hz  period p50 %s  p99 %s  max %s  gaps %zu", topic, f.rate_hz, ms(f.p50_s).c_str(),
-                ms(f.p99_s).c_str(), ms(f.max_s).c_str(), f.gaps);
+  std::snprintf(b, sizeof b, "%s: %.1f Hz  period p50 %s  p99 %s  max %s  gaps (> %g x p50) %zu", topic, f.rate_hz,
+                ms(f.p50_s).c_str(), ms(f.p99_s).c_str(), ms(f.max_s).c_str(), gap, f.gaps);
   std::string s = b;
   if (steps) s += "  steps missing " + std::to_string(missing);
   std::snprintf(b, sizeof b, "  (%zu samples in %.2f s)", f.samples, f.span_s);
@@ -98,7 +99,7 @@ int hz(const HzOptions& o) {
     const auto now = steady_clock::now();
     const bool over = o.duration_s > 0 && now - start >= duration<double>(o.duration_s);
     if (now >= window_end || over || shutdown_requested()) {
-      if (any) std::printf("%s\n", line(topic->name, figures(in_window), missing_window, steps, o.window_s).c_str());
+      if (any) std::printf("%s\n", line(topic->name, figures(in_window, o.gap), missing_window, steps, o.window_s, o.gap).c_str());
       std::fflush(stdout);
       in_window.clear();
       missing_window = 0;
@@ -130,7 +131,7 @@ int hz(const HzOptions& o) {
     }
   }
   if (o.duration_s > 0 || shutdown_requested())
-    std::printf("%s\n", ("total " + line(topic->name, figures(all), missing_all, steps, o.duration_s)).c_str());
+    std::printf("%s\n", ("total " + line(topic->name, figures(all, o.gap), missing_all, steps, o.duration_s, o.gap)).c_str());
   return cli::kDone;
 }
 
@@ -153,6 +154,10 @@ void add_hz_command(cli::Program& hil) {
       ->check(cli::finite_number())
       ->check(CLI::Range(0.1, 3600.0))
       ->type_name("S");
+  cmd.add_option("--gap", o->gap, "count a period longer than this many times the median as a gap (default 3)")
+      ->check(cli::finite_number())
+      ->check(CLI::Range(1.0, 1000.0))
+      ->type_name("X");
   add_bus_options(cmd, o->bus);
 }
 

@@ -9,6 +9,7 @@
 #include "hil/controller/params.hpp"
 #include "hil/convert/convert.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -37,16 +38,54 @@ bool operator_name(const std::string& cmd, const OperatorOptions& o, std::string
   return true;
 }
 
-/// Until a reader of role `role` is matched with `w` (true), or the timeout.
+/// Until a reader of role `role` is matched with `w` (true), or the timeout. Then, for at
+/// most 2 s more, until every recorder on the bus that reads `topic` is matched too, so
+/// an operator action is in the recording of a bench run: the command ends soon after its
+/// sample is acknowledged, and a recorder can be discovered later than the gateway.
 template <class W>
-bool wait_for_reader(const dds::Participant& p, const W& w, dds::Role role, double timeout_s) {
-  const auto deadline = steady_clock::now() + duration<double>(timeout_s);
-  for (;;) {
+bool wait_for_reader(const dds::Participant& p, const W& w, const char* topic, dds::Role role, double timeout_s) {
+  const auto deadline = steady_clock::now() + duration_cast<nanoseconds>(duration<double>(timeout_s));
+  auto acting = [&] {
     for (const auto& peer : p.directory().participants())
       if (dds::role_of(peer.name) == role && w.matches().has_participant(peer.prefix)) return true;
+    return false;
+  };
+  while (!acting()) {
     if (steady_clock::now() > deadline) return false;
     std::this_thread::sleep_for(milliseconds(10));
   }
+  auto recorders_matched = [&] {
+    const auto endpoints = p.directory().endpoints();
+    for (const auto& peer : p.directory().participants()) {
+      if (dds::role_of(peer.name) != dds::Role::kRecorder || w.matches().has_participant(peer.prefix)) continue;
+      bool reads = false, known = false;
+      for (const auto& e : endpoints)
+        if (dds::prefix_of(e.guid) == peer.prefix) {
+          known = true;
+          reads = reads || (!e.writer && e.topic == topic);
+        }
+      // Its endpoints not yet discovered, or a reader of this topic not yet matched.
+      if (!known || reads) return false;
+    }
+    return true;
+  };
+  // The other participants answer discovery at their own pace: until none is new for
+  // 0.5 s (its five first announcements, 100 ms apart) and every recorder among them is
+  // matched, at most 2 s.
+  const auto settle = std::min(deadline, steady_clock::now() + nanoseconds(milliseconds(2000)));
+  std::size_t known = p.directory().participants().size();
+  auto changed = steady_clock::now();
+  for (;;) {
+    const auto now = steady_clock::now();
+    const std::size_t n = p.directory().participants().size();
+    if (n != known) {
+      known = n;
+      changed = now;
+    }
+    if ((now - changed >= milliseconds(500) && recorders_matched()) || now >= settle) break;
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+  return true;
 }
 
 std::string readers_of(const dds::Participant& p, const dds::MatchSet& m, dds::Role role) {
@@ -54,6 +93,12 @@ std::string readers_of(const dds::Participant& p, const dds::MatchSet& m, dds::R
   for (const auto& peer : p.directory().participants())
     if (dds::role_of(peer.name) == role && m.has_participant(peer.prefix)) out.push_back(label(peer));
   return join(out);
+}
+
+/// "; recorded by recorder-op (host ...)" when recorders have the sample too.
+std::string recorded_by(const dds::Participant& p, const dds::MatchSet& m) {
+  const std::string r = readers_of(p, m, dds::Role::kRecorder);
+  return r.empty() ? "" : "; recorded by " + r;
 }
 
 // ---- hil target
@@ -87,7 +132,7 @@ int target(const TargetOptions& o) {
   Presence me(s.dds, name, dds::Role::kOperator);
   auto w = me.participant().writer<hil::AttitudeTarget>();
   me.start_heartbeat();
-  if (!wait_for_reader(me.participant(), *w, dds::Role::kController, o.timeout_s)) {
+  if (!wait_for_reader(me.participant(), *w, "hil/attitude_target", dds::Role::kController, o.timeout_s)) {
     std::fprintf(stderr, "hil target: no controller reads hil/attitude_target on %s within %g s: nothing sent\n",
                  where(s.dds).c_str(), o.timeout_s);
     return cli::kProcessFailed;
@@ -100,8 +145,9 @@ int target(const TargetOptions& o) {
     std::fprintf(stderr, "hil target: sent, but not acknowledged by every reader within %g s\n", o.timeout_s);
     return cli::kProcessFailed;
   }
-  std::printf("target q_des [%.9g, %.9g, %.9g, %.9g]%s from t = %g s, acknowledged by %s\n", q[0], q[1], q[2], q[3],
-              given.c_str(), o.at_s, readers_of(me.participant(), w->matches(), dds::Role::kController).c_str());
+  std::printf("target q_des [%.9g, %.9g, %.9g, %.9g]%s from t = %g s, acknowledged by %s%s\n", q[0], q[1], q[2], q[3],
+              given.c_str(), o.at_s, readers_of(me.participant(), w->matches(), dds::Role::kController).c_str(),
+              recorded_by(me.participant(), w->matches()).c_str());
   return cli::kDone;
 }
 
@@ -124,7 +170,7 @@ int estop(const EstopOptions& o) {
   auto w = me.participant().writer<hil::EmergencyStop>();
   dds::PeerTable heartbeats(me.participant());
   me.start_heartbeat();
-  if (!wait_for_reader(me.participant(), *w, dds::Role::kGateway, o.timeout_s)) {
+  if (!wait_for_reader(me.participant(), *w, "hil/emergency_stop", dds::Role::kGateway, o.timeout_s)) {
     std::fprintf(stderr, "hil estop: no gateway reads hil/emergency_stop on %s within %g s: nothing sent\n",
                  where(s.dds).c_str(), o.timeout_s);
     return cli::kProcessFailed;
@@ -139,8 +185,8 @@ int estop(const EstopOptions& o) {
     return cli::kProcessFailed;
   }
   const std::string gateways = readers_of(me.participant(), w->matches(), dds::Role::kGateway);
-  std::printf("e-stop %s ('%s'), acknowledged by %s\n", o.release ? "released" : "engaged", o.reason.c_str(),
-              gateways.c_str());
+  std::printf("e-stop %s ('%s'), acknowledged by %s%s\n", o.release ? "released" : "engaged", o.reason.c_str(),
+              gateways.c_str(), recorded_by(me.participant(), w->matches()).c_str());
   // What the gateways say about it: SAFE and its reason on their heartbeat (realtime at
   // their next period; lockstep at their next command, so maybe not yet).
   const auto deadline = steady_clock::now() + milliseconds(1500);

@@ -5,6 +5,7 @@
 
 #include "hil/cli/exit_codes.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -23,8 +24,9 @@ struct TopicsOptions {
 
 int topics(const TopicsOptions& o) {
   const Settings s = load_settings(o.bus);
+  // A participant without endpoints of its own: discovery reports this process's own
+  // endpoints too, and they are no part of the bus being listed.
   Presence me(s.dds, own_name("monitor"), dds::Role::kMonitor);
-  me.start_heartbeat();
   const auto& dir = me.participant().directory();
   // Discovery has no end: listen at least 1 s (participants announce every 100 ms at
   // first), then until nothing new came for 0.5 s, at most --wait.

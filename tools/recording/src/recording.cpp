@@ -409,6 +409,16 @@ std::int64_t Reader::count(const Topic& t) const {
   return sqlite3_column_int64(s.get(), 0);
 }
 
+std::string Reader::check() const {
+  Statement s(db_, "PRAGMA quick_check");
+  if (!s.ok()) return s.error();
+  std::string out;
+  int rc;
+  while ((rc = sqlite3_step(s.get())) == SQLITE_ROW) out += (out.empty() ? "" : "; ") + column_text(s.get(), 0);
+  if (rc != SQLITE_DONE) out += (out.empty() ? "" : "; ") + s.error();
+  return out;
+}
+
 namespace {
 
 /// One topic's rows in seq order, one at a time.

@@ -150,6 +150,8 @@ class Reader {
                bool with_sample = true, bool stop_at_damage = true) const;
   /// Rows of a topic (a count, without reading them; -1 when damaged).
   std::int64_t count(const Topic& t) const;
+  /// SQLite's own check of the file's structure: "ok", or what is wrong.
+  std::string check() const;
 
  private:
   std::string file_;
