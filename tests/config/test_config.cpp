@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <fstream>
 #include <string>
 #include <unistd.h>
@@ -545,4 +547,144 @@ TEST(config, ScenarioFileReadsCleanlyWhereUsed) {
   for (const auto& t : d.root().child("controller").list("targets", 1, 100))
     EXPECT_DOUBLE_EQ(t.number("t_s", {0, 1e6}, "s"), 2.0);
   for (const auto& i : d.issues()) EXPECT_EQ(i.found, "unknown key") << i.str();
+}
+
+// ------------------------------------------------------------ input limits (issue 11)
+
+namespace {
+
+// The one issue a refused load or parse carries.
+Issue refusal_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.issues().size(), 1u) << e.what();
+    if (!e.issues().empty()) return e.issues().front();
+  }
+  ADD_FAILURE() << "accepted";
+  return {};
+}
+
+std::string temp_file(const std::string& text) {
+  char tmpl[] = "/tmp/hil_config_limitXXXXXX";
+  const int fd = mkstemp(tmpl);
+  EXPECT_GE(fd, 0);
+  close(fd);
+  std::ofstream(tmpl, std::ios::binary) << text;
+  return tmpl;
+}
+
+std::string nested(std::size_t depth) {  // "a: [[...[0]...]]": depth containers with the root
+  return "a: " + std::string(depth - 1, '[') + "0" + std::string(depth - 1, ']') + "\n";
+}
+
+}  // namespace
+
+TEST(configLimits, FileLargerThanTheLimitIsRefusedBeforeReading) {
+  // The file of issue 11: a 46 MB list. Refused by its size, so its content is never read.
+  const std::string path = temp_file("");
+  std::filesystem::resize_file(path, 46u * 1024 * 1024);
+  const Issue i = refusal_of([&] { Document::load(path); });
+  EXPECT_EQ(i.file, path);
+  EXPECT_EQ(i.key, "");
+  EXPECT_EQ(i.expected, "a YAML file of at most 1 MiB (1048576 bytes)");
+  EXPECT_EQ(i.found, std::to_string(46u * 1024 * 1024) + " bytes");
+  std::remove(path.c_str());
+  // One byte over the limit, as text, is refused the same way; the limit itself is not.
+  const std::string over(hil::config::kMaxFileBytes + 1, '#');
+  EXPECT_EQ(refusal_of([&] { Document::parse(over, "big.yaml"); }).found, "1048577 bytes");
+  EXPECT_NO_THROW(Document::parse(std::string(hil::config::kMaxFileBytes, '#'), "limit.yaml"));
+}
+
+TEST(configLimits, UnboundedStreamIsRefusedAtTheLimit) {
+  // A device has no size to check first: the read stops one byte past the limit.
+  const Issue i = refusal_of([] { Document::load("/dev/zero"); });
+  EXPECT_EQ(i.file, "/dev/zero");
+  EXPECT_EQ(i.found, "more than 1048576 bytes");
+}
+
+TEST(configLimits, NestingDeeperThanTheLimitIsRefused) {
+  EXPECT_NO_THROW(Document::parse(nested(hil::config::kMaxDepth), "ok.yaml"));
+  const Issue i = refusal_of([] { Document::parse(nested(hil::config::kMaxDepth + 1), "deep.yaml"); });
+  EXPECT_EQ(i.file, "deep.yaml");
+  EXPECT_EQ(i.expected, "nesting at most 32 levels deep");
+  EXPECT_EQ(i.key.rfind("a[0][0]", 0), 0u) << i.key;  // where it goes too deep
+  EXPECT_EQ(i.found.rfind("deeper at line 1, column ", 0), 0u) << i.found;
+  // A generated file 200 000 levels deep (400 kB, under the size limit): refused by
+  // depth on the way down, before yaml-cpp's own recursion or any tree.
+  const std::string path = temp_file(nested(200000));
+  const Issue f = refusal_of([&] { Document::load(path); });
+  EXPECT_EQ(f.file, path);
+  EXPECT_EQ(f.expected, "nesting at most 32 levels deep");
+  std::remove(path.c_str());
+  // Block style counts the same way.
+  std::string block = "a:\n";
+  for (std::size_t d = 1; d <= hil::config::kMaxDepth; ++d) block += std::string(2 * d, ' ') + "b:\n";
+  EXPECT_EQ(refusal_of([&] { Document::parse(block, "block.yaml"); }).expected, "nesting at most 32 levels deep");
+}
+
+TEST(configLimits, SequenceOrMappingLongerThanTheLimitIsRefused) {
+  const std::size_t n = hil::config::kMaxEntries;
+  std::string ok = "x: [0";
+  for (std::size_t i = 1; i < n; ++i) ok += ",0";
+  EXPECT_NO_THROW(Document::parse(ok + "]\n", "ok.yaml"));
+  // A generated file half as long again (block style, 900 kB): refused at entry n + 1.
+  std::string text = "plant:\n  list:\n";
+  for (std::size_t i = 0; i < n + n / 2; ++i) text += "  - 0\n";
+  const std::string path = temp_file(text);
+  const Issue i = refusal_of([&] { Document::load(path); });
+  EXPECT_EQ(i.file, path);
+  EXPECT_EQ(i.key, "plant.list");
+  EXPECT_EQ(i.expected, "a sequence of at most 100000 entries");
+  EXPECT_EQ(i.found, "more at line " + std::to_string(n + 3) + ", column 5");
+  std::remove(path.c_str());
+  std::string map = "m:\n";
+  for (std::size_t k = 0; k <= n; ++k) map += " " + std::to_string(k) + ": 0\n";
+  const Issue m = refusal_of([&] { Document::parse(map, "map.yaml"); });
+  EXPECT_EQ(m.key, "m");
+  EXPECT_EQ(m.expected, "a mapping of at most 100000 entries");
+}
+
+// ------------------------------------------------------------ one error style
+
+TEST(configIssues, AStructBuiltInCodeIsRefusedInOneLineNamingKeyAndNumbers) {
+  const Issue code{"", "controller.cluster.gimbals", "4 gimbal axes", "3"};
+  EXPECT_EQ(code.str(), "expected 4 gimbal axes, got 3 (controller.cluster.gimbals)");
+  const Issue file{"s.yaml", "controller.kp", "number", "'fast'"};
+  EXPECT_EQ(file.str(), "s.yaml: controller.kp: expected number, found 'fast'");
+  try {
+    hil::config::refuse("GcmgController", {code});
+    FAIL() << "refuse() accepted an issue";
+  } catch (const std::invalid_argument& e) {  // a constructor's refusal is an invalid argument
+    EXPECT_STREQ(e.what(), "GcmgController: expected 4 gimbal axes, got 3 (controller.cluster.gimbals)");
+  }
+  try {
+    hil::config::refuse("GcmgPlant", {code, Issue{"", "plant.substeps", "integer in [1, 100000]", "0"}});
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.issues().size(), 2u);
+    EXPECT_STREQ(e.what(),
+                 "GcmgPlant: 2 problems: expected 4 gimbal axes, got 3 (controller.cluster.gimbals); "
+                 "expected integer in [1, 100000], got 0 (plant.substeps)");
+  }
+  EXPECT_NO_THROW(hil::config::refuse("GcmgPlant", {}));
+}
+
+TEST(configIssues, OpenRangesAndTheirWords) {
+  auto d = Document::parse("a: 0\nb: 1e-9\nc: 86400\n", "f");
+  const Range positive{0.0, 86400.0, true};
+  d.root().number("a", positive, "s");
+  EXPECT_DOUBLE_EQ(d.root().number("b", positive, "s"), 1e-9);
+  EXPECT_DOUBLE_EQ(d.root().number("c", positive, "s"), 86400.0);
+  EXPECT_EQ(only(d), "f: a: expected number in (0, 86400] s, found 0");
+  EXPECT_EQ((Range{0.0, std::numeric_limits<double>::infinity(), true}).str(), "> 0");
+  EXPECT_EQ((Range{1.0, 2.0, false, true}).str(), "[1, 2)");
+  EXPECT_EQ(Range{}.str(), "");
+}
+
+TEST(configIssues, AnIssueRecordedTwiceIsListedOnce) {
+  // Two loaders reading one shared key (the plant and the controller both read the cluster).
+  auto d = Document::parse("cluster: {count: 2}\n", "f");
+  for (int k = 0; k < 2; ++k) d.root().child("cluster").integer("count", 4, {3, 16});
+  EXPECT_EQ(only(d), "f: cluster.count: expected integer in [3, 16], found 2");
 }

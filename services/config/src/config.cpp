@@ -1,5 +1,8 @@
 #include "hil/config/config.hpp"
 
+#include "text.hpp"
+
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -31,9 +34,63 @@ struct DocState {
   }
 };
 
-namespace {
+// ---------------------------------------------------------------- wording (text.hpp)
 
-constexpr std::size_t kUnbounded = std::numeric_limits<std::size_t>::max();
+namespace detail {
+
+// Locale-independent so a host program's LC_NUMERIC cannot change what parses.
+std::string fmt(double v) {
+  std::ostringstream o;
+  o.imbue(std::locale::classic());
+  o << std::setprecision(12) << v;
+  return o.str();
+}
+
+std::string plural(std::size_t n, const std::string& noun) {
+  return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
+}
+
+std::string size_desc(std::size_t lo, std::size_t hi, const std::string& noun) {
+  if (lo == hi) return plural(lo, noun);
+  if (hi == kUnbounded) return lo == 0 ? "a sequence of " + noun + "s" : "at least " + plural(lo, noun);
+  if (lo == 0) return "at most " + plural(hi, noun);
+  return std::to_string(lo) + " to " + std::to_string(hi) + " " + noun + "s";
+}
+
+std::string range_desc(const std::string& noun, Range r, const std::string& unit) {
+  const std::string b = r.str();
+  std::string s = noun;
+  if (!b.empty()) s += (b[0] == '[' || b[0] == '(' ? " in " : " ") + b;
+  if (!unit.empty()) s += b.empty() ? " (" + unit + ")" : " " + unit;
+  return s;
+}
+
+std::string choice_desc(const std::vector<std::string>& allowed) {
+  std::string s = "one of ";
+  for (std::size_t i = 0; i < allowed.size(); ++i) s += (i ? " | " : "") + allowed[i];
+  return s;
+}
+
+}  // namespace detail
+
+using detail::choice_desc;
+using detail::fmt;
+using detail::kUnbounded;
+using detail::plural;
+using detail::range_desc;
+using detail::size_desc;
+
+std::string Range::str() const {
+  const bool lo = std::isfinite(min);
+  const bool hi = std::isfinite(max);
+  if (lo && hi)
+    return std::string(min_open ? "(" : "[") + fmt(min) + ", " + fmt(max) + (max_open ? ")" : "]");
+  if (lo) return std::string(min_open ? "> " : ">= ") + fmt(min);
+  if (hi) return std::string(max_open ? "< " : "<= ") + fmt(max);
+  return "";
+}
+
+namespace {
 
 std::string join(const std::string& path, const std::string& key) {
   if (key.empty()) return path;
@@ -44,13 +101,6 @@ std::string element(const std::string& path, std::size_t i) {
   return path + "[" + std::to_string(i) + "]";
 }
 
-// Locale-independent so a host program's LC_NUMERIC cannot change what parses.
-std::string fmt(double v) {
-  std::ostringstream o;
-  o.imbue(std::locale::classic());
-  o << std::setprecision(12) << v;
-  return o.str();
-}
 
 // YAML 1.2 core schema forms only (no 0x/0o, no YAML 1.1 sexagesimal or underscores).
 const std::regex& float_re() {
@@ -119,31 +169,6 @@ std::string describe_not_sequence(const YAML::Node& n) {
   return n.IsScalar() ? describe(n) + " (not a sequence)" : describe(n);
 }
 
-std::string plural(std::size_t n, const std::string& noun) {
-  return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
-}
-
-std::string size_desc(std::size_t lo, std::size_t hi, const std::string& noun) {
-  if (lo == hi) return plural(lo, noun);
-  if (hi == kUnbounded) return lo == 0 ? "a sequence of " + noun + "s" : "at least " + plural(lo, noun);
-  if (lo == 0) return "at most " + plural(hi, noun);
-  return std::to_string(lo) + " to " + std::to_string(hi) + " " + noun + "s";
-}
-
-std::string range_desc(const std::string& noun, Range r, const std::string& unit) {
-  const bool lo = std::isfinite(r.min);
-  const bool hi = std::isfinite(r.max);
-  std::string s = noun;
-  if (lo && hi) {
-    s += " in [" + fmt(r.min) + ", " + fmt(r.max) + "]";
-  } else if (lo) {
-    s += " >= " + fmt(r.min);
-  } else if (hi) {
-    s += " <= " + fmt(r.max);
-  }
-  if (!unit.empty()) s += (lo || hi) ? " " + unit : " (" + unit + ")";
-  return s;
-}
 
 std::optional<YAML::Node> find(const YAML::Node* map, const std::string& key) {
   // Iterate instead of operator[]: it cannot insert, and never throws on odd node kinds.
@@ -199,7 +224,7 @@ bool check_number(DocState& doc, const std::string& p, const YAML::Node& n, Rang
     doc.record(p, "finite " + exp, s);
     return false;
   }
-  if (x < r.min || x > r.max) {
+  if (!r.contains(x)) {
     doc.record(p, exp, s);
     return false;
   }
@@ -226,8 +251,7 @@ bool check_integer(DocState& doc, const std::string& p, const YAML::Node& n, Ran
     doc.record(p, exp, s);
     return false;
   }
-  const auto xd = static_cast<double>(x);
-  if (xd < r.min || xd > r.max) {
+  if (!r.contains(static_cast<double>(x))) {
     doc.record(p, exp, s);
     return false;
   }
@@ -256,11 +280,6 @@ bool check_text(DocState& doc, const std::string& p, const YAML::Node& n,
   return true;
 }
 
-std::string choice_desc(const std::vector<std::string>& allowed) {
-  std::string s = "one of ";
-  for (std::size_t i = 0; i < allowed.size(); ++i) s += (i ? " | " : "") + allowed[i];
-  return s;
-}
 
 double read_number(const Ctx& c, const std::string& key, const double* def, Range r,
                    const std::string& unit) {
@@ -405,9 +424,106 @@ void walk(const DocState& s, const YAML::Node& n, const std::string& path,
   }
 }
 
+std::string at(const YAML::Mark& m) {
+  if (m.is_null()) return "";
+  return " at line " + std::to_string(m.line + 1) + ", column " + std::to_string(m.column + 1);
+}
+
+Issue too_large(const std::string& file, const std::string& found) {
+  return Issue{file, "", "a YAML file of at most 1 MiB (" + std::to_string(kMaxFileBytes) + " bytes)", found};
+}
+
+// Streams the parser's events and stops at the first container nested deeper than
+// kMaxDepth or holding more than kMaxEntries entries: the tree is never built for such
+// a file, so the refusal costs one partial scan.
+class ShapeCheck : public YAML::EventHandler {
+ public:
+  struct Refused {
+    Issue issue;
+  };
+  explicit ShapeCheck(std::string file) : file_(std::move(file)) {}
+
+  void OnDocumentStart(const YAML::Mark&) override { stack_.clear(); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { child(m, ""); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { child(m, ""); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string& v) override {
+    child(m, v);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(m, false);
+  }
+  void OnSequenceEnd() override { stack_.pop_back(); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(m, true);
+  }
+  void OnMapEnd() override { stack_.pop_back(); }
+
+ private:
+  struct Level {
+    bool map = false;
+    std::size_t children = 0;  // events below this level (a map's keys and values)
+    std::string key;           // map: the key whose value comes next
+    std::string path;
+  };
+
+  // Path of the next child of the innermost container.
+  std::string child_path() const {
+    if (stack_.empty()) return "";
+    const Level& l = stack_.back();
+    if (l.map) return l.path.empty() ? l.key : l.path + "." + l.key;
+    return l.path + "[" + std::to_string(l.children) + "]";
+  }
+
+  void child(const YAML::Mark& m, const std::string& scalar) {
+    if (stack_.empty()) return;
+    Level& l = stack_.back();
+    const std::size_t entries = l.map ? l.children / 2 + 1 : l.children + 1;
+    if (entries > kMaxEntries)
+      throw Refused{Issue{file_, l.path,
+                          std::string("a ") + (l.map ? "mapping" : "sequence") + " of at most " +
+                              std::to_string(kMaxEntries) + " entries",
+                          "more" + at(m)}};
+    if (l.map && l.children % 2 == 0) l.key = scalar;  // a key; its value follows
+    ++l.children;
+  }
+
+  void open(const YAML::Mark& m, bool map) {
+    const std::string path = child_path();
+    if (stack_.size() >= kMaxDepth)
+      throw Refused{Issue{file_, path, "nesting at most " + std::to_string(kMaxDepth) + " levels deep",
+                          "deeper" + at(m)}};
+    child(m, "");
+    stack_.push_back(Level{map, 0, "", path});
+  }
+
+  std::string file_;
+  std::vector<Level> stack_;
+};
+
+void check_shape(const std::string& text, const std::string& name) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  ShapeCheck shape(name);
+  try {
+    while (parser.HandleNextDocument(shape)) {
+    }
+  } catch (const ShapeCheck::Refused& r) {
+    throw ConfigError({r.issue});
+  }
+}
+
 std::string refusal(const std::vector<Issue>& issues) {
   std::string m = "configuration refused (" + plural(issues.size(), "problem") + "):";
   for (const auto& i : issues) m += "\n" + i.str();
+  return m;
+}
+
+// A constructor's refusal: one line for one problem, all of them for more.
+std::string refusal(const std::string& where, const std::vector<Issue>& issues) {
+  std::string m = where + ": ";
+  if (issues.size() != 1) m += plural(issues.size(), "problem") + ": ";
+  for (std::size_t i = 0; i < issues.size(); ++i) m += (i ? "; " : "") + issues[i].str();
   return m;
 }
 
@@ -416,12 +532,20 @@ std::string refusal(const std::vector<Issue>& issues) {
 // ---------------------------------------------------------------- Issue, error
 
 std::string Issue::str() const {
+  if (file.empty()) return "expected " + expected + ", got " + found + (key.empty() ? "" : " (" + key + ")");
   return file + ": " + (key.empty() ? "" : key + ": ") + "expected " + expected + ", found " +
          found;
 }
 
 ConfigError::ConfigError(std::vector<Issue> issues)
-    : std::runtime_error(refusal(issues)), issues_(std::move(issues)) {}
+    : std::invalid_argument(refusal(issues)), issues_(std::move(issues)) {}
+
+ConfigError::ConfigError(const std::string& where, std::vector<Issue> issues)
+    : std::invalid_argument(refusal(where, issues)), issues_(std::move(issues)) {}
+
+void refuse(const std::string& where, std::vector<Issue> issues) {
+  if (!issues.empty()) throw ConfigError(where, std::move(issues));
+}
 
 // ---------------------------------------------------------------- Node
 
@@ -622,6 +746,10 @@ void Node::fail(const std::string& key, const std::string& expected,
 
 void Node::ignore(const std::string& key) const { doc_->read.insert(join(path_, key)); }
 
+std::size_t Node::issue_count() const { return doc_->issues.size(); }
+
+const std::string& Node::file() const { return doc_->file; }
+
 // ---------------------------------------------------------------- Document
 
 Document Document::load(const std::string& file) {
@@ -631,6 +759,9 @@ Document Document::load(const std::string& file) {
     throw ConfigError({Issue{file, "", "a readable YAML file",
                              std::string("cannot open: ") + std::strerror(EISDIR)}});
   }
+  // Refused before reading: the size alone is enough to say no.
+  const auto size = std::filesystem::file_size(file, ec);
+  if (!ec && size > kMaxFileBytes) throw ConfigError({too_large(file, std::to_string(size) + " bytes")});
   errno = 0;
   std::ifstream in(file, std::ios::binary);
   if (!in) {
@@ -638,29 +769,32 @@ Document Document::load(const std::string& file) {
     throw ConfigError({Issue{file, "", "a readable YAML file",
                              std::string("cannot open: ") + std::strerror(e ? e : ENOENT)}});
   }
-  std::ostringstream text;
-  text << in.rdbuf();
+  // Bounded read: a pipe or a device has no size to check first.
+  std::string text;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxFileBytes)
+      throw ConfigError({too_large(file, "more than " + std::to_string(kMaxFileBytes) + " bytes")});
+  }
   if (in.bad()) {
     const int e = errno;
     throw ConfigError({Issue{file, "", "a readable YAML file",
                              std::string("cannot read: ") + std::strerror(e ? e : EIO)}});
   }
-  return parse(text.str(), file);
+  return parse(text, file);
 }
 
 Document Document::parse(const std::string& text, const std::string& name) {
+  if (text.size() > kMaxFileBytes) throw ConfigError({too_large(name, std::to_string(text.size()) + " bytes")});
   auto s = std::make_shared<DocState>();
   s->file = name;
   std::vector<YAML::Node> docs;
   try {
+    check_shape(text, name);  // depth and length, before any tree is built
     docs = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
-    std::string where;
-    if (!e.mark.is_null()) {
-      where = " at line " + std::to_string(e.mark.line + 1) + ", column " +
-              std::to_string(e.mark.column + 1);
-    }
-    throw ConfigError({Issue{name, "", "valid YAML", "a syntax error" + where + ": " + e.msg}});
+    throw ConfigError({Issue{name, "", "valid YAML", "a syntax error" + at(e.mark) + ": " + e.msg}});
   }
   if (docs.size() > 1) {
     s->record("", "one YAML document", std::to_string(docs.size()) + " (separated by ---)");
@@ -687,7 +821,9 @@ void Document::ignore_sections(std::initializer_list<std::string> sections) cons
 }
 
 std::vector<Issue> Document::issues() const {
-  std::vector<Issue> out = state_->issues;
+  std::vector<Issue> out;
+  for (const auto& i : state_->issues)
+    if (std::find(out.begin(), out.end(), i) == out.end()) out.push_back(i);
   if (state_->root_ok && !state_->read.count("")) walk(*state_, state_->root, "", out);
   return out;
 }

@@ -5,7 +5,12 @@
 // (file, key path, expected, found) instead of throwing, so a user sees ALL the
 // problems of a file at once. Keys present in the file but never read are
 // reported as unknown by Document::finish(). finish() throws ConfigError when
-// any issue was recorded.
+// any issue was recorded. Parameters are declared once with params.hpp, which
+// reads them through these accessors.
+//
+// Input limits: a file larger than kMaxFileBytes is refused before it is read,
+// and nesting deeper than kMaxDepth or a sequence (or mapping) longer than
+// kMaxEntries is refused before a tree is built, each with one Issue.
 //
 //   auto doc = hil::config::Document::load("scenarios/gcmg_roll90.yaml");
 //   auto plant = doc.root().child("plant");
@@ -31,31 +36,61 @@ class Node;
 
 namespace hil::config {
 
-/// One problem in a configuration file.
+/// A scenario is a few kilobytes; 1 MiB leaves room for long target lists and
+/// refuses a runaway file (a 46 MB list once took 47 s and 5.4 GiB to refuse).
+constexpr std::size_t kMaxFileBytes = 1024 * 1024;
+/// The deepest scenario key is five levels down (gateway.modbus.layout.OBJECT.address).
+constexpr std::size_t kMaxDepth = 32;
+/// Longest sequence or mapping accepted (the controller's targets list is bounded alike).
+constexpr std::size_t kMaxEntries = 100000;
+
+/// One configuration problem: in a file (file set) or in a params struct built in
+/// code (file empty; key is the YAML key the field is read from).
 struct Issue {
-  std::string file;      ///< path of the YAML file
+  std::string file;      ///< path of the YAML file; empty for a struct built in code
   std::string key;       ///< dotted key path, e.g. "controller.gains.kp" or "gateway.drives[2].sign"
   std::string expected;  ///< what was expected, e.g. "number in [0, 10] s"
   std::string found;     ///< what was found, e.g. "-3", "missing", "a sequence", "unknown key"
   /// "FILE: KEY: expected EXPECTED, found FOUND" ("FILE: expected ..." when key
-  /// is empty, for problems of the whole file).
+  /// is empty, for problems of the whole file); without a file (a struct built in
+  /// code) "expected EXPECTED, got FOUND (KEY)".
   std::string str() const;
+  bool operator==(const Issue& o) const {
+    return file == o.file && key == o.key && expected == o.expected && found == o.found;
+  }
 };
 
-/// Thrown by Document::finish() (and Document::load() for unreadable/unparsable files).
-class ConfigError : public std::runtime_error {
+/// A refused configuration: thrown by Document::finish() (and Document::load() for
+/// unreadable, oversized or unparsable files), and by a core's constructor that
+/// refuses its params (config::refuse()).
+class ConfigError : public std::invalid_argument {
  public:
+  /// "configuration refused (N problems):\nISSUE\n...".
   explicit ConfigError(std::vector<Issue> issues);
+  /// "WHERE: ISSUE" for one issue, "WHERE: N problems: ISSUE; ISSUE" for more.
+  ConfigError(const std::string& where, std::vector<Issue> issues);
   const std::vector<Issue>& issues() const { return issues_; }
 
  private:
   std::vector<Issue> issues_;
 };
 
-/// Closed numeric range [min, max]; either side may be infinite.
+/// Throws ConfigError(where, issues) unless `issues` is empty (a constructor's refusal).
+void refuse(const std::string& where, std::vector<Issue> issues);
+
+/// Numeric range, closed [min, max] unless a side is marked open; either side may be
+/// infinite.
 struct Range {
   double min = -std::numeric_limits<double>::infinity();
   double max = std::numeric_limits<double>::infinity();
+  bool min_open = false;  ///< (min, ...: min itself is refused
+  bool max_open = false;  ///< ..., max): max itself is refused
+  /// True if x lies inside (false for NaN).
+  bool contains(double x) const {
+    return (min_open ? x > min : x >= min) && (max_open ? x < max : x <= max);
+  }
+  /// "[0, 10]", "(0, 86400]", ">= 1e-06", "> 0"; "" when unbounded.
+  std::string str() const;
 };
 
 class Document;
@@ -123,6 +158,12 @@ class Node {
   /// Mark every key below this node as read (a section owned by someone else).
   void ignore(const std::string& key) const;
 
+  /// Number of issues recorded on the document so far (a reader tells whether the
+  /// value it just read was accepted).
+  std::size_t issue_count() const;
+  /// The file this node belongs to (as named in its issues).
+  const std::string& file() const;
+
  private:
   friend class Document;
   Node(std::shared_ptr<DocState> doc, std::shared_ptr<YAML::Node> node, std::string path);
@@ -136,9 +177,12 @@ class Node {
 class Document {
  public:
   /// Reads and parses the file. Throws ConfigError if it cannot be read or parsed
-  /// (the issue names the file, line and column).
+  /// (the issue names the file, line and column), if it is larger than
+  /// kMaxFileBytes (checked before reading), or nests deeper than kMaxDepth or holds
+  /// a sequence or mapping longer than kMaxEntries (checked before a tree is built).
   static Document load(const std::string& file);
-  /// Parses YAML text; `name` stands in for the file name in messages (tests).
+  /// Parses YAML text with the same limits; `name` stands in for the file name in
+  /// messages (tests).
   static Document parse(const std::string& text, const std::string& name = "<string>");
 
   Node root() const;
@@ -147,7 +191,8 @@ class Document {
   /// Top-level sections read by other processes: marked read, not reported unknown.
   void ignore_sections(std::initializer_list<std::string> sections) const;
 
-  /// Issues recorded so far plus unknown keys (present but never read).
+  /// Issues recorded so far plus unknown keys (present but never read); an issue
+  /// recorded twice (two loaders reading one shared key) is listed once.
   std::vector<Issue> issues() const;
   /// Throws ConfigError if issues() is not empty.
   void finish() const;
