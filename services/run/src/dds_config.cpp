@@ -7,21 +7,39 @@
 
 namespace hil::dds {
 
+const std::vector<std::string>& transports() {
+  static const std::vector<std::string> t = {"loopback", "shm", "udp_loopback", "network"};
+  return t;
+}
+
+void visit(config::Visitor& v, DdsConfig& c) {
+  v.optional_section("dds", "DDS deployment, read by every process", [&] {
+    v.integer("domain_id", c.domain_id, {0, 232}, "DDS domain; HIL_DOMAIN_ID in the environment overrides it");
+    v.text("partition", c.partition, "one partition per bench keeps two rigs apart");
+    v.choice("transport", c.transport, transports(),
+             "loopback: shared memory + UDPv4 on 127.0.0.1; shm; udp_loopback; network: UDPv4 on `interfaces` "
+             "+ shared memory");
+    v.texts("interfaces", c.interfaces, "transport network: the local interface addresses to use");
+    v.texts("peers", c.peers, "transport network: unicast discovery peers (addresses)");
+  });
+}
+
+std::vector<config::Issue> check(const DdsConfig& c) {
+  auto out = config::check(visit, c);
+  if (c.transport == "network" && c.interfaces.empty())
+    out.push_back({"", "dds.interfaces", "the local interface addresses to use with transport 'network'", "none"});
+  return out;
+}
+
 DdsConfig loadDdsConfig(const hil::config::Node& root) {
   DdsConfig c;
-  const auto n = root.optional_child("dds");
-  c.domain_id = static_cast<int>(n.integer("domain_id", c.domain_id, {0, 232}));
-  c.partition = n.text("partition", c.partition);
-  c.transport = n.choice("transport", c.transport, {"loopback", "shm", "udp_loopback", "network"});
-  c.interfaces = n.texts("interfaces", {});
-  c.peers = n.texts("peers", {});
-  if (c.transport == "network" && c.interfaces.empty())
-    n.fail("interfaces", "the local interface addresses to use with transport 'network'", "none");
+  config::read(root, visit, c);
+  config::record(root, check(c));
   if (const char* env = std::getenv("HIL_DOMAIN_ID")) {
     char* end = nullptr;
     const long v = std::strtol(env, &end, 10);
     if (end != env && *end == '\0' && v >= 0 && v <= 232) c.domain_id = static_cast<int>(v);
-    else n.fail("domain_id", "HIL_DOMAIN_ID in 0..232", std::string("'") + env + "'");
+    else root.fail("dds.domain_id", "HIL_DOMAIN_ID in 0..232", std::string("'") + env + "'");
   }
   return c;
 }

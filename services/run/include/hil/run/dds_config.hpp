@@ -1,12 +1,10 @@
 // DDS deployment settings of one process: domain, partition, network profile.
 #pragma once
 
+#include "hil/config/params.hpp"
+
 #include <string>
 #include <vector>
-
-namespace hil::config {
-class Node;
-}
 
 namespace hil::dds {
 
@@ -23,6 +21,13 @@ struct DdsConfig {
   std::vector<std::string> peers;       ///< network profile: unicast discovery peers (addresses)
 };
 
+/// The network profiles dds.transport accepts.
+const std::vector<std::string>& transports();
+
+/// The `dds` keys, declared once.
+void visit(config::Visitor& v, DdsConfig& c);
+/// Every problem of `c` (declared ranges; transport network needs interfaces).
+std::vector<config::Issue> check(const DdsConfig& c);
 /// Reads the `dds` section (all keys optional). HIL_DOMAIN_ID in the environment,
 /// when set, overrides domain_id (how `hil run` and the tests give a private domain).
 DdsConfig loadDdsConfig(const hil::config::Node& root);
