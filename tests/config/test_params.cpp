@@ -187,7 +187,7 @@ TEST(params, EveryProblemIsRecordedWithFileKeyExpectedFound) {
                               "toy.yaml: toy.per_deg: expected 4 numbers in [-360, 360] deg, found 2",
                               "toy.yaml: toy.limits_deg: expected [min, max] with min < max, found [10, -10]",
                               "toy.yaml: toy.inertia_kgm2: expected 3 (diagonal) or 9 (row-major) numbers, found 4 numbers",
-                              "toy.yaml: toy.slow_gain: expected no slow_gain unless mode is slow, found it given",
+                              "toy.yaml: toy.slow_gain: expected no slow_gain unless mode is slow, found slow_gain given while mode is not slow",
                               "toy.yaml: toy.items[0].t_s: expected number in [0, 1000000000] s, found missing",
                               "toy.yaml: toy.items[1].xy: expected exactly one of xy or polar, found both",
                           }));
@@ -209,7 +209,7 @@ TEST(params, AStructBuiltInCodeIsCheckedAgainstTheSameDeclarations) {
   t.J(1, 1) = std::nan("");
   t.mode = static_cast<Mode>(7);
   t.items = {Item{-1.0, Eigen::Vector2d(0, 20)}};
-  t.extra_k = 9.0;  // the extra section is off: not checked
+  t.extra_k = 9.0;  // checked although the extra section is off
   EXPECT_EQ(strs(hil::config::check(visit, t)),
             (std::vector<std::string>{
                 "expected number in [1e-09, 100000] deg/s, got 0 (toy.rate_deg_s)",
@@ -220,6 +220,7 @@ TEST(params, AStructBuiltInCodeIsCheckedAgainstTheSameDeclarations) {
                 "expected [min, max] with min < max, got [57.2957795131, -57.2957795131] (toy.limits_deg)",
                 "expected 3 (diagonal) or 9 (row-major) numbers in [-1000000000, 1000000000] kg m^2, got [1, 0, 0, "
                 "0, nan, 0, 0, 0, 1] (row-major) (toy.inertia_kgm2)",
+                "expected number in [0, 5], got 9 (toy.extra.k)",
                 "expected number in [0, 1000000000] s, got -1 (toy.items[0].t_s)",
                 "expected number in [-10, 10] m, got 20 (toy.items[0].xy[1])",
             }));
@@ -253,6 +254,7 @@ TEST(params, DescribesEveryKeyForTheTables) {
   EXPECT_EQ(at("toy.slow_gain").condition, "mode: slow");
   EXPECT_EQ(at("toy.items[].t_s").shown_default, "required");
   EXPECT_EQ(at("toy.items[].xy").one_of, "xy | polar");
+  EXPECT_EQ(at("toy.items[].xy").shown_default, "required (one of)");
   EXPECT_EQ(at("toy.inertia_kgm2").value_yaml, "[1, 1, 1]");
   EXPECT_EQ(at("toy.limits_deg").value_yaml, "[-180, 180]");
   const std::string md = hil::config::markdown_table(rows, "toy");

@@ -748,6 +748,17 @@ void Node::ignore(const std::string& key) const { doc_->read.insert(join(path_, 
 
 std::size_t Node::issue_count() const { return doc_->issues.size(); }
 
+bool Node::reported(const std::string& key) const {
+  // a is b, or a path below b ("b.x", "b[0]").
+  const auto within = [](const std::string& a, const std::string& b) {
+    if (b.empty()) return true;
+    return a.compare(0, b.size(), b) == 0 && (a.size() == b.size() || a[b.size()] == '.' || a[b.size()] == '[');
+  };
+  for (const auto& i : doc_->issues)
+    if (!i.key.empty() && (within(i.key, key) || within(key, i.key))) return true;
+  return false;
+}
+
 const std::string& Node::file() const { return doc_->file; }
 
 // ---------------------------------------------------------------- Document

@@ -32,6 +32,9 @@ Range scaled(Range r, double s) {
   return o;
 }
 
+// "-" marks a dimensionless key in the tables; messages leave it out.
+const char* said(const Unit& u) { return std::string(u.name) == "-" ? "" : u.name; }
+
 std::string vec_text(const Eigen::VectorXd& v, double scale) {
   std::string s = "[";
   for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt(v[i] / scale);
@@ -45,7 +48,7 @@ std::string size_text(Size n, const std::string& noun) {
 
 // Messages give the size as a number ("4 numbers"), the tables by its name ("N numbers").
 std::string vector_expected(Size n, Range r, const Unit& u) {
-  return range_desc(size_desc(n.min, n.max, "number"), r, u.name);
+  return range_desc(size_desc(n.min, n.max, "number"), r, said(u));
 }
 
 std::string unit_expected(Eigen::Index size, double tol) {
@@ -69,7 +72,7 @@ class Reader final : public Visitor {
     if (skip(key)) return;
     const Node& n = cur();
     const std::size_t before = n.issue_count();
-    const double y = required(o) ? n.number(key, r, u.name) : n.number(key, x / u.scale, r, u.name);
+    const double y = required(o) ? n.number(key, r, said(u)) : n.number(key, x / u.scale, r, said(u));
     if (n.has(key) && n.issue_count() == before) x = y * u.scale;
   }
 
@@ -78,7 +81,7 @@ class Reader final : public Visitor {
     const Node& n = cur();
     if (!n.has(key)) return;
     const std::size_t before = n.issue_count();
-    const double y = n.number(key, r, u.name);
+    const double y = n.number(key, r, said(u));
     if (n.issue_count() == before) x = y * u.scale;
   }
 
@@ -166,7 +169,7 @@ class Reader final : public Visitor {
     const Node& n = cur();
     const std::size_t before = n.issue_count();
     const std::vector<double> j =
-        n.numbers(key, {J(0, 0) / u.scale, J(1, 1) / u.scale, J(2, 2) / u.scale}, 3, 9, r, u.name);
+        n.numbers(key, {J(0, 0) / u.scale, J(1, 1) / u.scale, J(2, 2) / u.scale}, 3, 9, r, said(u));
     if (!n.has(key) || n.issue_count() != before) return;
     if (j.size() == 3) {
       J = Eigen::Vector3d(j[0], j[1], j[2]).asDiagonal();
@@ -220,7 +223,7 @@ class Reader final : public Visitor {
       return;
     }
     // Given while it does not apply: refused by name rather than as an unknown key.
-    refusing_.push_back(std::string(key) + " is " + value);
+    refusing_.push_back({std::string(key) + " is " + value, std::string(key) + " is not " + value});
     body();
     refusing_.pop_back();
   }
@@ -261,7 +264,8 @@ class Reader final : public Visitor {
     if (in_one_of_ > 0 && !n.has(key)) return true;
     if (refusing_.empty()) return false;
     if (n.has(key)) {
-      n.fail(key, std::string("no ") + key + " unless " + refusing_.back(), "it given");
+      n.fail(key, std::string("no ") + key + " unless " + refusing_.back().first,
+             std::string(key) + " given while " + refusing_.back().second);
       n.ignore(key);
     }
     return true;
@@ -275,7 +279,7 @@ class Reader final : public Visitor {
     std::vector<double> d(static_cast<std::size_t>(def.size()));
     for (Eigen::Index i = 0; i < def.size(); ++i) d[static_cast<std::size_t>(i)] = def[i] / u.scale;
     const std::vector<double> v =
-        required(o) ? n.numbers(key, sz.min, sz.max, r, u.name) : n.numbers(key, d, sz.min, sz.max, r, u.name);
+        required(o) ? n.numbers(key, sz.min, sz.max, r, said(u)) : n.numbers(key, d, sz.min, sz.max, r, said(u));
     if (!n.has(key) || n.issue_count() != before) return false;
     y.resize(static_cast<Eigen::Index>(v.size()));
     for (std::size_t i = 0; i < v.size(); ++i) y[static_cast<Eigen::Index>(i)] = v[i] * u.scale;
@@ -283,7 +287,7 @@ class Reader final : public Visitor {
   }
 
   std::vector<Node> nodes_;
-  std::vector<std::string> refusing_;
+  std::vector<std::pair<std::string, std::string>> refusing_;  // "KEY is VALUE", "KEY is not VALUE"
   std::vector<std::string>* collecting_ = nullptr;
   int in_one_of_ = 0;
 };
@@ -347,7 +351,7 @@ class Checker final : public Visitor {
     for (Eigen::Index i = 0; i < 9; ++i) {
       const double v = J(i / 3, i % 3);
       if (!std::isfinite(v) || !rs.contains(v)) {
-        fail(key, range_desc("3 (diagonal) or 9 (row-major) numbers", r, u.name),
+        fail(key, range_desc("3 (diagonal) or 9 (row-major) numbers", r, said(u)),
              vec_text(Eigen::Map<const Eigen::Matrix<double, 9, 1>>(J.transpose().eval().data()), u.scale) +
                  " (row-major)");
         return;
@@ -355,17 +359,22 @@ class Checker final : public Visitor {
     }
   }
 
-  void do_section(const char* key, const char*, bool, bool* present, const std::function<void()>& body) override {
-    if (present && !*present) return;  // a switched-off feature is not checked
+  void do_section(const char* key, const char*, bool required, bool*, const std::function<void()>& body) override {
+    // A switched-off section (plant.sensors absent) is checked too: its values are
+    // what it would run with.
     path_.push_back(join(path_.back(), key));
+    optional_ += required ? 0 : 1;
     body();
+    optional_ -= required ? 0 : 1;
     path_.pop_back();
   }
 
   void do_list(const char* key, const char*, Size sz, std::size_t& count, const std::function<void(std::size_t)>&,
                const std::function<void(std::size_t)>& element) override {
     const std::string p = join(path_.back(), key);
-    if (!(sz.min == 0 && count == 0) && (count < sz.min || count > sz.max))
+    // No entries inside an optional section: the section is absent (no expect: no figures).
+    const bool absent = count == 0 && (sz.min == 0 || optional_ > 0);
+    if (!absent && (count < sz.min || count > sz.max))
       fail(key, size_desc(sz.min, sz.max, "mapping"), plural(count, "mapping"));
     for (std::size_t i = 0; i < count; ++i) {
       path_.push_back(p + "[" + std::to_string(i) + "]");
@@ -389,10 +398,11 @@ class Checker final : public Visitor {
   void number(const std::string& key, double x, Range r, const Unit& u, Eigen::Index element = -1) {
     if (std::isfinite(x) && scaled(r, u.scale).contains(x)) return;
     const std::string k = element < 0 ? key : key + "[" + std::to_string(element) + "]";
-    fail(k, (std::isfinite(x) ? "" : "finite ") + range_desc("number", r, u.name), fmt(x / u.scale));
+    fail(k, (std::isfinite(x) ? "" : "finite ") + range_desc("number", r, said(u)), fmt(x / u.scale));
   }
 
   std::vector<std::string> path_;
+  int optional_ = 0;  // depth of optional sections around the current declaration
 };
 
 // ================================================================= Describer
@@ -423,7 +433,12 @@ class Describer final : public Visitor {
   }
 
   void do_integer(const char* key, std::int64_t& x, Range r, const char* meaning, const Opt& o) override {
-    Row& w = add(key, Row::Kind::kInteger, meaning, Unit(), r.str().empty() ? "any" : r.str(), o);
+    // Integer bounds in full ("9007199254740992", not "9.00719925474e+15").
+    const auto whole = [](double b) { return std::to_string(static_cast<long long>(b)); };
+    std::string range = "any";
+    if (std::isfinite(r.min) && std::isfinite(r.max)) range = "[" + whole(r.min) + ", " + whole(r.max) + "]";
+    else if (!r.str().empty()) range = r.str();
+    Row& w = add(key, Row::Kind::kInteger, meaning, Unit(), range, o);
     w.value_yaml = std::to_string(x);
     w.raw = {static_cast<double>(x)};
     w.bounds = r;
@@ -539,7 +554,7 @@ class Describer final : public Visitor {
   }
 
   void do_when(bool, const char* key, const char* value, const std::function<void()>& body) override {
-    conditions_.push_back(std::string(key) + ": " + value);
+    conditions_.push_back({join(path_.back(), key), value});
     body();
     conditions_.pop_back();
   }
@@ -554,7 +569,10 @@ class Describer final : public Visitor {
       const std::string& p = rows[i].path;
       keys += (keys.empty() ? "" : " | ") + p.substr(p.rfind('.') + 1);
     }
-    for (std::size_t i = first; i < rows.size(); ++i) rows[i].one_of = keys;
+    for (std::size_t i = first; i < rows.size(); ++i) {
+      rows[i].one_of = keys;
+      rows[i].shown_default = "required (one of)";
+    }
   }
 
  private:
@@ -569,13 +587,18 @@ class Describer final : public Visitor {
     w.required = o.required && one_of_ == 0;
     if (o.shown) w.shown_default = o.shown;
     else if (w.required) w.shown_default = "required";
-    if (!conditions_.empty()) w.condition = conditions_.back();
+    if (!conditions_.empty()) {
+      const auto& [k, value] = conditions_.back();
+      w.condition = k.substr(k.rfind('.') + 1) + ": " + value;
+      w.condition_key = k;
+      w.condition_value = value;
+    }
     rows.push_back(w);
     return rows.back();
   }
 
   std::vector<std::string> path_;
-  std::vector<std::string> conditions_;
+  std::vector<std::pair<std::string, std::string>> conditions_;  // full key, value
   int one_of_ = 0;
 };
 
@@ -623,7 +646,12 @@ void Visitor::choice(const char* key, std::string& x, const std::vector<std::str
 }
 
 void record(const Node& node, const std::vector<Issue>& issues) {
-  for (const auto& i : issues) node.fail(i.key, i.expected, i.found);
+  // A value the reader refused kept its default; checking that default would only
+  // restate the reader's issue in other words, so the reader's stands alone.
+  std::vector<Issue> fresh;
+  for (const auto& i : issues)
+    if (!node.reported(i.key)) fresh.push_back(i);
+  for (const auto& i : fresh) node.fail(i.key, i.expected, i.found);
 }
 
 std::string markdown_table(const std::vector<Row>& rows, const std::string& section) {

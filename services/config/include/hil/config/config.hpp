@@ -161,6 +161,9 @@ class Node {
   /// Number of issues recorded on the document so far (a reader tells whether the
   /// value it just read was accepted).
   std::size_t issue_count() const;
+  /// True if an issue was recorded at `key` (dotted from the root), below it or above
+  /// it: a later check of the same value would only repeat it in other words.
+  bool reported(const std::string& key) const;
   /// The file this node belongs to (as named in its issues).
   const std::string& file() const;
 

@@ -139,6 +139,8 @@ struct Row {
   std::string shown_default;  ///< the default as the tables print it ("required", "0", "[0, 0, 0]")
   bool required = false;
   std::string condition;      ///< "torque_law: constant" for keys that apply only then
+  std::string condition_key;  ///< the full key of the condition ("controller.torque_law")
+  std::string condition_value;  ///< its value ("constant")
   std::string one_of;         ///< set for alternatives: "euler321_deg | q"
   // For generated tests: the current value as YAML (in the key's unit), the same
   // value inside (raw, exact), and bounds to leave.
@@ -305,8 +307,10 @@ std::vector<Issue> check(void (*visit)(Visitor&, P&), const P& p, const std::str
 template <class P>
 std::vector<Row> describe(void (*visit)(Visitor&, P&), const P& p, const std::string& prefix = "");
 
-/// Records `issues` (from a check function) on the document of `node`, with its file.
-void record(const Node& node, const std::vector<Issue>& issues);
+/// Records `issues` (from a check function, keys from the root) on the document of the
+/// root node `root`, with its file; an issue at a key the reader already refused (at,
+/// above or below it) is left out.
+void record(const Node& root, const std::vector<Issue>& issues);
 
 /// The markdown table of `rows` whose path lies under `section` (keys shown relative
 /// to it): key, default, range or choices, unit, meaning.
