@@ -14,7 +14,7 @@ add_library(hil_gateway
 )
 add_library(hil::gateway ALIAS hil_gateway)
 target_include_directories(hil_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_gateway PUBLIC hil::core hil::config Eigen3::Eigen PRIVATE PkgConfig::MODBUS)
+target_link_libraries(hil_gateway PUBLIC hil::core hil::config hil::run Eigen3::Eigen PRIVATE PkgConfig::MODBUS)
 hil_warnings(hil_gateway)
 
 if(HIL_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)

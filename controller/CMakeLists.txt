@@ -10,5 +10,5 @@ add_library(hil_controller
 )
 add_library(hil::controller ALIAS hil_controller)
 target_include_directories(hil_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_controller PUBLIC hil::core)
+target_link_libraries(hil_controller PUBLIC hil::core hil::run)
 hil_warnings(hil_controller)

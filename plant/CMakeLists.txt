@@ -7,5 +7,5 @@ add_library(hil_plant
 )
 add_library(hil::plant ALIAS hil_plant)
 target_include_directories(hil_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_plant PUBLIC hil::core)
+target_link_libraries(hil_plant PUBLIC hil::core hil::run)
 hil_warnings(hil_plant)

@@ -11,9 +11,8 @@ int main(int argc, char** argv) {
     const auto doc = hil::app::load(args.config);
     const auto run = hil::app::run_config(doc, args);
     const auto dds = hil::dds::loadDdsConfig(doc.root());
-    auto params = hil::gateway::loadGatewayParams(doc.root());
-    // --clock decides whether the modbus backend steps the drives (lockstep) or not.
-    params.modbus.lockstep_sync = run.clock == hil::ClockMode::kLockstep;
+    // run carries --clock: it decides whether the modbus backend steps the drives (lockstep).
+    const auto params = hil::gateway::loadGatewayParams(doc.root(), run);
     // The plant and controller check the cluster section; the gateway reads only its size.
     doc.ignore_sections({"cluster", "spacecraft", "plant", "controller", "expect"});
     hil::app::finish(doc);

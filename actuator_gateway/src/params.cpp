@@ -160,8 +160,9 @@ std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
   };
   const bool modbus = p.backend == "modbus";
 
-  if (p.count < 1 || p.count > kMaxCmgs)
-    bad("cluster.count", "count in [1, " + std::to_string(kMaxCmgs) + "]", std::to_string(p.count));
+  if (p.count < kMinCmgs || p.count > kMaxCmgs)
+    bad("cluster.count", "count in [" + std::to_string(kMinCmgs) + ", " + std::to_string(kMaxCmgs) + "]",
+        std::to_string(p.count));
   if (p.gimbal_angle_init.size() != 0 && p.gimbal_angle_init.size() != p.count)
     bad("initial.gimbal_deg", std::to_string(p.count) + " gimbal angles (cluster.count)",
         std::to_string(p.gimbal_angle_init.size()));
@@ -182,7 +183,7 @@ std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
   std::set<int> cmgs;
   // Without a per-drive list every drive is `gimbal`: check it once.
   const int checked_drives = per_drive ? p.count : 1;
-  for (int i = 0; p.count >= 1 && p.count <= kMaxCmgs && i < checked_drives; ++i) {
+  for (int i = 0; p.count >= kMinCmgs && p.count <= kMaxCmgs && i < checked_drives; ++i) {
     if (per_drive && static_cast<int>(p.gimbal_drives.size()) != p.count) break;
     const GimbalDriveParams g = p.drive(i);
     const std::string key = per_drive ? "gateway.gimbal_drives[" + std::to_string(i) + "]" : "gateway.gimbal";
@@ -300,11 +301,11 @@ std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
   return out;
 }
 
-GatewayParams loadGatewayParams(const Node& root) {
+GatewayParams loadGatewayParams(const Node& root, const RunConfig& run) {
   GatewayParams p;
 
   const auto cluster = root.child("cluster");
-  p.count = static_cast<int>(cluster.integer("count", Range{1, static_cast<double>(kMaxCmgs)}));
+  p.count = static_cast<int>(cluster.integer("count", Range{kMinCmgs, static_cast<double>(kMaxCmgs)}));
   p.wheel_speed_nominal = cluster.number("wheel_speed_rad_s", Range{0.0, kInf}, "rad/s");
 
   const auto initial = root.optional_child("initial");
@@ -324,8 +325,7 @@ GatewayParams loadGatewayParams(const Node& root) {
   p.stepper_angle_init = initial.number("stepper_deg", 0.0, Range{-kInf, kInf}, "deg") * kDeg;
 
   // Lockstep steps the emulated drives through their cycle registers.
-  const auto run = root.optional_child("run");
-  p.modbus.lockstep_sync = run.choice("clock", "lockstep", {"lockstep", "realtime"}) == "lockstep";
+  p.modbus.lockstep_sync = run.clock == ClockMode::kLockstep;
 
   const auto gw = root.child("gateway");
   p.backend = gw.choice("backend", "sim", {"sim", "modbus"});
@@ -425,7 +425,7 @@ GatewayParams loadGatewayParams(const Node& root) {
                  num(p.stepper_angle_init / kDeg));
   // The rest (per-drive mapping, register sizes, modbus needs) is checkGatewayParams',
   // reported here with the same keys so a file is refused before anything starts.
-  if (p.count >= 1 && p.count <= kMaxCmgs && (p.gimbal_drives.empty() || p.gimbal_drives.size() == n))
+  if (p.count >= kMinCmgs && p.count <= kMaxCmgs && (p.gimbal_drives.empty() || p.gimbal_drives.size() == n))
     for (const auto& pr : checkGatewayParams(p)) {
       const bool loader_has_it = pr.key.rfind("initial.", 0) == 0 || pr.key.rfind("cluster.", 0) == 0 ||
                                  pr.key == "gateway.stepper.angle_limits_deg";

@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
     const auto doc = hil::app::load(args.config);
     const auto run = hil::app::run_config(doc, args);
     const auto dds = hil::dds::loadDdsConfig(doc.root());
-    const auto params = hil::controller::loadControllerParams(doc.root());
+    const auto params = hil::controller::loadControllerParams(doc.root(), run);
     doc.ignore_sections({"spacecraft", "initial", "plant", "gateway", "expect"});
     hil::app::finish(doc);
 

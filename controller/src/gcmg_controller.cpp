@@ -19,60 +19,13 @@ namespace {
 using core::num;
 using core::vec;
 
-[[noreturn]] void refuse(const std::string& what) {
-  throw std::invalid_argument("GcmgController: " + what);
-}
-
 const ControllerParams& checked(const ControllerParams& p) {
-  core::validate(p.cluster, "GcmgController");
-  const int n = p.cluster.count;
+  auto issues = check(p);
   if (p.steering == Steering::kVscmgWeighted)
-    refuse("steering vscmg_weighted needs a VSCMG cluster: use make_controller() / VscmgController");
-  if (!(p.kp >= 0.0) || !std::isfinite(p.kp)) refuse("kp must be >= 0 N m, got " + num(p.kp));
-  if (!(p.kw >= 0.0) || !std::isfinite(p.kw)) refuse("kw must be >= 0 N m s/rad, got " + num(p.kw));
-  if (!(p.kappa >= 0.0) || !std::isfinite(p.kappa)) refuse("kappa must be >= 0 1/s, got " + num(p.kappa));
-  if (p.gamma.size() != n + 1)
-    refuse("gamma needs " + std::to_string(n + 1) + " diagonal entries (N gimbals + stepper), got " +
-           std::to_string(p.gamma.size()));
-  if (!p.gamma.allFinite() || (p.gamma.array() < 0.0).any())
-    refuse("gamma entries must be finite and >= 0, got " + vec(p.gamma));
-  if (p.gimbal_target.size() != n)
-    refuse("gimbal_target needs " + std::to_string(n) + " entries, got " +
-           std::to_string(p.gimbal_target.size()));
-  if (!p.gimbal_target.allFinite()) refuse("gimbal_target must be finite, got " + vec(p.gimbal_target));
-  if (!std::isfinite(p.stepper_target)) refuse("stepper_target must be finite, got " + num(p.stepper_target));
-  const auto& a = p.avoidance;
-  if (!(a.lambda0 >= 0.0) || !std::isfinite(a.lambda0))
-    refuse("avoidance.lambda0 must be >= 0 (N m s)^2, got " + num(a.lambda0));
-  if (!(a.mu >= 0.0) || !std::isfinite(a.mu)) refuse("avoidance.mu must be >= 0, got " + num(a.mu));
-  if (!(a.k_sigma >= 0.0) || !std::isfinite(a.k_sigma))
-    refuse("avoidance.k_sigma must be >= 0, got " + num(a.k_sigma));
-  if (a.rule == Avoidance::kSigma && (!(a.h_ref > 0.0) || !std::isfinite(a.h_ref) || a.n_ref < 1))
-    refuse("avoidance eq87 needs h_ref > 0 N m s and n_ref >= 1, got " + num(a.h_ref) + ", " +
-           std::to_string(a.n_ref));
-  if (!(p.gimbal_rate_max > 0.0) || !std::isfinite(p.gimbal_rate_max))
-    refuse("gimbal_rate_max must be > 0 rad/s, got " + num(p.gimbal_rate_max));
-  if (!(p.stepper_rate_max >= 0.0) || !std::isfinite(p.stepper_rate_max))
-    refuse("stepper_rate_max must be >= 0 rad/s, got " + num(p.stepper_rate_max));
-  if (!(p.stepper_angle_min < p.stepper_angle_max) || !std::isfinite(p.stepper_angle_min) ||
-      !std::isfinite(p.stepper_angle_max))
-    refuse("stepper angle limits must be finite with min < max, got [" + num(p.stepper_angle_min) +
-           ", " + num(p.stepper_angle_max) + "] rad");
-  if (!(p.dt_s > 0.0) || !std::isfinite(p.dt_s)) refuse("dt_s must be > 0 s, got " + num(p.dt_s));
-  if (!(p.k_delta > 0.0) || !std::isfinite(p.k_delta)) refuse("k_delta must be > 0 1/s, got " + num(p.k_delta));
-  if (!p.constant_torque_B.allFinite()) refuse("constant_torque_B must be finite, got " + vec(p.constant_torque_B));
-  if (p.gimbal_command == GimbalCommand::kTorque && p.gimbal_loop != GimbalLoop::kAcceleration)
-    refuse("gimbal_command torque needs gimbal_loop acceleration (the torques are P2 eq. 57's)");
-  if (p.has_reference && p.reference_steering == Steering::kVscmgWeighted)
-    refuse("reference_steering vscmg_weighted is not a gimbal-only law");
-  if (p.torque_law == TorqueLaw::kLyapunov || p.gimbal_loop == GimbalLoop::kAcceleration) {
-    const std::string jp = core::inertia_problem(p.spacecraft_inertia_B);
-    if (!jp.empty()) refuse("spacecraft_inertia_B " + jp);
-  }
-  for (std::size_t i = 0; i < p.targets.size(); ++i)
-    if (!TargetSchedule::usable(p.targets[i]))
-      refuse("targets[" + std::to_string(i) + "] needs a finite time and a non-zero quaternion, got t " +
-             num(p.targets[i].t_from_s) + " s, q " + vec(p.targets[i].q_des));
+    issues.push_back({"", "controller.steering",
+                      "a gimbal-only law for GcmgController (make_controller picks VscmgController for vscmg_weighted)",
+                      "vscmg_weighted"});
+  config::refuse("GcmgController", issues);
   return p;
 }
 

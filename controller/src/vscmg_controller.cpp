@@ -17,45 +17,12 @@ namespace {
 using core::num;
 using core::vec;
 
-[[noreturn]] void refuse(const std::string& what) {
-  throw std::invalid_argument("VscmgController: " + what);
-}
-
 const ControllerParams& checked(const ControllerParams& p) {
-  core::validate(p.cluster, "VscmgController");
-  const int n = p.cluster.count;
-  const auto& v = p.vscmg;
+  auto issues = check(p);
   if (p.steering != Steering::kVscmgWeighted)
-    refuse(std::string("steering must be vscmg_weighted, got ") + steering_name(p.steering));
-  // P1's VSCMG law is a rate law on P1 eq. 17: the P2 options would be silently ignored.
-  if (p.torque_law != TorqueLaw::kPd || p.gimbal_loop != GimbalLoop::kRate ||
-      p.gimbal_command != GimbalCommand::kRate || p.has_reference)
-    refuse(std::string("vscmg_weighted supports torque_law pd, gimbal_loop rate, gimbal_command rate and no "
-                       "reference_steering, got ") +
-           torque_law_name(p.torque_law) + ", " + gimbal_loop_name(p.gimbal_loop) + ", " +
-           (p.gimbal_command == GimbalCommand::kTorque ? "torque" : "rate") +
-           (p.has_reference ? ", a reference" : ""));
-  if (!(p.kp >= 0.0) || !std::isfinite(p.kp)) refuse("kp must be >= 0 N m, got " + num(p.kp));
-  if (!(p.kw >= 0.0) || !std::isfinite(p.kw)) refuse("kw must be >= 0 N m s/rad, got " + num(p.kw));
-  if (!(v.zeta >= 0.0) || !std::isfinite(v.zeta)) refuse("vscmg.zeta must be >= 0, got " + num(v.zeta));
-  if (!(v.w_rw0 > 0.0) || !std::isfinite(v.w_rw0)) refuse("vscmg.w_rw0 must be > 0, got " + num(v.w_rw0));
-  if (!(v.w_cmg > 0.0) || !std::isfinite(v.w_cmg)) refuse("vscmg.w_cmg must be > 0, got " + num(v.w_cmg));
-  if (!(v.rho >= 0.0) || !std::isfinite(v.rho)) refuse("vscmg.rho must be >= 0 1/s, got " + num(v.rho));
-  if (!(v.g_rw >= 0.0 && v.g_rw <= 1.0)) refuse("vscmg.g_rw must be in [0, 1], got " + num(v.g_rw));
-  if (!(v.g_cmg >= 0.0 && v.g_cmg <= 1.0)) refuse("vscmg.g_cmg must be in [0, 1], got " + num(v.g_cmg));
-  if (v.omega_des.size() != 0 && v.omega_des.size() != n)
-    refuse("vscmg.omega_des needs " + std::to_string(n) + " entries, got " + std::to_string(v.omega_des.size()));
-  if (!v.omega_des.allFinite()) refuse("vscmg.omega_des must be finite, got " + vec(v.omega_des));
-  if (p.gimbal_target.size() != n)
-    refuse("gimbal_target needs " + std::to_string(n) + " entries, got " + std::to_string(p.gimbal_target.size()));
-  if (!p.gimbal_target.allFinite()) refuse("gimbal_target must be finite, got " + vec(p.gimbal_target));
-  if (!(p.gimbal_rate_max > 0.0) || !std::isfinite(p.gimbal_rate_max))
-    refuse("gimbal_rate_max must be > 0 rad/s, got " + num(p.gimbal_rate_max));
-  if (!(p.dt_s > 0.0) || !std::isfinite(p.dt_s)) refuse("dt_s must be > 0 s, got " + num(p.dt_s));
-  for (std::size_t i = 0; i < p.targets.size(); ++i)
-    if (!TargetSchedule::usable(p.targets[i]))
-      refuse("targets[" + std::to_string(i) + "] needs a finite time and a non-zero quaternion, got t " +
-             num(p.targets[i].t_from_s) + " s, q " + vec(p.targets[i].q_des));
+    issues.push_back({"", "controller.steering", "vscmg_weighted for VscmgController (make_controller picks the law)",
+                      steering_name(p.steering)});
+  config::refuse("VscmgController", issues);
   return p;
 }
 

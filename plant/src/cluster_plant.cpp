@@ -17,14 +17,7 @@ using core::num;
 using core::vec;
 
 const PlantParams& checked(const PlantParams& p) {
-  validate(p, "ClusterPlant");
-  if (!p.cluster.has_stepper() && p.stepper_angle0 != 0.0)
-    throw std::invalid_argument(std::string("ClusterPlant: stepper_angle0 must be 0 for cluster.type ") +
-                                core::to_string(p.cluster.type) + " (no stepper), got " +
-                                num(p.stepper_angle0 / att::kDeg) + " deg");
-  if (p.vscmg_wheel_model == WheelModel::kPaperReplication && p.cluster.type != core::ClusterType::kVscmg)
-    throw std::invalid_argument(std::string("ClusterPlant: vscmg_wheel_model paper_replication needs cluster.type vscmg, got ") +
-                                core::to_string(p.cluster.type));
+  config::refuse("ClusterPlant", check(p));
   return p;
 }
 

@@ -17,14 +17,14 @@ namespace {
 using core::num;
 using core::vec;
 
-// Validates everything before any member is built, so every refusal names a field.
+// Validates everything before any member is built, so every refusal names a key.
 const PlantParams& checked(const PlantParams& p) {
-  validate(p, "GcmgPlant");
+  auto issues = check(p);
   if (p.cluster.type != core::ClusterType::kGcmg)
-    throw std::invalid_argument(std::string("GcmgPlant: cluster.type must be gcmg, got ") +
-                                core::to_string(p.cluster.type) + " (make_plant picks the model)");
+    issues.push_back({"", "cluster.type", "gcmg for GcmgPlant (make_plant picks the model)", core::to_string(p.cluster.type)});
   if (p.fidelity != Fidelity::kReduced)
-    throw std::invalid_argument("GcmgPlant: plant.fidelity must be reduced, got full_order (make_plant picks the model)");
+    issues.push_back({"", "plant.fidelity", "reduced for GcmgPlant (make_plant picks the model)", kFidelities.name(p.fidelity)});
+  config::refuse("GcmgPlant", issues);
   return p;
 }
 

@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -19,116 +20,94 @@ namespace hil::plant {
 namespace {
 
 using core::num;
-using core::vec;
 
 }  // namespace
 
-void validate(const PlantParams& p, const char* where) {
-  const auto refuse = [where](const std::string& what) {
-    throw std::invalid_argument(std::string(where) + ": " + what);
-  };
-  core::validate(p.cluster, where);
-  const std::string jp = core::inertia_problem(p.inertia_B);
-  if (!jp.empty()) refuse("inertia_B " + jp);
-  const int n = p.cluster.count;
-  if (p.gimbal_angle0.size() != n)
-    refuse("gimbal_angle0 needs " + std::to_string(n) + " entries (cluster.count), got " +
-           std::to_string(p.gimbal_angle0.size()));
-  if (!p.gimbal_angle0.allFinite()) refuse("gimbal_angle0 must be finite, got " + vec(p.gimbal_angle0));
-  if (p.gimbal_rate0.size() != 0 && p.gimbal_rate0.size() != n)
-    refuse("gimbal_rate0 needs " + std::to_string(n) + " entries (cluster.count) or none, got " +
-           std::to_string(p.gimbal_rate0.size()));
-  if (!p.gimbal_rate0.allFinite()) refuse("gimbal_rate0 must be finite, got " + vec(p.gimbal_rate0));
-  if (!std::isfinite(p.stepper_angle0)) refuse("stepper_angle0 must be finite, got " + num(p.stepper_angle0));
-  if (!p.q0_BN.allFinite() || std::abs(p.q0_BN.norm() - 1.0) > 1e-6)
-    refuse("q0_BN must be a unit quaternion, got " + vec(p.q0_BN) + " (norm " + num(p.q0_BN.norm()) + ")");
-  if (!p.omega0_B.allFinite()) refuse("omega0_B must be finite, got " + vec(p.omega0_B));
-  if (!(p.dt_s > 0.0) || !std::isfinite(p.dt_s)) refuse("dt_s must be > 0 s, got " + num(p.dt_s));
-  if (p.substeps < 1 || p.substeps > 100000)
-    refuse("substeps must be in [1, 100000], got " + std::to_string(p.substeps));
-  if (!std::isfinite(p.duration_s)) refuse("duration_s must be finite, got " + num(p.duration_s));
-  if (!p.disturbance_torque_N.allFinite())
-    refuse("disturbance_torque_N must be finite, got " + vec(p.disturbance_torque_N));
-  if (p.gimbal_input == GimbalInput::kTorque &&
-      (p.fidelity != Fidelity::kFullOrder || p.cluster.type == core::ClusterType::kVscmg ||
-       !(p.cluster.gimbal_inertia > 0.0)))
-    refuse("gimbal_input torque needs fidelity full_order, constant-speed wheels and gimbal_inertia > 0, got " +
-           std::string(p.fidelity == Fidelity::kFullOrder ? "full_order" : "reduced") + ", " +
-           core::to_string(p.cluster.type) + ", I_g " + num(p.cluster.gimbal_inertia) + " kg m^2");
-  const SensorParams& s = p.sensors;
-  if (!(s.attitude_noise_rad >= 0.0) || !std::isfinite(s.attitude_noise_rad))
-    refuse("sensors.attitude_noise_rad must be >= 0 rad, got " + num(s.attitude_noise_rad));
-  if (!(s.gyro_noise_rad_s >= 0.0) || !std::isfinite(s.gyro_noise_rad_s))
-    refuse("sensors.gyro_noise_rad_s must be >= 0 rad/s, got " + num(s.gyro_noise_rad_s));
-  if (!s.gyro_bias_rad_s.allFinite())
-    refuse("sensors.gyro_bias_rad_s must be finite, got " + vec(s.gyro_bias_rad_s));
+void visit(config::Visitor& v, PlantParams& p) {
+  using config::Opt;
+  using config::Size;
+  using config::units::deg;
+  using config::units::deg_s;
+  const auto n = static_cast<std::size_t>(std::max(p.cluster.count, 0));
+  v.section("spacecraft", "the spacecraft body and its motion at t = 0, read by the plant (the controller reads inertia_kgm2 where its law needs it)", [&] {
+    core::visit_spacecraft_inertia(v, p.inertia_B);
+    v.vector("q0", p.q0_BN, Size::exactly(4), {-1.0, 1.0}, "-", "attitude q_BN at t = 0, scalar first (P1 q_ini)",
+             Opt::unit_vector(1e-6));
+    v.vector("omega0_deg_s", p.omega0_B, Size::exactly(3), {-1e4, 1e4}, deg_s, "body rate at t = 0, body frame");
+    v.vector("disturbance_torque_Nm", p.disturbance_torque_N, Size::exactly(3), {-1e3, 1e3}, "N m",
+             "constant external torque, INERTIAL frame N");
+  });
+  v.section("initial", "the actuators at t = 0, read by the plant and the gateway", [&] {
+    v.vector("gimbal_deg", p.gimbal_angle0, Size::named(n, "N"), {-1e4, 1e4}, deg,
+             "gimbal angles delta at t = 0 (P1 Table 1)", Opt::req());
+    v.vector("gimbal_rate_deg_s", p.gimbal_rate0, Size::named(n, "N").or_empty(), {-1e5, 1e5}, deg_s,
+             "gimbal rates at t = 0; the sim drives start moving at them (P2 Table 2)", Opt::shown_as("at rest"));
+    v.number("stepper_deg", p.stepper_angle0, {-1e4, 1e4}, deg, "stepper angle theta_z at t = 0 (gcmg only)");
+  });
+  v.optional_section("plant", "the plant model, read by the plant", [&] {
+    v.choice("integrator", p.integrator, kIntegrators,
+             "rk4: classic RK4, q renormalised; euler_exp: P1's explicit Euler with P1 eq. 86 on q");
+    v.integer("substeps", p.substeps, {1, 100000}, "integration substeps per plant step");
+    v.choice("fidelity", p.fidelity, kFidelities,
+             "reduced: the wheels' momentum only (P1 eq. 30-35); full_order: with the CMGs' inertias I_s, I_t, I_g "
+             "(P2 eq. 16, 33)");
+    v.choice("gimbal_input", p.gimbal_input, kGimbalInputs,
+             "rate: the measured gimbal motion drives the model; torque: the applied gimbal torques do (P2 eq. "
+             "31-32; full_order, constant-speed wheels)");
+    v.choice("vscmg_wheel_model", p.vscmg_wheel_model, kWheelModels,
+             "physical: the wheels keep the speed they reach; paper_replication: P1's VSCMG figures, not "
+             "momentum-conserving");
+    v.optional_section(
+        "sensors", "present: the plant publishes a measured attitude and rate beside the truth",
+        [&] {
+          auto& se = p.sensors;
+          v.number("attitude_noise_rad", se.attitude_noise_rad, {0.0, 1.0}, "rad",
+                   "attitude sensor noise, 1 sigma per axis (a small rotation)");
+          v.number("gyro_noise_rad_s", se.gyro_noise_rad_s, {0.0, 10.0}, "rad/s",
+                   "gyro white noise, 1 sigma per axis and sample");
+          v.vector("gyro_bias_rad_s", se.gyro_bias_rad_s, Size::exactly(3), {-10.0, 10.0}, "rad/s",
+                   "constant gyro bias, body frame");
+          v.integer("seed", se.seed, {0.0, 9007199254740992.0}, "random seed: the same seed gives the same readings");
+        },
+        &p.sensors.enabled);
+  });
 }
 
-PlantParams loadPlantParams(const hil::config::Node& root) {
+std::vector<config::Issue> check(const PlantParams& p) {
+  auto out = core::check(p.cluster);
+  const auto mine = config::check(visit, p);
+  out.insert(out.end(), mine.begin(), mine.end());
+  const auto fail = [&](const std::string& key, const std::string& expected, const std::string& found) {
+    out.push_back(config::Issue{"", key, expected, found});
+  };
+  if (auto i = core::inertia_issue(p.inertia_B, "spacecraft.inertia_kgm2")) out.push_back(*i);
+  if (!(p.dt_s > 0.0) || !std::isfinite(p.dt_s)) fail("run.dt_s", "a plant step > 0 s", num(p.dt_s));
+  if (!std::isfinite(p.duration_s)) fail("run.duration_s", "a finite run length (<= 0: no final step)", num(p.duration_s));
+  if (!p.cluster.has_stepper() && p.stepper_angle0 != 0.0)
+    fail("initial.stepper_deg", std::string("0 (cluster.type ") + core::to_string(p.cluster.type) + " has no stepper)",
+         num(p.stepper_angle0 / att::kDeg));
+  if (p.gimbal_input == GimbalInput::kTorque) {
+    if (p.fidelity != Fidelity::kFullOrder)
+      fail("plant.gimbal_input", "rate unless plant.fidelity is full_order (torque needs the gimbal inertias)",
+           std::string("'torque' with fidelity '") + kFidelities.name(p.fidelity) + "'");
+    else if (p.cluster.type == core::ClusterType::kVscmg)
+      fail("plant.gimbal_input", "rate for cluster.type vscmg (torque: constant-speed wheels only)", "'torque'");
+    else if (!(p.cluster.gimbal_inertia > 0.0))
+      fail("plant.gimbal_input", "rate unless cluster.gimbal_inertia_kgm2 > 0 (eq. 32 divides by I_g)",
+           "'torque' with I_g " + num(p.cluster.gimbal_inertia) + " kg m^2");
+  }
+  if (p.vscmg_wheel_model == WheelModel::kPaperReplication && p.cluster.type != core::ClusterType::kVscmg)
+    fail("plant.vscmg_wheel_model", "physical unless cluster.type is vscmg", "'paper_replication'");
+  return out;
+}
+
+PlantParams loadPlantParams(const hil::config::Node& root, const RunConfig& run) {
   PlantParams p;
   p.cluster = core::loadClusterParams(root);
-  const auto run = root.child("run");
-  p.dt_s = run.number("dt_s", 0.01, {1e-6, 10.0}, "s");
-  p.duration_s = run.number("duration_s", 20.0, {0.0, 1e9}, "s");
-
-  const auto sc = root.child("spacecraft");
-  p.inertia_B = core::loadInertia(sc, "inertia_kgm2");
-  const Eigen::VectorXd q0 = sc.vector("q0", Eigen::Vector4d(1, 0, 0, 0), {-1.0, 1.0});
-  if (q0.size() == 4) {
-    if (std::abs(q0.norm() - 1.0) > 1e-6)
-      sc.fail("q0", "a unit quaternion (norm 1 +- 1e-6)", "norm " + num(q0.norm()));
-    else
-      p.q0_BN = q0 / q0.norm();
-  }
-  const Eigen::VectorXd w0 = sc.vector("omega0_deg_s", Eigen::Vector3d::Zero(), {-1e4, 1e4}, "deg/s");
-  if (w0.size() == 3) p.omega0_B = w0 * att::kDeg;
-  const Eigen::VectorXd tau = sc.vector("disturbance_torque_Nm", Eigen::Vector3d::Zero(), {-1e3, 1e3}, "N m");
-  if (tau.size() == 3) p.disturbance_torque_N = tau;
-
-  const auto ini = root.child("initial");
-  const int n = p.cluster.count;
-  const Eigen::VectorXd g0 = ini.vector("gimbal_deg", static_cast<std::size_t>(n), {-1e4, 1e4}, "deg");
-  if (g0.size() == n) p.gimbal_angle0 = g0 * att::kDeg;
-  if (ini.has("gimbal_rate_deg_s")) {
-    const Eigen::VectorXd r0 = ini.vector("gimbal_rate_deg_s", static_cast<std::size_t>(n), {-1e5, 1e5}, "deg/s");
-    if (r0.size() == n) p.gimbal_rate0 = r0 * att::kDeg;
-  }
-  p.stepper_angle0 = ini.number("stepper_deg", 0.0, {-1e4, 1e4}, "deg") * att::kDeg;
-  if (!p.cluster.has_stepper() && p.stepper_angle0 != 0.0)
-    ini.fail("stepper_deg", std::string("0 (cluster.type ") + core::to_string(p.cluster.type) + " has no stepper)",
-             num(p.stepper_angle0 / att::kDeg));
-
-  const auto pl = root.optional_child("plant");
-  const std::string integ = pl.choice("integrator", "rk4", {"rk4", "euler_exp"});
-  p.integrator = integ == "euler_exp" ? Integrator::kEulerExp : Integrator::kRk4;
-  p.substeps = static_cast<int>(pl.integer("substeps", 1, {1, 100000}));
-  const std::string fid = pl.choice("fidelity", "reduced", {"reduced", "full_order"});
-  p.fidelity = fid == "full_order" ? Fidelity::kFullOrder : Fidelity::kReduced;
-  if (pl.choice("gimbal_input", "rate", {"rate", "torque"}) == "torque") {
-    p.gimbal_input = GimbalInput::kTorque;
-    if (p.fidelity != Fidelity::kFullOrder)
-      pl.fail("gimbal_input", "rate unless plant.fidelity is full_order (torque needs the gimbal inertias)",
-              "'torque' with fidelity '" + fid + "'");
-    else if (p.cluster.type == core::ClusterType::kVscmg)
-      pl.fail("gimbal_input", "rate for cluster.type vscmg (torque: constant-speed wheels only)", "'torque'");
-    else if (!(p.cluster.gimbal_inertia > 0.0))
-      pl.fail("gimbal_input", "rate unless cluster.gimbal_inertia_kgm2 > 0 (eq. 32 divides by I_g)",
-              "'torque' with I_g " + num(p.cluster.gimbal_inertia) + " kg m^2");
-  }
-  const std::string wm = pl.choice("vscmg_wheel_model", "physical", {"physical", "paper_replication"});
-  p.vscmg_wheel_model = wm == "paper_replication" ? WheelModel::kPaperReplication : WheelModel::kPhysical;
-  if (p.vscmg_wheel_model == WheelModel::kPaperReplication && p.cluster.type != core::ClusterType::kVscmg)
-    pl.fail("vscmg_wheel_model", "physical unless cluster.type is vscmg", "'paper_replication'");
-
-  if (pl.has("sensors")) {
-    const auto se = pl.child("sensors");
-    p.sensors.enabled = true;
-    p.sensors.attitude_noise_rad = se.number("attitude_noise_rad", 0.0, {0.0, 1.0}, "rad");
-    p.sensors.gyro_noise_rad_s = se.number("gyro_noise_rad_s", 0.0, {0.0, 10.0}, "rad/s");
-    const Eigen::VectorXd b = se.vector("gyro_bias_rad_s", Eigen::Vector3d::Zero(), {-10.0, 10.0}, "rad/s");
-    if (b.size() == 3) p.sensors.gyro_bias_rad_s = b;
-    p.sensors.seed = static_cast<std::uint64_t>(se.integer("seed", 1, {0.0, 9007199254740992.0}));
-  }
+  p.dt_s = run.dt_s;
+  p.duration_s = run.duration_s;
+  config::read(root, visit, p);
+  config::record(root, check(p));
   return p;
 }
 

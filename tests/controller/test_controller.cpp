@@ -253,8 +253,9 @@ std::string refusal(const ControllerParams& p) {
 TEST(Controller, RefusesBadParamsWithNumbers) {
   ControllerParams p;
   p.gamma = Eigen::VectorXd::Zero(4);
-  EXPECT_NE(refusal(p).find("needs 5"), std::string::npos) << refusal(p);
-  EXPECT_NE(refusal(p).find("got 4"), std::string::npos) << refusal(p);
+  EXPECT_NE(refusal(p).find("expected 5 numbers in [0, 1], got 4 numbers (controller.null_motion.gamma)"),
+            std::string::npos)
+      << refusal(p);
   p = ControllerParams{};
   p.gimbal_rate_max = 0;
   EXPECT_NE(refusal(p).find("gimbal_rate_max"), std::string::npos) << refusal(p);

@@ -15,7 +15,7 @@ using hil::att::kDeg;
 
 TEST(ControllerConfig, ReadsTheP1Scenario) {
   const auto doc = hil::config::Document::load(std::string(HIL_SCENARIO_DIR) + "/gcmg_roll90.yaml");
-  const auto p = hil::controller::loadControllerParams(doc.root());
+  const auto p = hil::controller::loadControllerParams(doc.root(), hil::loadRunConfig(doc.root()));
   doc.ignore_sections({"dds", "spacecraft", "initial", "plant", "gateway", "expect"});
   const auto run = doc.root().child("run");
   for (const char* k : {"name", "clock", "duration_s", "step_timeout_s", "start_timeout_s"}) run.ignore(k);
@@ -41,10 +41,10 @@ TEST(ControllerConfig, ReadsTheP1Scenario) {
 
 TEST(ControllerConfig, QuaternionTargetsAndMoorePenrose) {
   const auto doc = hil::config::Document::parse(
-      "run: {dt_s: 0.02}\ncluster: {type: gcmg}\n"
+      "run: {dt_s: 0.02, duration_s: 1}\ncluster: {type: gcmg}\n"
       "controller:\n  steering: moore_penrose\n  targets:\n"
       "    - {t_s: 1.0, q: [0, 1, 0, 0]}\n    - {t_s: 0.5, euler321_deg: [0, 0, 30]}\n");
-  const auto p = hil::controller::loadControllerParams(doc.root());
+  const auto p = hil::controller::loadControllerParams(doc.root(), hil::loadRunConfig(doc.root()));
   EXPECT_NO_THROW(doc.finish());
   EXPECT_EQ(p.steering, hil::controller::Steering::kMoorePenrose);
   ASSERT_EQ(p.targets.size(), 2u);
@@ -55,12 +55,12 @@ TEST(ControllerConfig, QuaternionTargetsAndMoorePenrose) {
 
 TEST(ControllerConfig, RefusesBadValuesNamingTheKey) {
   const auto doc = hil::config::Document::parse(
-      "run: {dt_s: 0.01}\ncluster: {type: gcmg}\n"
+      "run: {dt_s: 0.01, duration_s: 1}\ncluster: {type: gcmg}\n"
       "controller:\n  steering: sdb\n  null_motion: {gamma: [1, 1]}\n"
       "  stepper_angle_limits_deg: [10, -10]\n"
       "  targets:\n    - {t_s: 1.0, q: [0.5, 0.5, 0, 0]}\n    - {t_s: 2.0}\n",
       "bad.yaml");
-  hil::controller::loadControllerParams(doc.root());
+  hil::controller::loadControllerParams(doc.root(), hil::loadRunConfig(doc.root()));
   std::set<std::string> keys;
   for (const auto& i : doc.issues()) keys.insert(i.key);
   EXPECT_TRUE(keys.count("controller.steering"));
@@ -79,7 +79,7 @@ namespace {
 
 // P2's cluster (Table 1) and spacecraft; `controller` is the body of the controller section.
 std::string p2_scenario(const std::string& controller, const std::string& inertia = "[86.2, 85.1, 113.6]") {
-  return "run: {dt_s: 0.01}\n"
+  return "run: {dt_s: 0.01, duration_s: 1}\n"
          "cluster: {type: sgcmg, skew_angle_deg: 54.74, wheel_inertia_kgm2: 0.05, wheel_speed_rad_s: 36,\n"
          "          transverse_inertia_kgm2: 0.04, gimbal_inertia_kgm2: 0.03}\n"
          "spacecraft: {inertia_kgm2: " + inertia + "}\n"
@@ -90,7 +90,7 @@ std::string p2_scenario(const std::string& controller, const std::string& inerti
 // the plant's too, so only its inertia is read here.
 std::vector<hil::config::Issue> issues_of(const std::string& text) {
   const auto doc = hil::config::Document::parse(text, "p2.yaml");
-  hil::controller::loadControllerParams(doc.root());
+  hil::controller::loadControllerParams(doc.root(), hil::loadRunConfig(doc.root()));
   doc.ignore_sections({"spacecraft"});
   return doc.issues();
 }
@@ -116,7 +116,7 @@ TEST(ControllerConfig, ReadsP2TorqueLawGimbalLoopAndReference) {
       p2_scenario("  steering: sda\n  torque_law: constant\n  constant_torque_Nm: [0, -0.5, 0.5]\n"
                   "  gimbal_loop: acceleration\n  k_delta_per_s: 100\n  reference_steering: singularity_robust\n"),
       "p2.yaml");
-  const auto p = hil::controller::loadControllerParams(doc.root());
+  const auto p = hil::controller::loadControllerParams(doc.root(), hil::loadRunConfig(doc.root()));
   EXPECT_NO_THROW(doc.finish());
   EXPECT_EQ(p.torque_law, hil::controller::TorqueLaw::kConstant);
   EXPECT_EQ(p.constant_torque_B, Eigen::Vector3d(0, -0.5, 0.5));
@@ -127,8 +127,8 @@ TEST(ControllerConfig, ReadsP2TorqueLawGimbalLoopAndReference) {
   EXPECT_EQ(p.spacecraft_inertia_B, Eigen::Matrix3d(Eigen::Vector3d(86.2, 85.1, 113.6).asDiagonal()));
   EXPECT_NO_THROW(hil::controller::GcmgController{p});
   // Defaults: pd, rate loop, no reference; the spacecraft inertia is not needed then.
-  const auto d = hil::config::Document::parse("run: {dt_s: 0.01}\ncluster: {type: sgcmg}\ncontroller: {}\n");
-  const auto q = hil::controller::loadControllerParams(d.root());
+  const auto d = hil::config::Document::parse("run: {dt_s: 0.01, duration_s: 1}\ncluster: {type: sgcmg}\ncontroller: {}\n");
+  const auto q = hil::controller::loadControllerParams(d.root(), hil::loadRunConfig(d.root()));
   EXPECT_NO_THROW(d.finish());
   EXPECT_EQ(q.torque_law, hil::controller::TorqueLaw::kPd);
   EXPECT_EQ(q.gimbal_loop, hil::controller::GimbalLoop::kRate);
@@ -180,10 +180,10 @@ TEST(ControllerConfig, RefusesAnUnknownTorqueLaw) {
 
 TEST(ControllerConfig, GimbalCommandTorqueNeedsTheAccelerationLoop) {
   const std::string base =
-      "run: {dt_s: 0.01}\ncluster: {type: sgcmg, gimbal_inertia_kgm2: 0.03}\nspacecraft: {inertia_kgm2: [86.2, 85.1, 113.6]}\n";
+      "run: {dt_s: 0.01, duration_s: 1}\ncluster: {type: sgcmg, gimbal_inertia_kgm2: 0.03}\nspacecraft: {inertia_kgm2: [86.2, 85.1, 113.6]}\n";
   {
     const auto doc = hil::config::Document::parse(base + "controller: {steering: sda, gimbal_command: torque}\n", "c.yaml");
-    hil::controller::loadControllerParams(doc.root());
+    hil::controller::loadControllerParams(doc.root(), hil::loadRunConfig(doc.root()));
     std::string all;
     for (const auto& i : doc.issues()) all += i.str() + "\n";
     EXPECT_NE(all.find("c.yaml: controller.gimbal_command: expected rate unless gimbal_loop is acceleration"),
@@ -192,7 +192,7 @@ TEST(ControllerConfig, GimbalCommandTorqueNeedsTheAccelerationLoop) {
   }
   const auto doc = hil::config::Document::parse(
       base + "controller: {steering: sda, gimbal_loop: acceleration, gimbal_command: torque}\n", "c.yaml");
-  const auto p = hil::controller::loadControllerParams(doc.root());
+  const auto p = hil::controller::loadControllerParams(doc.root(), hil::loadRunConfig(doc.root()));
   EXPECT_TRUE(doc.issues().empty());
   EXPECT_EQ(p.gimbal_command, hil::controller::GimbalCommand::kTorque);
   // The constructor refuses the same combination when built in code.
@@ -208,6 +208,9 @@ TEST(ControllerConfig, GimbalCommandTorqueNeedsTheAccelerationLoop) {
     hil::controller::make_controller(v);
     FAIL() << "vscmg_weighted accepted gimbal_loop acceleration";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("gimbal_loop rate"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("VscmgController: expected rate with steering vscmg_weighted (P1's rate law), "
+                                         "got acceleration (controller.gimbal_loop)"),
+              std::string::npos)
+        << e.what();
   }
 }

@@ -304,18 +304,20 @@ TEST(Steering, FactoryRefusesMismatchedControllers) {
     make_controller(p);
     ADD_FAILURE() << "accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("w_cmg must be > 0, got -1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected number in [1e-12, 1e+15], got -1 (controller.vscmg.w_cmg)"),
+              std::string::npos)
+        << e.what();
   }
 }
 
 TEST(Steering, YamlKeysOfTheLaws) {
   const auto doc = hil::config::Document::parse(
-      "run: {dt_s: 0.01}\ncluster: {type: gcmg}\n"
+      "run: {dt_s: 0.01, duration_s: 1}\ncluster: {type: gcmg}\n"
       "controller:\n  steering: sda\n"
       "  avoidance: {lambda0: 0.5, mu: 2.0, rule: eq87, k_sigma: 12}\n"
       "  vscmg: {zeta: 1.0e-3, w_rw0: 5.0e5, w_cmg: 11, rho: 2, g_rw: 0, g_cmg: 1,\n"
       "          omega_des_rad_s: [1000, 1001, 1002, 1003], compensate_omega_x_h: false}\n");
-  const auto p = loadControllerParams(doc.root());
+  const auto p = loadControllerParams(doc.root(), hil::loadRunConfig(doc.root()));
   EXPECT_NO_THROW(doc.finish());
   EXPECT_EQ(p.steering, Steering::kSda);
   EXPECT_DOUBLE_EQ(p.avoidance.lambda0, 0.5);
@@ -335,11 +337,11 @@ TEST(Steering, YamlKeysOfTheLaws) {
   EXPECT_TRUE(ControllerParams{}.vscmg.compensate_omega_x_h);
   for (const char* law : {"moore_penrose", "gcmg_null_motion", "vscmg_weighted", "singularity_robust", "sda"}) {
     const auto d = hil::config::Document::parse(std::string("cluster: {type: gcmg}\ncontroller: {steering: ") + law + "}\n");
-    EXPECT_STREQ(steering_name(loadControllerParams(d.root()).steering), law);
+    EXPECT_STREQ(steering_name(loadControllerParams(d.root(), hil::RunConfig{}).steering), law);
   }
   const auto bad = hil::config::Document::parse(
       "cluster: {type: gcmg}\ncontroller:\n  avoidance: {rule: eq62, lambda0: -1}\n  vscmg: {omega_des_rad_s: [1, 2]}\n");
-  loadControllerParams(bad.root());
+  loadControllerParams(bad.root(), hil::RunConfig{});
   std::set<std::string> keys;
   for (const auto& i : bad.issues()) keys.insert(i.key);
   EXPECT_TRUE(keys.count("controller.avoidance.rule"));

@@ -364,7 +364,7 @@ TEST(Cluster, RefusesAxesThatAreNotUnitOrNotOrthogonalWithTheNumbers) {
   ClusterParams p = custom_three();
   p.gimbal_axes_C(0, 1) = 1.1;
   std::string w = refusal(p);
-  EXPECT_NE(w.find("gimbal 2"), std::string::npos) << w;
+  EXPECT_NE(w.find("(cluster.gimbals[1].gimbal_axis)"), std::string::npos) << w;
   EXPECT_NE(w.find("unit vector"), std::string::npos) << w;
   EXPECT_NE(w.find("1.1"), std::string::npos) << w;
   p = custom_three();
@@ -374,7 +374,9 @@ TEST(Cluster, RefusesAxesThatAreNotUnitOrNotOrthogonalWithTheNumbers) {
   EXPECT_NE(w.find("g . s0 = 1"), std::string::npos) << w;
   p = custom_three();
   p.spin_axes0_C.resize(3, 2);
-  EXPECT_NE(refusal(p).find("needs 3"), std::string::npos) << refusal(p);
+  EXPECT_NE(refusal(p).find("expected 3 gimbal and spin axes (cluster.count), got 3 and 2 (cluster.gimbals)"),
+            std::string::npos)
+      << refusal(p);
   p = custom_three();
   p.gimbal_inertia = -1e-5;
   EXPECT_NE(refusal(p).find("gimbal_inertia"), std::string::npos) << refusal(p);

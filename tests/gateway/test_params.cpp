@@ -16,6 +16,8 @@ using hil::gateway::OverLimitPolicy;
 namespace {
 
 constexpr double kDeg = hil::gateway::detail::kDeg;
+// The run settings the loaders are given (read once from the run section elsewhere).
+const hil::RunConfig kLockstep{};
 
 // The gateway's own keys, as a minimal file would hold them.
 const char* kMinimal = R"(
@@ -60,7 +62,7 @@ std::string replaced(std::string text, const std::string& from, const std::strin
 
 TEST(gatewayParamsLoad, ShippedScenario) {
   const auto doc = Document::load(std::string(HIL_SOURCE_DIR) + "/scenarios/gcmg_roll90.yaml");
-  const GatewayParams p = loadGatewayParams(doc.root());
+  const GatewayParams p = loadGatewayParams(doc.root(), hil::loadRunConfig(doc.root()));
   // The plant's cluster keys and the other processes' sections are not the gateway's.
   for (const auto& i : doc.issues()) {
     const bool mine = i.key.rfind("gateway", 0) == 0 || i.key.rfind("initial", 0) == 0 ||
@@ -90,7 +92,7 @@ TEST(gatewayParamsLoad, ShippedScenario) {
 
 TEST(gatewayParamsLoad, MinimalFileIsCleanAndOptionalKeysDefault) {
   const auto doc = Document::parse(kMinimal, "min.yaml");
-  const GatewayParams p = loadGatewayParams(doc.root());
+  const GatewayParams p = loadGatewayParams(doc.root(), kLockstep);
   EXPECT_TRUE(doc.issues().empty()) << (doc.issues().empty() ? "" : doc.issues().front().str());
   EXPECT_EQ(p.over_limit, OverLimitPolicy::kReject);
   EXPECT_DOUBLE_EQ(p.stepper.home_offset, 0.0);
@@ -106,7 +108,7 @@ TEST(gatewayParamsLoad, OptionalKeysAreRead) {
                                            "    accel_max_deg_s2: 500.0\n    encoder_counts_per_rev: 8192\n"),
                                   "    microsteps: 256\n", "    microsteps: 16\n    home_offset_deg: 1.5\n");
   const auto doc = Document::parse(t2, "opt.yaml");
-  const GatewayParams p = loadGatewayParams(doc.root());
+  const GatewayParams p = loadGatewayParams(doc.root(), kLockstep);
   EXPECT_TRUE(doc.issues().empty()) << (doc.issues().empty() ? "" : doc.issues().front().str());
   EXPECT_DOUBLE_EQ(p.watchdog_s, 0.25);
   EXPECT_EQ(p.over_limit, OverLimitPolicy::kClamp);
@@ -138,7 +140,7 @@ TEST(gatewayParamsLoad, BadValuesAreRecordedWithTheirKeys) {
   };
   for (const auto& c : cases) {
     const auto doc = Document::parse(replaced(kMinimal, c.from, c.to), "bad.yaml");
-    loadGatewayParams(doc.root());
+    loadGatewayParams(doc.root(), kLockstep);
     EXPECT_TRUE(has_key(doc, c.key)) << c.to << ": no issue at " << c.key;
     EXPECT_THROW(doc.finish(), hil::config::ConfigError) << c.to;
   }
@@ -166,7 +168,7 @@ TEST(gatewayParamsLoad, PerDriveMappingModbusLayoutAndSafetyKeys) {
   const std::string t2 = replaced(text, "    angle_limits_deg: [-180.0, 180.0]\n",
                                   "    angle_limits_deg: [-180.0, 180.0]\n    command_lsb: 0.001\n    gear_ratio: 2\n");
   const auto doc = Document::parse(t2, "drives.yaml");
-  const GatewayParams p = loadGatewayParams(doc.root());
+  const GatewayParams p = loadGatewayParams(doc.root(), kLockstep);
   for (const auto& i : doc.issues()) ADD_FAILURE() << i.str();
   EXPECT_EQ(p.backend, "modbus");
   EXPECT_EQ(p.resume, hil::gateway::ResumePolicy::kRearm);
@@ -209,14 +211,14 @@ TEST(gatewayParamsLoad, DriveMappingRefusalsNameTheDrive) {
     const auto doc = Document::parse(replaced(kMinimal, "  watchdog_s: 0.1\n",
                                               std::string("  watchdog_s: 0.1\n  gimbal_drives: ") + c.drives + "\n"),
                                      "bad.yaml");
-    loadGatewayParams(doc.root());
+    loadGatewayParams(doc.root(), kLockstep);
     EXPECT_TRUE(has_key(doc, c.key)) << c.drives << ": no issue at " << c.key << "; "
                                      << (doc.issues().empty() ? "" : doc.issues().front().str());
   }
   const auto doc = Document::parse(replaced(kMinimal, "  watchdog_s: 0.1\n",
                                             "  watchdog_s: 0.1\n  modbus: {layout: {statusword: {address: 0x1FFFF}}}\n"),
                                    "bad.yaml");
-  loadGatewayParams(doc.root());
+  loadGatewayParams(doc.root(), kLockstep);
   EXPECT_TRUE(has_key(doc, "gateway.modbus.layout.statusword.address"));
 }
 
@@ -226,7 +228,7 @@ TEST(gatewayParamsLoad, TorqueModeAndTorqueLimitsAreRead) {
                "    accel_max_deg_s2: 100000.0\n    mode: torque\n    torque_max_Nm: 0.25\n") +
       "  gimbal_drives: [{cmg: 1}, {cmg: 2, torque_max_Nm: 0.5}, {cmg: 3}, {cmg: 4}]\n";
   const auto doc = Document::parse(text, "torque.yaml");
-  const GatewayParams p = loadGatewayParams(doc.root());
+  const GatewayParams p = loadGatewayParams(doc.root(), kLockstep);
   for (const auto& i : doc.issues()) ADD_FAILURE() << i.str();
   EXPECT_EQ(p.gimbal_mode, GimbalMode::kTorque);
   EXPECT_DOUBLE_EQ(p.drive(0).torque_max, 0.25);  // from gateway.gimbal
@@ -252,7 +254,7 @@ TEST(gatewayParamsLoad, TorqueModeRefusalsNameTheKey) {
         replaced(replaced(kMinimal, "  backend: sim\n", "  backend: modbus\n"), "    accel_max_deg_s2: 100000.0\n",
                  "    accel_max_deg_s2: 100000.0\n    mode: torque\n"),
         "bad.yaml");
-    loadGatewayParams(doc.root());
+    loadGatewayParams(doc.root(), kLockstep);
     const auto i = issue_at(doc, "gateway.gimbal.mode");
     EXPECT_EQ(i.found, "torque");
     EXPECT_NE(i.expected.find("torque mode is implemented for the sim backend only"), std::string::npos) << i.str();
@@ -262,7 +264,7 @@ TEST(gatewayParamsLoad, TorqueModeRefusalsNameTheKey) {
   // The same file in rate mode has no problem with the mode (only the missing drive scaling).
   {
     const auto doc = Document::parse(replaced(kMinimal, "  backend: sim\n", "  backend: modbus\n"), "ok.yaml");
-    loadGatewayParams(doc.root());
+    loadGatewayParams(doc.root(), kLockstep);
     EXPECT_FALSE(has_key(doc, "gateway.gimbal.mode"));
     EXPECT_TRUE(has_key(doc, "gateway.gimbal.command_lsb"));
   }
@@ -280,7 +282,7 @@ TEST(gatewayParamsLoad, TorqueModeRefusalsNameTheKey) {
     const auto doc = Document::parse(
         replaced(kMinimal, "    accel_max_deg_s2: 100000.0\n", std::string("    accel_max_deg_s2: 100000.0\n") + c.to),
         "bad.yaml");
-    loadGatewayParams(doc.root());
+    loadGatewayParams(doc.root(), kLockstep);
     EXPECT_TRUE(has_key(doc, c.key)) << c.to << ": no issue at " << c.key << "; "
                                      << (doc.issues().empty() ? "" : doc.issues().front().str());
     EXPECT_THROW(doc.finish(), hil::config::ConfigError) << c.to;
@@ -288,7 +290,7 @@ TEST(gatewayParamsLoad, TorqueModeRefusalsNameTheKey) {
   // One mode for the cluster: not a per-drive key.
   const auto doc = Document::parse(kMinimal + std::string("  gimbal_drives: [{cmg: 1, mode: torque}, {cmg: 2}, {cmg: 3}, {cmg: 4}]\n"),
                                    "bad.yaml");
-  loadGatewayParams(doc.root());
+  loadGatewayParams(doc.root(), kLockstep);
   EXPECT_THROW(doc.finish(), hil::config::ConfigError);
   EXPECT_EQ(issue_at(doc, "gateway.gimbal_drives[0].mode").found, "unknown key")
       << (doc.issues().empty() ? "" : doc.issues().front().str());

@@ -16,7 +16,7 @@ constexpr double kMicrostepDeg = 1.8 / 256.0;
 
 gateway::GatewayParams params_of(const std::string& file) {
   const auto doc = config::Document::load(file);
-  return gateway::loadGatewayParams(doc.root());
+  return gateway::loadGatewayParams(doc.root(), loadRunConfig(doc.root()));
 }
 
 // The P1 GCMG case, lockstep, three processes, gateway on Modbus TCP drives: the same

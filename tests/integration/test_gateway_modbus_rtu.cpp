@@ -57,7 +57,7 @@ TEST(GatewayModbusRtu, P1OverModbusRtuOnAPtyPairReproducesTheSimBackend) {
                                                                   "\n    baud: 115200\n    parity: E\n    data_bits: 8\n    stop_bits: 1\n"}});
   const auto p = [&] {
     const auto doc = config::Document::load(file);
-    return gateway::loadGatewayParams(doc.root());
+    return gateway::loadGatewayParams(doc.root(), loadRunConfig(doc.root()));
   }();
   ASSERT_EQ(p.modbus.transport, "rtu");
 

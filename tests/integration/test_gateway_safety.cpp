@@ -127,7 +127,7 @@ TEST(GatewaySafety, BadCommandsAndEmergencyStopNeverReachTheDrives) {
   const auto file = modbus_scenario(dir, "bad.yaml", 15131, {{"duration_s: 20.0", "duration_s: 0.6"}});
   const auto p = [&] {
     const auto doc = config::Document::load(file);
-    return gateway::loadGatewayParams(doc.root());
+    return gateway::loadGatewayParams(doc.root(), loadRunConfig(doc.root()));
   }();
   auto drives = start_drive_sim(dir, file);
   ::setenv("HIL_DOMAIN_ID", std::to_string(domain).c_str(), 1);

@@ -129,8 +129,9 @@ TEST(P1Gcmg, EulerExpIsThePaperSchemeAndAgrees) {
 
 TEST(P1Gcmg, ScenarioFileIsTheSameRun) {
   const auto doc = hil::config::Document::load(std::string(HIL_SCENARIO_DIR) + "/gcmg_roll90.yaml");
-  const auto pp = hil::plant::loadPlantParams(doc.root());
-  const auto cp = hil::controller::loadControllerParams(doc.root());
+  const auto rc = hil::loadRunConfig(doc.root());  // read once, passed to every loader
+  const auto pp = hil::plant::loadPlantParams(doc.root(), rc);
+  const auto cp = hil::controller::loadControllerParams(doc.root(), rc);
   doc.ignore_sections({"dds", "gateway", "expect"});
   const auto run = doc.root().child("run");
   for (const char* k : {"name", "clock", "step_timeout_s", "start_timeout_s"}) run.ignore(k);

@@ -380,7 +380,7 @@ TEST(ModelsConfig, ReadsModelDisturbanceAndSensorKeys) {
       "initial: {gimbal_deg: [-70, 0, 75, 0]}\n"
       "plant:\n  fidelity: full_order\n  vscmg_wheel_model: paper_replication\n"
       "  sensors: {attitude_noise_rad: 1.0e-4, gyro_noise_rad_s: 1.0e-5, gyro_bias_rad_s: [1.0e-4, 0, 0], seed: 7}\n");
-  const PlantParams p = hil::plant::loadPlantParams(doc.root());
+  const PlantParams p = hil::plant::loadPlantParams(doc.root(), hil::loadRunConfig(doc.root()));
   EXPECT_NO_THROW(doc.finish());
   EXPECT_EQ(p.cluster.type, ClusterType::kVscmg);
   EXPECT_EQ(p.fidelity, Fidelity::kFullOrder);
@@ -396,7 +396,7 @@ TEST(ModelsConfig, ReadsModelDisturbanceAndSensorKeys) {
 TEST(ModelsConfig, RefusesBadParametersAtLoadWithTheKeyAndTheNumber) {
   const auto issues_of = [](const std::string& yaml) {
     const auto doc = hil::config::Document::parse(yaml, "bad.yaml");
-    hil::plant::loadPlantParams(doc.root());
+    hil::plant::loadPlantParams(doc.root(), hil::loadRunConfig(doc.root()));
     std::vector<hil::config::Issue> v = doc.issues();
     EXPECT_THROW(doc.finish(), hil::config::ConfigError) << yaml;
     return v;
@@ -448,13 +448,17 @@ TEST(ModelsConfig, ConstructorsRefuseWithTheFieldAndTheNumber) {
   p = PlantParams{};
   p.cluster.type = ClusterType::kSgcmg;
   p.stepper_angle0 = 0.1;
-  EXPECT_NE(refusal(p).find("stepper_angle0 must be 0"), std::string::npos) << refusal(p);
+  EXPECT_NE(refusal(p).find("expected 0 (cluster.type sgcmg has no stepper), got 5.729577951 (initial.stepper_deg)"),
+            std::string::npos)
+      << refusal(p);
   p = PlantParams{};
   p.sensors.gyro_noise_rad_s = -1.0;
   EXPECT_NE(refusal(p).find("gyro_noise_rad_s"), std::string::npos) << refusal(p);
   p = PlantParams{};
   p.cluster.count = 6;  // gimbal_angle0 still has 4 entries
-  EXPECT_NE(refusal(p).find("needs 6 entries"), std::string::npos) << refusal(p);
+  EXPECT_NE(refusal(p).find("expected 6 numbers in [-10000, 10000] deg, got 4 numbers (initial.gimbal_deg)"),
+            std::string::npos)
+      << refusal(p);
   p = PlantParams{};
   p.fidelity = Fidelity::kFullOrder;
   EXPECT_THROW(hil::plant::GcmgPlant{p}, std::invalid_argument);  // GcmgPlant is the reduced model only

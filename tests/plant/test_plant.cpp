@@ -248,7 +248,7 @@ TEST(Plant, RefusesBadParamsWithNumbers) {
   EXPECT_NE(refusal(p).find("positive definite"), std::string::npos) << refusal(p);
   p = PlantParams{};
   p.inertia_B = Eigen::Matrix3d::Zero();
-  EXPECT_NE(refusal(p).find("inertia_B"), std::string::npos) << refusal(p);
+  EXPECT_NE(refusal(p).find("(spacecraft.inertia_kgm2)"), std::string::npos) << refusal(p);
   p = PlantParams{};
   p.inertia_B(0, 1) = 0.1;
   EXPECT_NE(refusal(p).find("symmetric"), std::string::npos) << refusal(p);
@@ -257,19 +257,21 @@ TEST(Plant, RefusesBadParamsWithNumbers) {
   EXPECT_NE(refusal(p).find("triangle"), std::string::npos) << refusal(p);
   p = PlantParams{};
   p.gimbal_angle0 = Eigen::VectorXd::Zero(3);
-  EXPECT_NE(refusal(p).find("needs 4 entries"), std::string::npos) << refusal(p);
-  EXPECT_NE(refusal(p).find("got 3"), std::string::npos) << refusal(p);
+  EXPECT_NE(refusal(p).find("expected 4 numbers in [-10000, 10000] deg, got 3 numbers (initial.gimbal_deg)"),
+            std::string::npos)
+      << refusal(p);
   p = PlantParams{};
   p.q0_BN = Eigen::Vector4d(1, 1, 0, 0);
   EXPECT_NE(refusal(p).find("unit quaternion"), std::string::npos) << refusal(p);
   p = PlantParams{};
   p.dt_s = 0.0;
-  EXPECT_NE(refusal(p).find("dt_s"), std::string::npos) << refusal(p);
+  EXPECT_NE(refusal(p).find("expected a plant step > 0 s, got 0 (run.dt_s)"), std::string::npos) << refusal(p);
   p = PlantParams{};
   p.substeps = 0;
-  EXPECT_NE(refusal(p).find("substeps"), std::string::npos) << refusal(p);
+  EXPECT_NE(refusal(p).find("expected integer in [1, 100000], got 0 (plant.substeps)"), std::string::npos)
+      << refusal(p);
   p = PlantParams{};
   p.cluster.wheel_speed = -3;
-  EXPECT_NE(refusal(p).find("-3"), std::string::npos) << refusal(p);
+  EXPECT_NE(refusal(p).find("got -3 (cluster.wheel_speed_rad_s)"), std::string::npos) << refusal(p);
   EXPECT_EQ(refusal(PlantParams{}), "accepted");
 }

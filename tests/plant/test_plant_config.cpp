@@ -12,7 +12,7 @@ using hil::att::kDeg;
 
 TEST(PlantConfig, ReadsTheP1Scenario) {
   const auto doc = hil::config::Document::load(std::string(HIL_SCENARIO_DIR) + "/gcmg_roll90.yaml");
-  const hil::plant::PlantParams p = hil::plant::loadPlantParams(doc.root());
+  const hil::plant::PlantParams p = hil::plant::loadPlantParams(doc.root(), hil::loadRunConfig(doc.root()));
   doc.ignore_sections({"dds", "controller", "gateway", "expect"});
   const auto run = doc.root().child("run");
   for (const char* k : {"name", "clock", "step_timeout_s", "start_timeout_s"}) run.ignore(k);
@@ -37,7 +37,7 @@ TEST(PlantConfig, FullInertiaAndEulerExp) {
       "spacecraft: {inertia_kgm2: [2, 0.1, 0, 0.1, 3, 0, 0, 0, 4], q0: [0, 1, 0, 0], omega0_deg_s: [1, 2, 3]}\n"
       "initial: {gimbal_deg: [1, 2, 3, 4], stepper_deg: 10}\n"
       "plant: {integrator: euler_exp, substeps: 2}\n");
-  const auto p = hil::plant::loadPlantParams(doc.root());
+  const auto p = hil::plant::loadPlantParams(doc.root(), hil::loadRunConfig(doc.root()));
   EXPECT_NO_THROW(doc.finish());
   EXPECT_DOUBLE_EQ(p.inertia_B(0, 1), 0.1);
   EXPECT_DOUBLE_EQ(p.inertia_B(2, 2), 4.0);
@@ -58,7 +58,7 @@ TEST(PlantConfig, RefusesBadValuesNamingTheKey) {
       "initial: {gimbal_deg: [1, 2, 3]}\n"
       "plant: {integrator: rk45}\n",
       "bad.yaml");
-  hil::plant::loadPlantParams(doc.root());
+  hil::plant::loadPlantParams(doc.root(), hil::loadRunConfig(doc.root()));
   std::set<std::string> keys;
   for (const auto& i : doc.issues()) keys.insert(i.key);
   EXPECT_TRUE(keys.count("spacecraft.inertia_kgm2"));

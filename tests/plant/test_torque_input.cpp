@@ -125,7 +125,7 @@ TEST(TorqueInput, StepTakesTheAppliedTorquesAndRefusesAStateWithoutThem) {
 TEST(TorqueInput, RefusedWithoutTheFullOrderModelOrTheGimbalInertia) {
   const auto issues_of = [](const std::string& yaml) {
     const auto doc = hil::config::Document::parse(yaml, "bad.yaml");
-    hil::plant::loadPlantParams(doc.root());
+    hil::plant::loadPlantParams(doc.root(), hil::loadRunConfig(doc.root()));
     std::string all;
     for (const auto& i : doc.issues()) all += i.str() + "\n";
     return all;
@@ -150,6 +150,9 @@ TEST(TorqueInput, RefusedWithoutTheFullOrderModelOrTheGimbalInertia) {
     ClusterPlant plant(p);
     FAIL() << "accepted I_g = 0";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("gimbal_input torque needs"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ClusterPlant: expected rate unless cluster.gimbal_inertia_kgm2 > 0 (eq. 32 "
+                                         "divides by I_g), got 'torque' with I_g 0 kg m^2 (plant.gimbal_input)"),
+              std::string::npos)
+        << e.what();
   }
 }

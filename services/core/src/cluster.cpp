@@ -16,93 +16,108 @@ namespace hil::core {
 namespace {
 
 constexpr double kPi = 180.0 * att::kDeg;
+using config::Opt;
+using config::Size;
 
-[[noreturn]] void refuse(const char* where, const std::string& what) {
-  throw std::invalid_argument(std::string(where) + ": " + what);
+std::string axis_norm_issue(const Eigen::Vector3d& a) {
+  return vec(a) + ", norm " + num(a.norm());
 }
 
 }  // namespace
 
-void validate(const ClusterParams& p, const char* where) {
-  if (p.count < 3 || p.count > kMaxCmgs)
-    refuse(where, "cluster count must be in [3, " + std::to_string(kMaxCmgs) + "], got " +
-                      std::to_string(p.count));
-  if (!(p.skew_angle > 0.0 && p.skew_angle < 0.5 * kPi))
-    refuse(where, "cluster skew_angle must be in (0, 90) deg, got " +
-                      num(p.skew_angle / att::kDeg) + " deg");
-  if (!(p.wheel_inertia > 0.0) || !std::isfinite(p.wheel_inertia))
-    refuse(where, "cluster wheel_inertia must be > 0 kg m^2, got " + num(p.wheel_inertia));
-  if (!(p.wheel_speed > 0.0) || !std::isfinite(p.wheel_speed))
-    refuse(where, "cluster wheel_speed must be > 0 rad/s, got " + num(p.wheel_speed));
-  if (!(p.stepper_inertia >= 0.0) || !std::isfinite(p.stepper_inertia))
-    refuse(where, "cluster stepper_inertia must be >= 0 kg m^2, got " + num(p.stepper_inertia));
-  const std::pair<const char*, double> frame[] = {{"frame_spin_inertia", p.frame_spin_inertia},
-                                                  {"transverse_inertia", p.transverse_inertia},
-                                                  {"gimbal_inertia", p.gimbal_inertia}};
-  for (const auto& [name, v] : frame)
-    if (!(v >= 0.0) || !std::isfinite(v))
-      refuse(where, std::string("cluster ") + name + " must be >= 0 kg m^2, got " + num(v));
-  if (p.geometry != Geometry::kCustom) return;
-  if (p.gimbal_axes_C.cols() != p.count || p.spin_axes0_C.cols() != p.count)
-    refuse(where, "cluster custom geometry needs " + std::to_string(p.count) +
-                      " gimbal and spin axes (count), got " + std::to_string(p.gimbal_axes_C.cols()) +
-                      " and " + std::to_string(p.spin_axes0_C.cols()));
-  for (int i = 0; i < p.count; ++i) {
-    const Eigen::Vector3d g = p.gimbal_axes_C.col(i), s = p.spin_axes0_C.col(i);
-    const std::string at = "cluster gimbal " + std::to_string(i + 1) + ": ";
-    if (!g.allFinite() || std::abs(g.norm() - 1.0) > 1e-9)
-      refuse(where, at + "gimbal axis must be a unit vector, got " + vec(g) + " (norm " + num(g.norm()) + ")");
-    if (!s.allFinite() || std::abs(s.norm() - 1.0) > 1e-9)
-      refuse(where, at + "spin axis at delta = 0 must be a unit vector, got " + vec(s) + " (norm " +
-                        num(s.norm()) + ")");
-    if (std::abs(g.dot(s)) > 1e-9)
-      refuse(where, at + "spin axis must be orthogonal to the gimbal axis, g . s0 = " + num(g.dot(s)));
-  }
+void visit(config::Visitor& v, ClusterParams& p) {
+  using config::units::deg;
+  v.section("cluster", "the CMG cluster, read by the plant and the controller (the gateway reads count and wheel_speed_rad_s)", [&] {
+    v.choice("type", p.type, kClusterTypes,
+             "gcmg: SGCMGs on a stepper about body z (P1 section 2.2); vscmg: variable-speed wheels, no stepper "
+             "(P1 section 2.1); sgcmg: constant-speed wheels, no stepper");
+    v.integer("count", p.count, {kMinCmgs, kMaxCmgs}, "number of CMGs N");
+    v.choice("geometry", p.geometry, kGeometries,
+             "pyramid: skew angle beta, phi_i = 360 i / N (P1 eq. 30); roof: faces tilted +-beta from z in the "
+             "x-z plane; custom: the axes of `gimbals`",
+             Opt::shown_as("`pyramid`; `custom` when gimbals is given"));
+    v.number("skew_angle_deg", p.skew_angle, {1e-3, 89.999}, deg, "pyramid skew / roof face angle beta (P1 Table 1)");
+    v.when(p.geometry == Geometry::kCustom, "geometry", "custom", [&] {
+      std::size_t count = static_cast<std::size_t>(p.gimbal_axes_C.cols());
+      v.list(
+          "gimbals", "the axes of each CMG, cluster frame", Size::named(static_cast<std::size_t>(p.count), "N"),
+          count,
+          [&](std::size_t k) {
+            p.gimbal_axes_C = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(k));
+            p.spin_axes0_C = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(k));
+          },
+          [&](std::size_t i) {
+            const auto c = static_cast<Eigen::Index>(i);
+            const bool g_in = c < p.gimbal_axes_C.cols(), s_in = c < p.spin_axes0_C.cols();
+            Eigen::Vector3d g = g_in ? Eigen::Vector3d(p.gimbal_axes_C.col(c)) : Eigen::Vector3d::UnitZ();
+            Eigen::Vector3d s = s_in ? Eigen::Vector3d(p.spin_axes0_C.col(c)) : Eigen::Vector3d::UnitX();
+            v.vector("gimbal_axis", g, Size::exactly(3), {-1e3, 1e3}, "-", "gimbal axis g_i, unit", Opt::req());
+            v.vector("spin_axis0", s, Size::exactly(3), {-1e3, 1e3}, "-",
+                     "spin axis at delta = 0, unit and orthogonal to g_i", Opt::req());
+            if (g_in) p.gimbal_axes_C.col(c) = g;
+            if (s_in) p.spin_axes0_C.col(c) = s;
+          });
+    });
+    v.number("wheel_inertia_kgm2", p.wheel_inertia, {1e-12, 10.0}, "kg m^2",
+             "flywheel spin inertia J_s (P2 I_sw; P1 Table 1 prints 9.5e-5, an erratum)");
+    v.number("wheel_speed_rad_s", p.wheel_speed, {1e-6, 1e5}, "rad/s",
+             "nominal flywheel spin rate Omega relative to its gimbal (10000 rpm)");
+    v.number("stepper_inertia_kgm2", p.stepper_inertia, {0.0, 10.0}, "kg m^2",
+             "gcmg: cluster inertia about the stepper axis J_cmg_zz (P1 Table 1)");
+    v.number("frame_spin_inertia_kgm2", p.frame_spin_inertia, {0.0, 10.0}, "kg m^2",
+             "full_order: gimbal frame about the spin axis I_sg (I_s = J_s + I_sg, P2 eq. 3)");
+    v.number("transverse_inertia_kgm2", p.transverse_inertia, {0.0, 10.0}, "kg m^2",
+             "full_order: one CMG about its transverse axis I_t (P1 J_t)");
+    v.number("gimbal_inertia_kgm2", p.gimbal_inertia, {0.0, 10.0}, "kg m^2",
+             "full_order: one CMG about its gimbal axis I_g (P1 J_g)");
+  });
 }
 
-const char* to_string(ClusterType t) {
-  switch (t) {
-    case ClusterType::kVscmg: return "vscmg";
-    case ClusterType::kSgcmg: return "sgcmg";
-    case ClusterType::kGcmg: break;
+std::vector<config::Issue> check(const ClusterParams& p) {
+  auto out = config::check(visit, p);
+  if (p.geometry != Geometry::kCustom) return out;
+  const auto n = static_cast<Eigen::Index>(p.count);
+  if (p.gimbal_axes_C.cols() != n || p.spin_axes0_C.cols() != n) {
+    out.push_back({"", "cluster.gimbals", std::to_string(n) + " gimbal and spin axes (cluster.count)",
+                   std::to_string(p.gimbal_axes_C.cols()) + " and " + std::to_string(p.spin_axes0_C.cols())});
+    return out;
   }
-  return "gcmg";
+  // Built in code the axes are used as given: exactly unit and orthogonal.
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d g = p.gimbal_axes_C.col(i), s = p.spin_axes0_C.col(i);
+    const std::string at = "cluster.gimbals[" + std::to_string(i) + "].";
+    if (!g.allFinite() || std::abs(g.norm() - 1.0) > 1e-9)
+      out.push_back({"", at + "gimbal_axis", "a unit vector (norm 1 +- 1e-09)", axis_norm_issue(g)});
+    if (!s.allFinite() || std::abs(s.norm() - 1.0) > 1e-9)
+      out.push_back({"", at + "spin_axis0", "a unit vector (norm 1 +- 1e-09)", axis_norm_issue(s)});
+    else if (std::abs(g.dot(s)) > 1e-9)
+      out.push_back({"", at + "spin_axis0", "orthogonal to gimbal_axis (|g . s0| <= 1e-09)", "g . s0 = " + num(g.dot(s))});
+  }
+  return out;
 }
 
 ClusterParams loadClusterParams(const hil::config::Node& root) {
   ClusterParams p;
-  const hil::config::Node c = root.child("cluster");
-  const std::string type = c.choice("type", "gcmg", {"gcmg", "vscmg", "sgcmg"});
-  p.type = type == "vscmg" ? ClusterType::kVscmg : type == "sgcmg" ? ClusterType::kSgcmg : ClusterType::kGcmg;
-  p.count = static_cast<int>(c.integer("count", 4, {3, static_cast<double>(kMaxCmgs)}));
-  const bool given = c.has("gimbals");
-  const std::string geom = c.choice("geometry", given ? "custom" : "pyramid", {"pyramid", "roof", "custom"});
-  p.geometry = geom == "roof" ? Geometry::kRoof : geom == "custom" ? Geometry::kCustom : Geometry::kPyramid;
-  p.skew_angle = c.number("skew_angle_deg", 54.73, {1e-3, 89.999}, "deg") * att::kDeg;
-  if (p.geometry == Geometry::kCustom && !given)
-    c.fail("gimbals", "a list of {gimbal_axis, spin_axis0} for geometry custom", "missing");
-  if (given) {
-    if (p.geometry != Geometry::kCustom)
-      c.fail("geometry", "custom when gimbals are given", "'" + geom + "'");
-    const auto list = c.list("gimbals", static_cast<std::size_t>(p.count), static_cast<std::size_t>(p.count));
-    p.gimbal_axes_C = Eigen::Matrix3Xd::Zero(3, p.count);
-    p.spin_axes0_C = Eigen::Matrix3Xd::Zero(3, p.count);
-    for (std::size_t i = 0; i < list.size() && static_cast<int>(i) < p.count; ++i) {
-      const auto& e = list[i];
-      Eigen::Vector3d g = e.vector("gimbal_axis", 3, {-1e3, 1e3});
-      Eigen::Vector3d s = e.vector("spin_axis0", 3, {-1e3, 1e3});
+  if (root.optional_child("cluster").has("gimbals")) p.geometry = Geometry::kCustom;  // unless geometry says otherwise
+  config::read(root, visit, p);
+  if (p.geometry == Geometry::kCustom && p.gimbal_axes_C.cols() == p.count && p.spin_axes0_C.cols() == p.count) {
+    for (Eigen::Index i = 0; i < p.count; ++i) {
+      Eigen::Vector3d g = p.gimbal_axes_C.col(i), s = p.spin_axes0_C.col(i);
+      const std::string at = "cluster.gimbals[" + std::to_string(i) + "].";
       // Typed to 6 digits in a file: accepted within 1e-6, then made exactly unit/orthogonal.
-      bool ok = true;
-      if (std::abs(g.norm() - 1.0) > 1e-6) {
-        e.fail("gimbal_axis", "a unit vector (norm 1 +- 1e-6)", vec(g) + ", norm " + num(g.norm()));
+      // An entry the reader refused already is not checked again.
+      const bool fresh = !root.reported(at.substr(0, at.size() - 1));
+      bool ok = fresh;
+      if (fresh && std::abs(g.norm() - 1.0) > 1e-6) {
+        root.fail(at + "gimbal_axis", "a unit vector (norm 1 +- 1e-6)", axis_norm_issue(g));
         ok = false;
       }
-      if (std::abs(s.norm() - 1.0) > 1e-6) {
-        e.fail("spin_axis0", "a unit vector (norm 1 +- 1e-6)", vec(s) + ", norm " + num(s.norm()));
+      if (fresh && std::abs(s.norm() - 1.0) > 1e-6) {
+        root.fail(at + "spin_axis0", "a unit vector (norm 1 +- 1e-6)", axis_norm_issue(s));
         ok = false;
       }
       if (ok && std::abs(g.dot(s)) > 1e-6) {
-        e.fail("spin_axis0", "orthogonal to gimbal_axis (|g . s0| <= 1e-6)", "g . s0 = " + num(g.dot(s)));
+        root.fail(at + "spin_axis0", "orthogonal to gimbal_axis (|g . s0| <= 1e-6)", "g . s0 = " + num(g.dot(s)));
         ok = false;
       }
       if (!ok) {  // keep the params constructible; the document carries the refusal
@@ -111,16 +126,11 @@ ClusterParams loadClusterParams(const hil::config::Node& root) {
       }
       g.normalize();
       s = (s - g.dot(s) * g).normalized();
-      p.gimbal_axes_C.col(static_cast<Eigen::Index>(i)) = g;
-      p.spin_axes0_C.col(static_cast<Eigen::Index>(i)) = s;
+      p.gimbal_axes_C.col(i) = g;
+      p.spin_axes0_C.col(i) = s;
     }
   }
-  p.wheel_inertia = c.number("wheel_inertia_kgm2", 9.5e-4, {1e-12, 10.0}, "kg m^2");
-  p.wheel_speed = c.number("wheel_speed_rad_s", 1047.2, {1e-6, 1e5}, "rad/s");
-  p.stepper_inertia = c.number("stepper_inertia_kgm2", 38e-4, {0.0, 10.0}, "kg m^2");
-  p.frame_spin_inertia = c.number("frame_spin_inertia_kgm2", 0.0, {0.0, 10.0}, "kg m^2");
-  p.transverse_inertia = c.number("transverse_inertia_kgm2", 0.0, {0.0, 10.0}, "kg m^2");
-  p.gimbal_inertia = c.number("gimbal_inertia_kgm2", 0.0, {0.0, 10.0}, "kg m^2");
+  config::record(root, check(p));
   return p;
 }
 
@@ -144,7 +154,7 @@ double manipulability(const Eigen::MatrixXd& jac) {
 }
 
 GcmgCluster::GcmgCluster(const ClusterParams& p) : p_(p) {
-  validate(p_, "GcmgCluster");
+  config::refuse("GcmgCluster", check(p_));
   h_f_ = p_.wheel_momentum();
   const int n = p_.count;
   g_.resize(3, n);

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 
 namespace hil::core {
 
@@ -26,24 +25,16 @@ std::string inertia_problem(const Eigen::Matrix3d& J) {
   return "";
 }
 
-Eigen::Matrix3d loadInertia(const hil::config::Node& node, const std::string& key, const Eigen::Matrix3d& def) {
-  const std::vector<double> j = node.numbers(key, {def(0, 0), def(1, 1), def(2, 2)}, 3, 9, {-1e9, 1e9}, "kg m^2");
-  Eigen::Matrix3d J = def;
-  if (j.size() == 3) {
-    J = Eigen::Vector3d(j[0], j[1], j[2]).asDiagonal();
-  } else if (j.size() == 9) {
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) J(r, c) = j[3 * r + c];
-  } else {
-    node.fail(key, "3 (diagonal) or 9 (row-major) numbers", std::to_string(j.size()) + " numbers");
-    return def;
-  }
+void visit_spacecraft_inertia(config::Visitor& v, Eigen::Matrix3d& J) {
+  v.inertia("inertia_kgm2", J, {-1e9, 1e9}, "kg m^2",
+            "spacecraft inertia J in B without the CMGs' own inertias: the plant's truth, the controller's model "
+            "(torque_law lyapunov, gimbal_loop acceleration)");
+}
+
+std::optional<config::Issue> inertia_issue(const Eigen::Matrix3d& J, const std::string& key) {
   const std::string jp = inertia_problem(J);
-  if (!jp.empty()) {
-    node.fail(key, "a symmetric positive definite inertia (rigid body)", vec(J) + " " + jp);
-    return def;  // constructible; the document carries the refusal
-  }
-  return J;
+  if (jp.empty()) return std::nullopt;
+  return config::Issue{"", key, "a symmetric positive definite inertia (rigid body)", vec(J) + " " + jp};
 }
 
 }  // namespace hil::core

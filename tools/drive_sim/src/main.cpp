@@ -17,6 +17,7 @@
 #include "hil/config/config.hpp"
 #include "hil/drive_sim/bench.hpp"
 #include "hil/gateway/gateway.hpp"
+#include "hil/run/run_config.hpp"
 
 #include <modbus/modbus.h>
 #include <sys/select.h>
@@ -193,11 +194,10 @@ int main(int argc, char** argv) {
   double period_s = 0.01;
   try {
     const auto doc = hil::config::Document::load(config);
-    params = hil::gateway::loadGatewayParams(doc.root());
-    const auto run = doc.root().optional_child("run");
-    period_s = run.number("gateway_period_s", 0.0, {0.0, 10.0}, "s");
-    if (period_s <= 0.0) period_s = run.number("dt_s", 0.01, {1e-6, 10.0}, "s");
-    doc.ignore_sections({"run", "dds", "cluster", "spacecraft", "plant", "controller", "expect"});
+    const auto run = hil::loadRunConfig(doc.root());  // the run settings every process reads
+    params = hil::gateway::loadGatewayParams(doc.root(), run);
+    period_s = run.gateway_period_s;                   // dt_s unless the file says otherwise
+    doc.ignore_sections({"dds", "cluster", "spacecraft", "plant", "controller", "expect"});
     doc.finish();
     const auto problems = hil::gateway::checkGatewayParams(params);
     if (!problems.empty()) throw std::invalid_argument(problems.front().str());

@@ -8,11 +8,11 @@ Scenario loadScenario(const std::string& file) {
   const auto doc = hil::config::Document::load(file);
   Scenario s;
   s.file = file;
-  s.run = loadRunConfig(doc.root());
+  s.run = loadRunConfig(doc.root());  // read once, passed to every loader
   s.dds = dds::loadDdsConfig(doc.root());
-  s.plant = plant::loadPlantParams(doc.root());
-  s.controller = controller::loadControllerParams(doc.root());
-  s.gateway = gateway::loadGatewayParams(doc.root());
+  s.plant = plant::loadPlantParams(doc.root(), s.run);
+  s.controller = controller::loadControllerParams(doc.root(), s.run);
+  s.gateway = gateway::loadGatewayParams(doc.root(), s.run);
   s.expect = loadPaperCheck(doc.root());
   doc.finish();
   return s;

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "hil/run/run_config.hpp"
+
 namespace hil::config {
 class Node;
 }
@@ -202,7 +204,7 @@ struct ModbusParams {
   int sync_unit_id = 247;
   int sync_address = 0x7000;
   /// true. Step the drives through the cycle registers (lockstep); false: the drives
-  /// run on their own clock (real hardware, realtime). The service sets it from run.clock.
+  /// run on their own clock (real hardware, realtime). The loader sets it from run.clock.
   bool lockstep_sync = true;
 };
 
@@ -226,7 +228,7 @@ struct SimFaults {
 
 /// Everything the gateway needs.
 struct GatewayParams {
-  /// 4, 1. Number of SGCMGs N (yaml: cluster.count).
+  /// 4, 1. Number of SGCMGs N (yaml: cluster.count, kMinCmgs..kMaxCmgs as for the core).
   int count = 4;
   /// empty = all zero, rad (size N). Gimbal angles at start (yaml: initial.gimbal_deg).
   Eigen::VectorXd gimbal_angle_init;
@@ -278,10 +280,10 @@ struct ParamProblem {
 std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p);
 
 /// Reads cluster.count, cluster.wheel_speed_rad_s, section `initial` (gimbal_deg,
-/// stepper_deg), run.clock (lockstep: the modbus backend steps the drives) and
-/// section `gateway` (README "Actuator gateway and drives" lists every key).
+/// stepper_deg) and section `gateway` (README "Actuator gateway and drives" lists every
+/// key); run.clock comes from `run` (lockstep: the modbus backend steps the drives).
 /// Problems are recorded on the document (Node::fail); nothing is thrown. Other keys
-/// of `cluster` and `run` belong to other components and are not read here.
-GatewayParams loadGatewayParams(const hil::config::Node& root);
+/// of `cluster` belong to other components and are not read here.
+GatewayParams loadGatewayParams(const hil::config::Node& root, const RunConfig& run);
 
 }  // namespace hil::gateway

@@ -1,10 +1,12 @@
-// Controller datasheet and its loader (the scenario's run/cluster/controller sections).
+// Controller datasheet and its loader (the scenario's cluster and controller sections,
+// the run settings read once).
 #pragma once
 
-#include "hil/config/config.hpp"
+#include "hil/config/params.hpp"
 #include "hil/controller/steering.hpp"
 #include "hil/core/cluster.hpp"
 #include "hil/core/types.hpp"
+#include "hil/run/run_config.hpp"
 
 #include <Eigen/Core>
 
@@ -20,9 +22,14 @@ enum class Steering {
   kSingularityRobust,  ///< singularity_robust: u = R^T (R R^T + alpha I)^-1 b (P2 eq. 60-61)
   kSda,                ///< sda:                u = V S_SDA# U^T b (P2 eq. 71-72)
 };
-
+inline constexpr config::Named<Steering> kSteeringTable[] = {
+    {Steering::kMoorePenrose, "moore_penrose"},         {Steering::kGcmgNullMotion, "gcmg_null_motion"},
+    {Steering::kVscmgWeighted, "vscmg_weighted"},       {Steering::kSingularityRobust, "singularity_robust"},
+    {Steering::kSda, "sda"}};
+/// YAML names of controller.steering.
+inline constexpr config::Names<Steering> kSteerings{kSteeringTable};
 /// YAML name of a steering law.
-const char* steering_name(Steering s);
+inline const char* steering_name(Steering s) { return kSteerings.name(s); }
 
 /// What the steering law is asked to produce (YAML controller.torque_law).
 enum class TorqueLaw {
@@ -30,13 +37,21 @@ enum class TorqueLaw {
   kLyapunov,  ///< lyapunov:  L_r = K omega + k q_err_v + h x omega, h the TOTAL momentum (P2 eq. 47, omega_f = 0)
   kConstant,  ///< constant:  L_r = constant_torque_B from t = 0 (no target needed), no attitude loop (P2 example 1)
 };
-const char* torque_law_name(TorqueLaw l);
+inline constexpr config::Named<TorqueLaw> kTorqueLawTable[] = {
+    {TorqueLaw::kPd, "pd"}, {TorqueLaw::kLyapunov, "lyapunov"}, {TorqueLaw::kConstant, "constant"}};
+/// YAML names of controller.torque_law.
+inline constexpr config::Names<TorqueLaw> kTorqueLaws{kTorqueLawTable};
+inline const char* torque_law_name(TorqueLaw l) { return kTorqueLaws.name(l); }
 
 /// Where the attitude and rate the laws use come from (YAML controller.attitude_source).
 enum class AttitudeSource {
   kTruth,    ///< truth: PlantState q_BN, omega_B
   kSensors,  ///< sensors: q_BN_meas, omega_B_meas (plant.sensors); a state without readings is unusable
 };
+inline constexpr config::Named<AttitudeSource> kAttitudeSourceTable[] = {{AttitudeSource::kTruth, "truth"},
+                                                                          {AttitudeSource::kSensors, "sensors"}};
+/// YAML names of controller.attitude_source.
+inline constexpr config::Names<AttitudeSource> kAttitudeSources{kAttitudeSourceTable};
 
 /// How the steering output reaches the gimbals (YAML controller.gimbal_loop).
 enum class GimbalLoop {
@@ -46,13 +61,27 @@ enum class GimbalLoop {
   /// the gimbal-axis torque of P2 eq. 57 is reported on the status.
   kAcceleration,
 };
-const char* gimbal_loop_name(GimbalLoop g);
+inline constexpr config::Named<GimbalLoop> kGimbalLoopTable[] = {{GimbalLoop::kRate, "rate"},
+                                                                  {GimbalLoop::kAcceleration, "acceleration"}};
+/// YAML names of controller.gimbal_loop.
+inline constexpr config::Names<GimbalLoop> kGimbalLoops{kGimbalLoopTable};
+inline const char* gimbal_loop_name(GimbalLoop g) { return kGimbalLoops.name(g); }
 
 /// What the controller sends to the gimbal drives (YAML controller.gimbal_command).
 enum class GimbalCommand {
   kRate,    ///< rate: gimbal rates (rate servos)
   kTorque,  ///< torque: the gimbal-axis torques of P2 eq. 57 (torque-driven gimbals; gimbal_loop acceleration only)
 };
+inline constexpr config::Named<GimbalCommand> kGimbalCommandTable[] = {{GimbalCommand::kRate, "rate"},
+                                                                        {GimbalCommand::kTorque, "torque"}};
+/// YAML names of controller.gimbal_command.
+inline constexpr config::Names<GimbalCommand> kGimbalCommands{kGimbalCommandTable};
+inline const char* gimbal_command_name(GimbalCommand g) { return kGimbalCommands.name(g); }
+
+/// YAML names of controller.avoidance.rule (P2 eq. 61 | eq. 87).
+inline constexpr config::Named<Avoidance> kAvoidanceRuleTable[] = {{Avoidance::kDeterminant, "eq61"},
+                                                                    {Avoidance::kSigma, "eq87"}};
+inline constexpr config::Names<Avoidance> kAvoidanceRules{kAvoidanceRuleTable};
 
 /// VSCMG weighted pseudo-inverse datasheet (P1 Table 2).
 struct VscmgSteeringParams {
@@ -99,18 +128,20 @@ struct ControllerParams {
   Steering reference_steering = Steering::kSingularityRobust;  ///< shadow law evaluated on the same J and request (P2 eq. 80); never commanded
 };
 
-/// Reads run.dt_s, cluster.*, controller.{kp, kw, steering, null_motion.{kappa, gamma,
-/// gimbal_target_deg, stepper_target_deg}, avoidance.{lambda0, mu, rule: eq61 | eq87,
-/// k_sigma}, vscmg.{zeta, w_rw0, w_cmg, rho, g_rw, g_cmg, omega_des_rad_s,
-/// compensate_omega_x_h},
-/// gimbal_rate_max_deg_s, stepper_rate_max_deg_s, stepper_angle_limits_deg,
-/// targets: [{t_s, euler321_deg: [r, p, y]} | {t_s, q: [4]}], torque_law (pd | lyapunov |
-/// constant), constant_torque_Nm, gimbal_loop (rate | acceleration), k_delta_per_s,
-/// gimbal_command (rate | torque),
-/// reference_steering, attitude_source (truth | sensors)}; spacecraft.inertia_kgm2 when the law needs the body's inertia
-/// (lyapunov, acceleration).
-/// Problems are recorded on the document.
-ControllerParams loadControllerParams(const hil::config::Node& root);
+/// The controller keys, declared once (the cluster's are core::visit's; the lyapunov
+/// and acceleration laws also read spacecraft.inertia_kgm2, the plant's key).
+void visit(config::Visitor& v, ControllerParams& p);
+
+/// Every problem of `p` for either controller: the cluster's (core::check), the declared
+/// ranges and sizes (N of cluster.count), and the cross-field rules: a control step > 0,
+/// gimbal_command torque only with gimbal_loop acceleration, a gimbal-only
+/// reference_steering, vscmg_weighted only with the P1 rate law, a rigid body's inertia
+/// where the law needs it. Keys are the YAML keys; the loader and the constructors use it.
+std::vector<config::Issue> check(const ControllerParams& p);
+
+/// Reads cluster.* and controller.* (and spacecraft.inertia_kgm2 when the law needs the
+/// body's inertia); dt_s comes from `run`. Problems are recorded on the document.
+ControllerParams loadControllerParams(const hil::config::Node& root, const RunConfig& run);
 
 /// Attitude quaternion of 3-2-1 Euler angles [roll, pitch, yaw], rad: q = qz(yaw) qy(pitch) qx(roll).
 Eigen::Vector4d quat_from_euler321(const Eigen::Vector3d& rpy);

@@ -49,7 +49,7 @@ namespace hil::plant {
 
 class ClusterPlant final : public Plant {
  public:
-  /// Throws std::invalid_argument naming the field and the numbers (see validate()).
+  /// Throws config::ConfigError (an std::invalid_argument) with check()'s issues.
   explicit ClusterPlant(const PlantParams& p);
 
   const PlantParams& params() const override { return p_; }

@@ -29,9 +29,9 @@ namespace hil::plant {
 /// actuator's wheel speeds are not used.
 class GcmgPlant final : public Plant {
  public:
-  /// Throws std::invalid_argument naming the field and the numbers (non-symmetric,
-  /// singular, non-positive or non-physical inertia, gimbal vector of the wrong size,
-  /// non-unit q0, a cluster type other than gcmg, fidelity full_order, ...).
+  /// Throws config::ConfigError (an std::invalid_argument) naming the key and the
+  /// numbers: check()'s issues, and a cluster type other than gcmg or fidelity
+  /// full_order (make_plant picks ClusterPlant for those).
   explicit GcmgPlant(const PlantParams& p);
 
   const PlantParams& params() const override { return p_; }

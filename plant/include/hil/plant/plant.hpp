@@ -13,9 +13,10 @@
 // No DDS, no I/O; loadPlantParams() only reads the configuration tree.
 #pragma once
 
-#include "hil/config/config.hpp"
+#include "hil/config/params.hpp"
 #include "hil/core/cluster.hpp"
 #include "hil/core/types.hpp"
+#include "hil/run/run_config.hpp"
 
 #include <Eigen/Core>
 
@@ -30,12 +31,20 @@ enum class Integrator {
   kRk4,       ///< classic RK4 over the state, renormalised q (physics default)
   kEulerExp,  ///< P1's scheme: explicit Euler on the dynamics and angles, P1 eq. 86 on q with the updated omega
 };
+inline constexpr config::Named<Integrator> kIntegratorTable[] = {{Integrator::kRk4, "rk4"},
+                                                                  {Integrator::kEulerExp, "euler_exp"}};
+/// YAML names of plant.integrator.
+inline constexpr config::Names<Integrator> kIntegrators{kIntegratorTable};
 
 /// How much of each CMG's inertia the dynamics carry (plant.fidelity).
 enum class Fidelity {
   kReduced,    ///< reduced: wheel momentum J_s Omega s only (P1 eq. 30-35)
   kFullOrder,  ///< full_order: + I_s s s^T + I_t t t^T + I_g g g^T and I_g delta_dot g (P2 eq. 16, 33)
 };
+inline constexpr config::Named<Fidelity> kFidelityTable[] = {{Fidelity::kReduced, "reduced"},
+                                                              {Fidelity::kFullOrder, "full_order"}};
+/// YAML names of plant.fidelity.
+inline constexpr config::Names<Fidelity> kFidelities{kFidelityTable};
 
 /// What drives the gimbals of the model (plant.gimbal_input).
 enum class GimbalInput {
@@ -44,6 +53,10 @@ enum class GimbalInput {
   /// angles and rates are states of the model. full_order only, constant-speed wheels.
   kTorque,
 };
+inline constexpr config::Named<GimbalInput> kGimbalInputTable[] = {{GimbalInput::kRate, "rate"},
+                                                                    {GimbalInput::kTorque, "torque"}};
+/// YAML names of plant.gimbal_input.
+inline constexpr config::Names<GimbalInput> kGimbalInputs{kGimbalInputTable};
 
 /// VSCMG wheel speed bookkeeping (plant.vscmg_wheel_model).
 enum class WheelModel {
@@ -54,6 +67,10 @@ enum class WheelModel {
   /// momentum-conserving; for comparison with P1 Figures 5-6 and Table 4 only.
   kPaperReplication,
 };
+inline constexpr config::Named<WheelModel> kWheelModelTable[] = {{WheelModel::kPhysical, "physical"},
+                                                                  {WheelModel::kPaperReplication, "paper_replication"}};
+/// YAML names of plant.vscmg_wheel_model.
+inline constexpr config::Names<WheelModel> kWheelModels{kWheelModelTable};
 
 /// Optional sensor models (plant.sensors); all zero and disabled by default.
 struct SensorParams {
@@ -85,20 +102,21 @@ struct PlantParams {
   SensorParams sensors;                                         ///< optional measured attitude/rate
 };
 
-/// Reads run.dt_s, run.duration_s, cluster.* (core::loadClusterParams),
-/// spacecraft.{inertia_kgm2 (3 diagonal or 9 row-major), q0, omega0_deg_s,
-/// disturbance_torque_Nm (inertial frame)}, initial.{gimbal_deg, gimbal_rate_deg_s, stepper_deg},
-/// plant.{integrator, substeps, fidelity (reduced | full_order), gimbal_input (rate |
-/// torque), vscmg_wheel_model (physical | paper_replication), sensors: {attitude_noise_rad, gyro_noise_rad_s,
-/// gyro_bias_rad_s, seed}}. Problems are recorded on the document with the key and
-/// the numbers (a singular, non-symmetric or non-positive inertia, ...).
-PlantParams loadPlantParams(const hil::config::Node& root);
+/// The spacecraft, initial and plant keys, declared once (the cluster's are
+/// core::visit's, the run's RunConfig's).
+void visit(config::Visitor& v, PlantParams& p);
 
-/// Throws std::invalid_argument naming the field and the numbers if `p` is unusable
-/// for any model (non-symmetric, singular, non-positive or non-physical inertia,
-/// gimbal vector of the wrong size, non-unit q0, bad dt/substeps, bad sensors, ...).
-/// `where` prefixes the message.
-void validate(const PlantParams& p, const char* where);
+/// Every problem of `p` for any model: the cluster's (core::check), the declared
+/// ranges and sizes (N of cluster.count), and the cross-field rules: a rigid body's
+/// inertia, a plant step > 0, no stepper angle without a stepper, gimbal_input torque
+/// only with full_order, constant-speed wheels and I_g > 0, paper_replication only for
+/// a vscmg. Keys are the YAML keys; the loader and the constructors use it alike.
+std::vector<config::Issue> check(const PlantParams& p);
+
+/// Reads cluster.* (core::loadClusterParams), spacecraft.*, initial.* and plant.*;
+/// dt_s and duration_s come from `run`. Problems are recorded on the document with
+/// the key and the numbers (a singular, non-symmetric or non-positive inertia, ...).
+PlantParams loadPlantParams(const hil::config::Node& root, const RunConfig& run);
 
 /// A spacecraft with a CMG cluster, driven by the measured actuator state. Holds the
 /// state at step k. Only the constructor throws; the loop never does.
@@ -141,8 +159,8 @@ bool usable_actuator_state(const ActuatorStateData& a, std::uint64_t k, int n, b
 /// gimbal angles and rates (which the drives need not measure).
 bool usable_torque_state(const ActuatorStateData& a, std::uint64_t k, int n, bool stepper, std::string* why);
 
-/// The model for `p` (see the table at the top). Throws std::invalid_argument naming
-/// the field and the numbers if `p` is unusable.
+/// The model for `p` (see the table at the top). Throws config::ConfigError (an
+/// std::invalid_argument) with check()'s issues if `p` is unusable.
 std::unique_ptr<Plant> make_plant(const PlantParams& p);
 
 }  // namespace hil::plant

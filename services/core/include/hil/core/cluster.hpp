@@ -17,10 +17,12 @@
 // No I/O, no DDS; only loadClusterParams() touches the configuration reader.
 #pragma once
 
-#include "hil/config/config.hpp"
+#include "hil/config/params.hpp"
 #include "hil/core/attitude.hpp"
 
 #include <Eigen/Core>
+
+#include <vector>
 
 namespace hil::core {
 
@@ -30,6 +32,10 @@ enum class ClusterType {
   kVscmg,  ///< vscmg: variable-speed wheels, no stepper (P1 section 2.1)
   kSgcmg,  ///< sgcmg: plain SGCMG cluster, constant wheel speed, no stepper
 };
+inline constexpr config::Named<ClusterType> kClusterTypeTable[] = {
+    {ClusterType::kGcmg, "gcmg"}, {ClusterType::kVscmg, "vscmg"}, {ClusterType::kSgcmg, "sgcmg"}};
+/// YAML names of cluster.type.
+inline constexpr config::Names<ClusterType> kClusterTypes{kClusterTypeTable};
 
 /// How the axes are given (yaml cluster.geometry).
 enum class Geometry {
@@ -37,6 +43,10 @@ enum class Geometry {
   kRoof,     ///< roof: CMG i on face i mod 2, faces tilted +-beta from z in the x-z plane
   kCustom,   ///< gimbal_axes_C / spin_axes0_C given column by column (cluster.gimbals)
 };
+inline constexpr config::Named<Geometry> kGeometryTable[] = {
+    {Geometry::kPyramid, "pyramid"}, {Geometry::kRoof, "roof"}, {Geometry::kCustom, "custom"}};
+/// YAML names of cluster.geometry.
+inline constexpr config::Names<Geometry> kGeometries{kGeometryTable};
 
 /// Cluster datasheet. Defaults are P1 Table 1 (with the J_s erratum of DESIGN.md).
 struct ClusterParams {
@@ -64,21 +74,19 @@ struct ClusterParams {
 };
 
 /// "gcmg" | "vscmg" | "sgcmg".
-const char* to_string(ClusterType t);
+inline const char* to_string(ClusterType t) { return kClusterTypes.name(t); }
 
-/// Throws std::invalid_argument naming the field and the number if `p` is unusable
-/// (count outside [3, kMaxCmgs], skew angle outside (0, 90) deg, non-positive or
-/// non-finite inertias/speed, negative frame inertias, custom axes of the wrong size,
-/// not unit (1e-9) or not orthogonal (1e-9)). `where` prefixes the message (e.g. "GcmgPlant").
-void validate(const ClusterParams& p, const char* where);
+/// The `cluster` keys, declared once (key, range, unit, meaning; the README's table).
+void visit(config::Visitor& v, ClusterParams& p);
+/// Every problem of `p`: the declared ranges (count in [kMinCmgs, kMaxCmgs], ...) and,
+/// for custom axes, N of each, unit (1e-9) and orthogonal (1e-9). Keys are the YAML
+/// keys (cluster.count, cluster.gimbals[1].gimbal_axis).
+std::vector<config::Issue> check(const ClusterParams& p);
 
-/// Reads section `cluster` of a scenario. Keys: type (gcmg | vscmg | sgcmg), count (4,
-/// 3..16), geometry (pyramid | roof | custom; custom when `gimbals` is given),
-/// skew_angle_deg, gimbals: [{gimbal_axis: [x, y, z], spin_axis0: [x, y, z]}, ...]
-/// (count entries, unit and orthogonal), wheel_inertia_kgm2, wheel_speed_rad_s,
-/// stepper_inertia_kgm2, frame_spin_inertia_kgm2, transverse_inertia_kgm2,
-/// gimbal_inertia_kgm2. Problems are recorded on the document with the key and the
-/// numbers (Document::finish() throws them).
+/// Reads section `cluster` of a scenario (geometry custom when `gimbals` is given;
+/// axes typed to 6 digits are accepted within 1e-6 and made exactly unit and
+/// orthogonal). Problems are recorded on the document with the key and the numbers
+/// (Document::finish() throws them).
 ClusterParams loadClusterParams(const hil::config::Node& root);
 
 /// Rotation of the cluster frame into the body frame by theta_z about z (P1 eq. 32).
@@ -93,7 +101,7 @@ double manipulability(const Eigen::MatrixXd& jac);
 /// speeds Omega (size N).
 class GcmgCluster {
  public:
-  /// Throws std::invalid_argument (see validate()).
+  /// Throws config::ConfigError (an std::invalid_argument) with check()'s issues.
   explicit GcmgCluster(const ClusterParams& p);
 
   const ClusterParams& params() const { return p_; }

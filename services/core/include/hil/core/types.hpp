@@ -15,6 +15,8 @@ namespace hil {
 
 /// Upper bound of the CMG count on the wire (IDL sequences are bounded to this).
 constexpr int kMaxCmgs = 16;
+/// Fewest CMGs a cluster can have: three torque axes span the body (cluster.count).
+constexpr int kMinCmgs = 3;
 
 /// Truth state of the spacecraft and cluster at the start of plant step `step`.
 struct PlantStateData {
