@@ -1,6 +1,6 @@
 #include "hil/runner/figures.hpp"
 
-#include "hil/config/config.hpp"
+#include "hil/config/params.hpp"
 #include "hil/core/attitude.hpp"
 #include "hil/core/format.hpp"
 
@@ -224,30 +224,46 @@ std::optional<double> figure(const Record& r, const Eigen::Vector4d& target_q, d
   return windowed(it->second, r, target_q, dt_s, w);
 }
 
-PaperCheck loadPaperCheck(const hil::config::Node& root) {
-  PaperCheck pc;
-  const auto ex = root.optional_child("expect");
-  if (!ex.present()) return pc;
-  pc.source = ex.text("source", "");
-  for (const auto& f : ex.list("figures", 1, 100)) {
-    Expectation e;
-    e.figure = f.text("figure");
-    e.paper = f.number("paper");
-    e.tol = f.number("tol", {0.0, 1e9});
-    e.note = f.text("note", "");
-    if (f.has("from_s")) e.window.from_s = f.number("from_s", {0.0, 1e9}, "s");
-    if (f.has("to_s")) e.window.to_s = f.number("to_s", {0.0, 1e9}, "s");
+void visit(config::Visitor& v, PaperCheck& pc) {
+  using config::Opt;
+  v.optional_section("expect", "the paper's figures this run should reproduce, checked by hil run", [&] {
+    v.text("source", pc.source, "where the paper gives them (\"P1 section 5, Figures 7 and 8\")");
+    v.list<Expectation>("figures", pc.figures, config::Size::between(1, 100), "the expected figures",
+                        [&](Expectation& e) {
+                          v.text("figure", e.figure, "a figure of the run by name (an unknown one is refused with the list)",
+                                 Opt::req());
+                          v.number("paper", e.paper, {}, "", "the paper's value, in the figure's unit", Opt::req());
+                          v.number("tol", e.tol, {0.0, 1e9}, "", "accepted |this run - paper|", Opt::req());
+                          v.text("note", e.note, "where the paper says it (\"Fig. 7c\")");
+                          v.number("from_s", e.window.from_s, {0.0, 1e9}, "s",
+                                   "window start: the figure of the rows from then on");
+                          v.number("to_s", e.window.to_s, {0.0, 1e9}, "s", "window end: the rows up to then");
+                        });
+  });
+}
+
+std::vector<config::Issue> check(const PaperCheck& pc) {
+  auto out = config::check(visit, pc);
+  for (std::size_t i = 0; i < pc.figures.size(); ++i) {
+    const Expectation& e = pc.figures[i];
+    const std::string at = "expect.figures[" + std::to_string(i) + "].";
     if (e.window.from_s && e.window.to_s && *e.window.from_s > *e.window.to_s)
-      f.fail("from_s", "a window start <= to_s (" + core::num(*e.window.to_s) + " s)",
-             core::num(*e.window.from_s) + " s");
+      out.push_back({"", at + "from_s", "a window start <= to_s (" + core::num(*e.window.to_s) + " s)",
+                     core::num(*e.window.from_s) + " s"});
     if (!e.figure.empty() && !registry().count(e.figure)) {
       std::string known;
-      for (const auto& [k, v] : registry())
+      for (const auto& [k, x] : registry())
         if (k.rfind("final_gimbal_", 0) != 0 || k == "final_gimbal_1_deg") known += (known.empty() ? "" : ", ") + k;
-      f.fail("figure", "a known figure (" + known + ", final_gimbal_N_deg)", "'" + e.figure + "'");
+      out.push_back({"", at + "figure", "a known figure (" + known + ", final_gimbal_N_deg)", "'" + e.figure + "'"});
     }
-    pc.figures.push_back(e);
   }
+  return out;
+}
+
+PaperCheck loadPaperCheck(const hil::config::Node& root) {
+  PaperCheck pc;
+  config::read(root, visit, pc);
+  config::record(root, check(pc));
   return pc;
 }
 

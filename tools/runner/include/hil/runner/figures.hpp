@@ -3,15 +3,12 @@
 // paper value, this run and the verdict, and fails when a figure misses.
 #pragma once
 
+#include "hil/config/params.hpp"
 #include "hil/runner/record.hpp"
 
 #include <optional>
 #include <string>
 #include <vector>
-
-namespace hil::config {
-class Node;
-}
 
 namespace hil::runner {
 
@@ -49,8 +46,12 @@ std::vector<std::pair<std::string, std::string>> figure_names();
 std::optional<double> figure(const Record& r, const Eigen::Vector4d& target_q, double dt_s,
                              const std::string& name, const Window& w = {});
 
-/// Reads the optional `expect` section; unknown figure names are refused with the
-/// list of known ones, a window with from_s > to_s with both numbers.
+/// The `expect` keys, declared once.
+void visit(config::Visitor& v, PaperCheck& pc);
+/// Every problem of `pc`: declared ranges, unknown figure names (with the list of known
+/// ones), a window with from_s > to_s (with both numbers).
+std::vector<config::Issue> check(const PaperCheck& pc);
+/// Reads the optional `expect` section; problems are recorded on the document.
 PaperCheck loadPaperCheck(const hil::config::Node& root);
 
 struct CheckRow {
