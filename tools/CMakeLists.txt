@@ -5,3 +5,5 @@ add_subdirectory(analyze)
 add_subdirectory(hil)
 # Emulated drives for the gateway's modbus backend (no DDS).
 add_subdirectory(drive_sim)
+# The README's key tables from the parameter declarations (no DDS).
+add_subdirectory(params)
