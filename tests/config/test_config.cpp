@@ -688,3 +688,21 @@ TEST(configIssues, AnIssueRecordedTwiceIsListedOnce) {
   for (int k = 0; k < 2; ++k) d.root().child("cluster").integer("count", 4, {3, 16});
   EXPECT_EQ(only(d), "f: cluster.count: expected integer in [3, 16], found 2");
 }
+
+TEST(configIssues, AThousandProblemsAreCountedAfterTheFirstFifty) {
+  std::string text = "x:\n";
+  for (int i = 0; i < 1000; ++i) text += "  - {n: bad}\n";
+  auto d = Document::parse(text, "many.yaml");
+  for (const auto& e : d.root().list("x", 0, 1000)) e.number("n");
+  try {
+    d.finish();
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.issues().size(), 1000u);  // every one kept for a program
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind("configuration refused (1000 problems):\nmany.yaml: x[0].n: expected number, found 'bad'\n", 0), 0u);
+    EXPECT_NE(m.find("\nmany.yaml: x[49].n: "), std::string::npos);
+    EXPECT_EQ(m.find("x[50].n"), std::string::npos);
+    EXPECT_EQ(m.substr(m.rfind('\n') + 1), "... and 950 more problems");
+  }
+}

@@ -513,9 +513,13 @@ void check_shape(const std::string& text, const std::string& name) {
   }
 }
 
+// Every problem up to a screenful; the rest are counted (all stay in issues()).
+constexpr std::size_t kListedIssues = 50;
+
 std::string refusal(const std::vector<Issue>& issues) {
   std::string m = "configuration refused (" + plural(issues.size(), "problem") + "):";
-  for (const auto& i : issues) m += "\n" + i.str();
+  for (std::size_t i = 0; i < issues.size() && i < kListedIssues; ++i) m += "\n" + issues[i].str();
+  if (issues.size() > kListedIssues) m += "\n... and " + plural(issues.size() - kListedIssues, "more problem");
   return m;
 }
 
@@ -833,8 +837,9 @@ void Document::ignore_sections(std::initializer_list<std::string> sections) cons
 
 std::vector<Issue> Document::issues() const {
   std::vector<Issue> out;
+  std::set<std::string> seen;  // a file may hold 100000 entries, each with an issue
   for (const auto& i : state_->issues)
-    if (std::find(out.begin(), out.end(), i) == out.end()) out.push_back(i);
+    if (seen.insert(i.key + '\0' + i.expected + '\0' + i.found).second) out.push_back(i);
   if (state_->root_ok && !state_->read.count("")) walk(*state_, state_->root, "", out);
   return out;
 }

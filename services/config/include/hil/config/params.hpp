@@ -5,13 +5,13 @@
 // the key's unit to the unit inside) and a one-line meaning:
 //
 //   void visit(hil::config::Visitor& v, ControllerParams& p) {
-//     v.section("controller", "attitude law and steering", [&] {
+//     v.section("controller", "attitude law and steering, read by the controller", [&] {
 //       v.number("kp", p.kp, {0, 1e6}, "N m", "attitude gain K_p (P1 Table 1)");
 //       v.number("gimbal_rate_max_deg_s", p.gimbal_rate_max, {1e-9, 1e5}, units::deg_s,
 //                "delta_dot_th of P1 eq. 87: one common factor on the gimbal rates");
 //       v.when(p.torque_law == TorqueLaw::kConstant, "torque_law", "constant", [&] {
 //         v.vector("constant_torque_Nm", p.constant_torque_B, Size::exactly(3), {-1e6, 1e6}, "N m",
-//                  "L_r, body frame", Opt::required());
+//                  "L_r, body frame", Opt::req());
 //       });
 //     });
 //   }
@@ -25,6 +25,9 @@
 // on what it read and the constructor runs on what it is given, so a file and a
 // struct built in code get the same issues. A constructor refuses with
 // config::refuse("GcmgPlant", issues) (ConfigError, "expected ..., got ... (key)").
+//
+// A loader:     P p; config::read(root, visit, p); config::record(root, check(p));
+// A new key:    one declaration in visit(); then build/bin/hil-params --update README.md
 #pragma once
 
 #include "hil/config/config.hpp"
@@ -121,11 +124,6 @@ struct Opt {
   static Opt req() { return Opt{true, nullptr, 0.0}; }
   static Opt shown_as(const char* s) { return Opt{false, s, 0.0}; }
   static Opt unit_vector(double tol) { return Opt{false, nullptr, tol}; }
-  Opt and_required() const {
-    Opt o = *this;
-    o.required = true;
-    return o;
-  }
 };
 
 /// One declared key, as the tables and the tests see it.
