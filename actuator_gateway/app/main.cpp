@@ -15,9 +15,8 @@ int main(int argc, char** argv) {
     if (!doc) return hil::cli::kConfigRefused;
     const auto run = hil::app::run_config(*doc, args);
     const auto dds = hil::app::dds_config(*doc, args);
-    auto params = hil::gateway::loadGatewayParams(doc->root());
-    // --clock decides whether the modbus backend steps the drives (lockstep) or not.
-    params.modbus.lockstep_sync = run.clock == hil::ClockMode::kLockstep;
+    // run carries --clock: it decides whether the modbus backend steps the drives (lockstep).
+    const auto params = hil::gateway::loadGatewayParams(doc->root(), run);
     // The plant and controller check the cluster section; the gateway reads only its size.
     doc->ignore_sections({"cluster", "spacecraft", "plant", "controller", "expect"});
     if (!hil::app::finish(*doc)) return hil::cli::kConfigRefused;

@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
     if (!doc) return hil::cli::kConfigRefused;
     const auto run = hil::app::run_config(*doc, args);
     const auto dds = hil::app::dds_config(*doc, args);
-    const auto params = hil::controller::loadControllerParams(doc->root());
+    const auto params = hil::controller::loadControllerParams(doc->root(), run);
     doc->ignore_sections({"spacecraft", "initial", "plant", "gateway", "expect"});
     if (!hil::app::finish(*doc)) return hil::cli::kConfigRefused;
 

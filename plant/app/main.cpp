@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
     if (!doc) return hil::cli::kConfigRefused;
     const auto run = hil::app::run_config(*doc, args);
     const auto dds = hil::app::dds_config(*doc, args);
-    const auto params = hil::plant::loadPlantParams(doc->root());
+    const auto params = hil::plant::loadPlantParams(doc->root(), run);
     doc->ignore_sections({"controller", "gateway", "expect"});
     if (!hil::app::finish(*doc)) return hil::cli::kConfigRefused;
 
