@@ -14,10 +14,9 @@ int main(int argc, char** argv) {
     const auto doc = hil::app::load(args.config);
     if (!doc) return hil::cli::kConfigRefused;
     const auto run = hil::app::run_config(*doc, args);
-    const auto dds = hil::dds::loadDdsConfig(doc->root());
-    auto params = hil::gateway::loadGatewayParams(doc->root());
-    // --clock decides whether the modbus backend steps the drives (lockstep) or not.
-    params.modbus.lockstep_sync = run.clock == hil::ClockMode::kLockstep;
+    const auto dds = hil::app::dds_config(*doc, args);
+    // run carries --clock: it decides whether the modbus backend steps the drives (lockstep).
+    const auto params = hil::gateway::loadGatewayParams(doc->root(), run);
     // The plant and controller check the cluster section; the gateway reads only its size.
     doc->ignore_sections({"cluster", "spacecraft", "plant", "controller", "expect"});
     if (!hil::app::finish(*doc)) return hil::cli::kConfigRefused;

@@ -1,4 +1,4 @@
-# hil::dds: participants per transport profile, streams, partitions, health, loaders.
+# hil::dds: participants per transport profile, streams, partitions, health, the run topology.
 # Every case takes its own DDS domain from tests/support/test_domain.hpp and uses only 127.0.0.1.
 hil_test(test_dds
   SOURCES test_participant.cpp test_health.cpp test_loaders.cpp test_topology.cpp
