@@ -36,7 +36,7 @@ std::string run_id() {
   return b;
 }
 
-std::string role_of_child(const Child& c) { return c.name.substr(c.name.find('-') + 1); }  // "hil-plant" -> "plant"
+std::string role_of_child(const Child& c) { return c.name.substr(c.name.find('-') + 1); }  // "hil-plant" -> "plant", "hil-recorder-db" -> "recorder-db"
 
 /// Rows from the samples of the streams, in step order. Lockstep: a row is complete with
 /// its state, status and (but for the final step) the gateway's answer. Realtime: a row
@@ -214,7 +214,8 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
   res.domain = dcfg.domain_id;
   const ClockMode clock = o.clock.empty() ? sc.run.clock : o.clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
   const bool lockstep = clock == ClockMode::kLockstep;
-  const std::vector<std::string> peers = {"plant", "controller", "gateway", "recorder"};
+  std::vector<std::string> peers = {"plant", "controller", "gateway", "recorder"};
+  if (!o.record_file.empty()) peers.push_back(kRecordChild);
 
   dds::Participant part(dcfg, {"recorder", dds::Role::kRecorder}, clock);
   // The recorder keeps everything, whatever the writers' history; it reads every stream
@@ -235,6 +236,12 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
     if (!o.clock.empty()) cmds.back().insert(cmds.back().end(), {"--clock", o.clock});
   }
   if (o.reverse_start) std::reverse(cmds.begin(), cmds.end());
+  if (!o.record_file.empty()) {
+    // Started first: it is the run's witness, and the plant waits for it anyway.
+    cmds.insert(cmds.begin(), {o.hil_exe, "record", "-o", o.record_file, "--all", "--name", kRecordChild, "--peers", peer_list,
+                               "--config", sc.file, "--partition", dcfg.partition, "--clock",
+                               lockstep ? "lockstep" : "realtime"});
+  }
   std::vector<Child> children;
   runner::Relay relay;
   for (const auto& c : cmds)
@@ -246,7 +253,8 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
   // The children's environment gives the domain the way their files are read.
   ::setenv("HIL_DOMAIN_ID", std::to_string(dcfg.domain_id).c_str(), 1);
   for (const auto& c : cmds) {
-    children.push_back(runner::spawn_relayed(c, fs::path(c[0]).filename().string()));
+    children.push_back(runner::spawn_relayed(c, c.size() > 1 && c[1] == "record" ? std::string("hil-") + kRecordChild
+                                                                                   : fs::path(c[0]).filename().string()));
     relay.add(children.back(), o.log_dir.empty() ? "" : o.log_dir + "/" + children.back().name + ".log");
   }
   std::fprintf(stderr, "hil run: started");
@@ -303,6 +311,9 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
       next_progress = steady_clock::now() + milliseconds(250);
     }
 
+    // A signal first: the children get it too (Ctrl-C goes to the whole process group)
+    // and exit with 130, which is no failure of theirs.
+    if (shutdown_requested()) return finish(cli::kInterrupted, "interrupted by " + signal_name(shutdown_signal()));
     bool all_exited = true, failed = false;
     for (auto& c : children) {
       if (!runner::poll(c)) all_exited = false;

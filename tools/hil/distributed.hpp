@@ -21,7 +21,14 @@ struct DistributedOptions {
   bool reverse_start = false;  ///< start gateway, controller, plant in that order
   std::string log_dir;         ///< the children's output goes to LOG_DIR/hil-NAME.log too ("" = none)
   bool progress = false;       ///< a progress line on stderr (a terminal)
+  /// Record every topic into this file ("" = none): `hil record` as a fourth child, a
+  /// peer of the start handshake (recorder-db), so the run waits for it.
+  std::string record_file;
+  std::string hil_exe;         ///< the hil executable, for `hil record`
 };
+
+/// The name of the recorder child of `hil run --record`.
+inline constexpr const char* kRecordChild = "recorder-db";
 
 /// How the processes ended, and what the recorder saw.
 struct DistributedResult {

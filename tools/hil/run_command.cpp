@@ -41,6 +41,7 @@ struct Options {
   int domain = -1;
   std::string partition;  // "" = a partition of the run's own
   std::string clock;      // overrides run.clock for every process
+  std::string record;     // record every topic into this file (hil record as a peer)
 };
 
 std::string timestamp() {
@@ -80,6 +81,9 @@ void add_run_command(cli::Program& hil) {
   cmd.add_option("--clock", o->clock, "overrides run.clock of the scenario")
       ->check(cli::one_of({"lockstep", "realtime"}))
       ->type_name("lockstep|realtime");
+  cmd.add_option("--record", o->record,
+                 "record every topic into FILE (hil record among the run's processes, in its start handshake)")
+      ->type_name("FILE.db");
   cmd.add_flag("--reverse-start", o->reverse_start, "start gateway, controller, plant in that order (start order is free)");
   cmd.add_flag("--no-check", o->no_check, "do not compare with the scenario's expected paper figures");
 }
@@ -103,6 +107,18 @@ int run(Options o) {
   if (!o.in_process && !distributed_available()) {
     std::fprintf(stderr, "hil run: this build has no DDS (HIL_WITH_DDS=OFF): use --in-process\n");
     return cli::kUsage;
+  }
+  if (!o.record.empty()) {
+    std::error_code ec;
+    if (o.in_process) {
+      std::fprintf(stderr, "hil run: --record records the bus: it needs the processes (not --in-process)\n");
+      return cli::kUsage;
+    }
+    if (fs::exists(o.record, ec)) {
+      std::fprintf(stderr, "hil run: --record %s: exists (a recording is never overwritten; remove it or choose another)\n",
+                   o.record.c_str());
+      return cli::kUsage;
+    }
   }
   // The output folder is checked before anything runs: nothing is lost to a bad --out.
   if (o.out_dir.empty()) o.out_dir = "runs/" + sc.run.name + "-" + timestamp();
@@ -137,7 +153,8 @@ int run(Options o) {
     std::error_code ec;
     fs::create_directories(fs::path(o.out_dir) / "logs", ec);
     DistributedOptions d{o.bin_dir, o.domain, o.partition, o.clock, o.reverse_start,
-                         ec ? std::string() : (fs::path(o.out_dir) / "logs").string(), ::isatty(STDERR_FILENO) != 0};
+                         ec ? std::string() : (fs::path(o.out_dir) / "logs").string(), ::isatty(STDERR_FILENO) != 0,
+                         o.record, (fs::path(self_dir()) / "hil").string()};
     res = run_distributed(sc, d, rec, sink);
   }
   const double wall = duration<double>(steady_clock::now() - t0).count();
@@ -202,6 +219,9 @@ int run(Options o) {
   std::printf("  %-34s%s/ (timeseries.csv %llu rows%s, summary.json%s)\n", "kept", o.out_dir.c_str(),
               static_cast<unsigned long long>(out->rows()), v.complete ? "" : ", incomplete",
               o.in_process ? "" : ", logs/");
+  std::error_code rec_ec;
+  if (!o.record.empty() && fs::exists(o.record, rec_ec))
+    std::printf("  %-34s%s (every topic; hil info %s)\n", "recording", o.record.c_str(), o.record.c_str());
   if (!out->ok()) std::fprintf(stderr, "hil run: output incomplete: %s\n", out->error().c_str());
   if (v.exit_code == cli::kDone) std::printf("Verdict: ok\n");
   else std::fprintf(stderr, "hil run: %s: %s\n", v.status.c_str(), v.reason.c_str());

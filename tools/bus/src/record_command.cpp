@@ -42,6 +42,7 @@ struct RecordOptions {
   std::string name;
   double duration_s = 0.0;
   bool force = false;
+  std::string clock;  ///< overrides the file's run.clock ("" = the file's)
 };
 
 std::int64_t wall_ns() { return duration_cast<nanoseconds>(system_clock::now().time_since_epoch()).count(); }
@@ -240,7 +241,11 @@ int record(const RecordOptions& o) {
       return cli::kUsage;
     }
 
-  const Settings s = load_settings(o.bus);
+  Settings s = load_settings(o.bus);
+  if (!o.clock.empty()) {
+    s.run.clock = o.clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
+    s.has_run = true;
+  }
   install_shutdown_handlers();
 
   std::map<std::string, std::string> meta = {
@@ -359,7 +364,8 @@ int record(const RecordOptions& o) {
       auto& table = svc->peer_table();
       table.poll();
       for (const auto& peer : peers) {
-        if (peer == name) continue;
+        // Recorders (this one, hil run's own) answer no step: nothing of theirs to wait for.
+        if (dds::role_of(peer) == dds::Role::kRecorder) continue;
         hil::Heartbeat h;
         const bool ended = table.get(peer, h) && (h.state() == static_cast<std::uint32_t>(dds::ProcessState::kFinished) ||
                                                   h.state() == static_cast<std::uint32_t>(dds::ProcessState::kFailed));
@@ -421,6 +427,9 @@ void add_record_command(cli::Program& hil) {
       ->check(CLI::Range(0.0, 86400.0 * 30))
       ->type_name("S");
   cmd.add_flag("--force", o->force, "overwrite an existing file");
+  cmd.add_option("--clock", o->clock, "the run's clock, as hil run --clock gives it (default: run.clock of --config)")
+      ->check(cli::one_of({"lockstep", "realtime"}))
+      ->type_name("lockstep|realtime");
   add_bus_options(cmd, o->bus);
   cmd.footer("The recording: one table per topic (decoded columns, units in the names, the serialized sample, "
              "writer, source and receive times) and meta (scenario and its hash with --config, versions, hosts, "
