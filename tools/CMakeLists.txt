@@ -8,6 +8,7 @@ if(HIL_WITH_DDS)
   add_subdirectory(bus)      # topics, echo, hz, status, target, estop, record, play
 endif()
 add_subdirectory(export)     # hil export, hil info (no DDS)
+add_subdirectory(review)     # hil compare, plot, report (no DDS)
 add_subdirectory(hil)
 # Emulated drives for the gateway's modbus backend (no DDS).
 add_subdirectory(drive_sim)

@@ -5,7 +5,7 @@
 set(HIL_BT_DEFS HIL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     HIL_BUILD_DIR="${CMAKE_BINARY_DIR}")
 hil_test(test_bustools SOURCES test_bustools.cpp
-  LIBS hil::runner hil::dds hil::fields hil::recording hil::controller hil::cli yaml-cpp nlohmann_json::nlohmann_json
+  LIBS hil::runner hil::dds hil::fields hil::recording hil::review hil::controller hil::cli yaml-cpp nlohmann_json::nlohmann_json
   PROPERTIES TIMEOUT 180 LABELS integration)
 target_compile_definitions(test_bustools PRIVATE ${HIL_BT_DEFS})
 add_dependencies(test_bustools hil hil-plant hil-controller hil-gateway)

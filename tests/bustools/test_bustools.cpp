@@ -15,6 +15,7 @@
 #include "hil/controller/params.hpp"
 #include "hil/dds/service.hpp"
 #include "hil/fields/fields.hpp"
+#include "hil/review/compare.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -576,6 +577,104 @@ TEST(Export, McapReadsBackWithTheReferenceReader) {
   }
   ASSERT_EQ(j["metadata"].size(), 1u);
   EXPECT_EQ(j["metadata"][0]["entries"]["scenario_sha256"], r.meta("scenario_sha256"));
+}
+
+// ---- hil run --record
+
+/// The recording and the run folder of one run hold the same numbers: every signal of
+/// timeseries.csv equal, bit for bit, to the recording's decoded columns at each step.
+void expect_recording_matches_run(const std::string& run_dir, const std::string& db) {
+  std::string why;
+  const auto a = review::load_run(run_dir, &why);
+  ASSERT_TRUE(a) << why;
+  const auto b = review::load_run(db, &why);
+  ASSERT_TRUE(b) << why;
+  const auto c = review::compare(*a, *b, review::Tolerances{});
+  EXPECT_TRUE(c.problem.empty()) << c.problem;
+  EXPECT_EQ(c.aligned, a->rows());
+  EXPECT_FALSE(c.interpolated);
+  EXPECT_TRUE(c.only_a.empty()) << "every column of timeseries.csv is in the recording";
+  EXPECT_GT(c.signals.size(), 50u);
+  for (const auto& s : c.signals) {
+    EXPECT_EQ(s.max_abs, 0.0) << s.name;
+    EXPECT_EQ(s.nan_mismatch, 0u) << s.name;
+  }
+}
+
+TEST(HilRunRecord, EveryTopicOfARunIsRecordedByARecorderInItsHandshake) {
+  TempDir dir;
+  TestDomain domain;
+  const auto r = run(dir, {bin("hil"), "run", kScenario, "--domain", domain.str(), "--out", dir / "run", "--record",
+                           dir / "run.db"},
+                     120, "run");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("recording"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("hil-recorder-db: ready"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("hil-recorder-db: done (plant finished)"), std::string::npos) << r.err;
+  Reader db(dir / "run.db");
+  EXPECT_EQ(db.check(), "ok");
+  EXPECT_EQ(rows_of(db, "hil/plant_state").size(), 2001u);
+  EXPECT_EQ(rows_of(db, "hil/actuator_command").size(), 2001u);
+  EXPECT_EQ(rows_of(db, "hil/controller_status").size(), 2001u);
+  EXPECT_GE(rows_of(db, "hil/actuator_state").size(), 2000u);
+  EXPECT_GT(rows_of(db, "hil/heartbeat").size(), 10u);
+  EXPECT_EQ(db.meta("clock"), "lockstep");
+  EXPECT_EQ(db.meta("scenario_sha256"), recording::sha256_hex(read_file(kScenario)));
+  EXPECT_EQ(db.meta("end_reason"), "plant finished");
+  std::set<std::string> procs;
+  for (const auto& p : db.processes()) procs.insert(p.name);
+  for (const char* p : {"plant", "controller", "gateway", "recorder", "recorder-db"}) {
+    EXPECT_TRUE(procs.count(p)) << p;
+  }
+  expect_recording_matches_run(dir / "run", dir / "run.db");
+  // hil compare says so too, and exits 0.
+  const auto cmp = run(dir, {bin("hil"), "compare", dir / "run", dir / "run.db"}, 60, "cmp");
+  EXPECT_EQ(cmp.code, 0) << cmp.out << cmp.err;
+  // An existing recording is never overwritten; --in-process has no bus to record.
+  const auto again = run(dir, {bin("hil"), "run", kScenario, "--domain", domain.str(), "--record", dir / "run.db"}, 20, "again");
+  EXPECT_EQ(again.code, cli::kUsage);
+  EXPECT_NE(again.err.find("run.db: exists"), std::string::npos) << again.err;
+  const auto inproc = run(dir, {bin("hil"), "run", kScenario, "--in-process", "--record", dir / "x.db"}, 20, "inproc");
+  EXPECT_EQ(inproc.code, cli::kUsage);
+  EXPECT_NE(inproc.err.find("not --in-process"), std::string::npos) << inproc.err;
+}
+
+TEST(HilRunRecord, InterruptedRunKeepsWhatRanInTheFolderAndTheRecording) {
+  TempDir dir;
+  TestDomain domain;
+  BusProbe probe(domain.id(), "rec-int");
+  const auto file = write_scenario(dir, "long.yaml", {{"duration_s: 20.0", "duration_s: 600.0"}});
+  auto c = start(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--partition", "rec-int", "--out", dir / "run",
+                       "--record", dir / "run.db"},
+                 "run");
+  ASSERT_TRUE(probe.reached("plant", 300)) << read_file(dir / "run.err");
+  ::kill(c.pid, SIGINT);
+  const auto r = wait(dir, c, "run", 30);
+  EXPECT_FALSE(r.timed_out);
+  EXPECT_EQ(r.code, cli::kInterrupted) << r.err;
+  EXPECT_NE(r.err.find("hil run: interrupted: interrupted by SIGINT"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("kept"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("recording"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("hil-recorder-db: stopped (interrupted)"), std::string::npos) << r.err;
+  const auto s = summary(dir / "run");
+  EXPECT_EQ(s["verdict"]["status"].as<std::string>(), "interrupted");
+  Reader db(dir / "run.db");
+  EXPECT_EQ(db.check(), "ok");
+  EXPECT_EQ(db.meta("end_reason"), "interrupted");
+  const auto states = rows_of(db, "hil/plant_state");
+  EXPECT_GE(states.size(), 300u);
+  EXPECT_GE(states.size() + 1, csv_rows(dir / "run/timeseries.csv")) << "the recording holds what the folder holds";
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    ASSERT_EQ(std::get<std::uint64_t>(states[k].values[0]), k) << "every step up to the interrupt";
+  }
+  // Where both have a step they agree (the folder's last rows may lack what came after the signal).
+  std::string why;
+  const auto a = review::load_run(dir / "run", &why);
+  ASSERT_TRUE(a) << why;
+  const auto b = review::load_run(dir / "run.db", &why);
+  ASSERT_TRUE(b) << why;
+  const auto cmp = review::compare(*a, *b, review::Tolerances{});
+  for (const auto& d : cmp.signals) EXPECT_EQ(d.max_abs, 0.0) << d.name;
 }
 
 }  // namespace

@@ -9,7 +9,7 @@ add_executable(hil
   run_command.cpp
   ${HIL_RUN_BACKEND}
 )
-target_link_libraries(hil PRIVATE hil::runner hil::analyze_cmd hil::export_cmd hil::cli)
+target_link_libraries(hil PRIVATE hil::runner hil::analyze_cmd hil::export_cmd hil::review_cmd hil::cli)
 if(HIL_WITH_DDS)
   target_link_libraries(hil PRIVATE hil::dds hil::convert hil::bus_cmd)
 else()

@@ -5,6 +5,7 @@
 #include "hil/tools/analyze_command.hpp"
 #include "hil/tools/bus_commands.hpp"
 #include "hil/tools/export_command.hpp"
+#include "hil/tools/review_commands.hpp"
 
 int main(int argc, char** argv) {
   hil::cli::Program hil("hil", "hil: the operator's command line for the GCMG testbed");
@@ -12,5 +13,6 @@ int main(int argc, char** argv) {
   hil::tools::add_analyze_command(hil);
   hil::tools::add_bus_commands(hil);  // topics, echo, hz, status, target, estop, record, play (DDS)
   hil::tools::add_export_commands(hil);  // export, info (no DDS)
+  hil::tools::add_review_commands(hil);  // compare, plot, report (no DDS)
   return hil.run(argc, argv);
 }
