@@ -11,4 +11,13 @@ if(HIL_BUILD_BENCHMARKS)
   endif()
   target_compile_definitions(hil-bench PRIVATE HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenarios")
   hil_warnings(hil-bench)
+  # The recorder: its cost per sample against a raw write, and a live 1 kHz run recorded.
+  if(HIL_WITH_DDS)
+    add_executable(hil-bench-recorder
+      bench_recorder.cpp
+    )
+    target_link_libraries(hil-bench-recorder PRIVATE hil::fields hil::recording hil::runner)
+    target_compile_definitions(hil-bench-recorder PRIVATE HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenarios")
+    hil_warnings(hil-bench-recorder)
+  endif()
 endif()
