@@ -116,6 +116,7 @@ int compare_runs(const CompareOptions& o) {
 struct PlotCmdOptions {
   std::string run, out, title;
   bool no_svg = false, no_png = false;
+  int width_px = 1100;
 };
 
 int plot(const PlotCmdOptions& o) {
@@ -135,6 +136,7 @@ int plot(const PlotCmdOptions& o) {
   po.title = o.title;
   po.png = !o.no_png;
   po.svg = !o.no_svg;
+  po.width_px = o.width_px;
   const auto figs = plot_run(*t, po, &why);
   if (figs.empty()) {
     std::fprintf(stderr, "hil plot: %s\n", why.c_str());
@@ -201,6 +203,9 @@ void add_review_commands(cli::Program& hil) {
     cmd.add_option("--title", o->title, "above every figure (default: the run)")->type_name("TEXT");
     cmd.add_flag("--no-svg", o->no_svg, "PNG only");
     cmd.add_flag("--no-png", o->no_png, "SVG only");
+    cmd.add_option("--width", o->width_px, "figure width in pixels (default 1100; heights follow the panels)")
+        ->check(CLI::Range(300, 4000))
+        ->type_name("PX");
     cmd.footer("Figures: results (P1 Fig. 5/7: attitude in x, in y and z, body rates, CMG momentum, gimbal angles and "
                "rates, control torque, manipulability of R and A), stepper (P1 Fig. 8: theta_z and its rate), wheels "
                "(P1 Fig. 6, a VSCMG recording), command_error (P2, when the run has one); each with its gnuplot script "
