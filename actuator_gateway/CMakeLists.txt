@@ -17,6 +17,9 @@ target_include_directories(hil_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(hil_gateway PUBLIC hil::core hil::config Eigen3::Eigen PRIVATE PkgConfig::MODBUS)
 hil_warnings(hil_gateway)
 
+# The CiA 402 drive layer (hil::cia402), used by the field-bus backends.
+add_subdirectory(cia402)
+
 if(HIL_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
   add_subdirectory(app)
 endif()

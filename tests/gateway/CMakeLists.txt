@@ -1,7 +1,8 @@
 # Actuator gateway core, DDS-free: command validation, watchdog, drive models.
 hil_test(gateway_core_tests
   SOURCES test_gateway.cpp test_stepper.cpp test_gimbal.cpp test_mapping.cpp test_safety.cpp test_torque.cpp
-  LIBS hil::gateway
+          test_cia402.cpp
+  LIBS hil::gateway hil::cia402
 )
 # The YAML loader against the strict config reader and the shipped scenario.
 hil_test(gateway_config_tests

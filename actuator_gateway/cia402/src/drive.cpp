@@ -1,0 +1,172 @@
+#include "hil/cia402/drive.hpp"
+
+namespace hil::cia402 {
+
+namespace {
+
+// Statusword reads one enable() may spend: a drive takes each transition within a few
+// requests (hil-drive-sim at once); one that needs longer is reported and enabled again
+// on the next cycle, from the state it reached.
+constexpr int kEnablePolls = 16;
+
+}  // namespace
+
+std::int64_t PositionUnwrap::operator()(std::int64_t raw) {
+  if (!started_) {
+    value_ = raw;
+  } else {
+    const auto d = static_cast<std::int32_t>(static_cast<std::uint32_t>(raw) - static_cast<std::uint32_t>(raw_));
+    value_ += d;
+  }
+  raw_ = raw;
+  started_ = true;
+  return value_;
+}
+
+VelocityDrive::VelocityDrive(DriveConfig c, const gateway::DriveMap& map) : c_(std::move(c)), map_(map) {}
+
+VelocityDrive::VelocityDrive(DriveConfig c, const gateway::StepperMap& map) : c_(std::move(c)), stepper_(map) {}
+
+Status VelocityDrive::from(const Result& r) const {
+  if (r) return {};
+  return fail(r.kind == Result::Kind::kRefused ? Status::Kind::kRefused : Status::Kind::kBus, r.what);
+}
+
+Status VelocityDrive::write(Transport& t, const Object& o, std::int64_t v) {
+  // Checked against the object's own type before any bus sees it; the transport then
+  // checks what its mapping can hold (a 16-bit register for a 32-bit object).
+  if (!fits(o.type, v))
+    return fail(Status::Kind::kRefused, std::string(o.name) + " value " + std::to_string(v) + " does not fit " +
+                                            to_string(o.type) + " [" + std::to_string(min_of(o.type)) + ", " +
+                                            std::to_string(max_of(o.type)) + "]; not written");
+  if (!t.has(o)) return fail(Status::Kind::kRefused, std::string("no ") + o.name + " object (" + to_string(o) + ") on this bus; not written");
+  const Result r = t.write(c_.node, o, v);
+  if (r.kind == Result::Kind::kRefused) return fail(Status::Kind::kRefused, std::string(o.name) + " " + r.what + "; not written");
+  return from(r);
+}
+
+Status VelocityDrive::read_state(Transport& t) {
+  std::vector<Object> objs = {obj::kStatusword};
+  if (t.has(obj::kErrorCode)) objs.push_back(obj::kErrorCode);
+  std::vector<std::int64_t> v;
+  if (const Result r = t.read(c_.node, objs, v); !r) return from(r);
+  statusword_ = static_cast<std::uint16_t>(v[0]);
+  error_ = objs.size() > 1 ? static_cast<std::uint16_t>(v[1]) : 0;
+  return {};
+}
+
+Status VelocityDrive::fault_status() const {
+  return fail(Status::Kind::kDrive, "drive fault, error code " + hex(error_) + ", statusword " + hex(statusword_));
+}
+
+Status VelocityDrive::enable(Transport& t, bool reset_fault) {
+  enabled_ = false;
+  if (Status s = read_state(t); !s) return s;
+  int polls = 1;
+  if (fault(statusword_)) {
+    if (!reset_fault) return fault_status();
+    // Fault reset acts on a rising edge of bit 7: its low level first.
+    if (Status s = write(t, obj::kControlword, cw::kDisableVoltage); !s) return s;
+    if (Status s = write(t, obj::kControlword, cw::kFaultReset); !s) return s;
+    while (fault(statusword_) && polls < kEnablePolls) {
+      if (Status s = read_state(t); !s) return s;
+      ++polls;
+    }
+    if (fault(statusword_))
+      return fail(Status::Kind::kDrive, "fault reset did not clear the fault: error code " + hex(error_) +
+                                            ", statusword " + hex(statusword_));
+  }
+  // Enabled standing still, in its mode, with its limits and its watchdog.
+  if (Status s = write(t, obj::kTargetVelocity, 0); !s) return s;
+  if (t.has(obj::kModesOfOperation))
+    if (Status s = write(t, obj::kModesOfOperation, static_cast<std::int64_t>(c_.mode)); !s) return s;
+  if (c_.position_limits) {
+    if (Status s = write(t, obj::kSoftwareLimitMin, c_.position_limits->first); !s) return s;
+    if (Status s = write(t, obj::kSoftwareLimitMax, c_.position_limits->second); !s) return s;
+  }
+  if (c_.comm_timeout_ms) {
+    if (Status s = write(t, obj::kCommTimeout, *c_.comm_timeout_ms); !s) return s;
+    if (t.has(obj::kAbortConnection))
+      if (Status s = write(t, obj::kAbortConnection, static_cast<std::int64_t>(c_.abort_connection)); !s) return s;
+  }
+  for (;;) {
+    std::optional<std::uint16_t> next;
+    switch (state()) {
+      case State::kOperationEnabled: enabled_ = true; return {};
+      case State::kSwitchOnDisabled: next = cw::kShutdown; break;
+      case State::kReadyToSwitchOn: next = cw::kSwitchOn; break;
+      case State::kSwitchedOn: next = cw::kEnableOperation; break;
+      case State::kQuickStopActive: next = cw::kDisableVoltage; break;
+      case State::kFault: return fault_status();
+      case State::kNotReadyToSwitchOn:
+      case State::kFaultReactionActive: break;  // the drive is busy: look again
+    }
+    if (polls >= kEnablePolls)
+      return fail(Status::Kind::kDrive, std::string("enable: still ") + to_string(state()) + " after " +
+                                            std::to_string(polls) + " statusword reads (statusword " +
+                                            hex(statusword_) + ")");
+    if (next)
+      if (Status s = write(t, obj::kControlword, *next); !s) return s;
+    if (Status s = read_state(t); !s) return s;
+    ++polls;
+  }
+}
+
+Status VelocityDrive::set_velocity_register(Transport& t, std::int64_t reg) { return write(t, obj::kTargetVelocity, reg); }
+
+Status VelocityDrive::set_velocity(Transport& t, double rate) {
+  const std::optional<std::int64_t> reg =
+      map_ ? map_->velocity_to_register(rate) : stepper_->pulse_rate_to_register(stepper_->pulse_rate(rate));
+  // No register value (no resolution, not finite): 0, which always stops the drive.
+  return set_velocity_register(t, reg ? *reg : 0);
+}
+
+Status VelocityDrive::quick_stop(Transport& t) {
+  enabled_ = false;
+  return write(t, obj::kControlword, cw::kQuickStop);
+}
+
+void VelocityDrive::stop(Transport& t) {
+  write(t, obj::kTargetVelocity, 0);
+  write(t, obj::kControlword, cw::kShutdown);
+  enabled_ = false;
+}
+
+Status VelocityDrive::update(Transport& t, bool initial) {
+  std::vector<Object> objs = {obj::kStatusword, obj::kPositionActual};
+  const bool err = t.has(obj::kErrorCode), vel = t.has(obj::kVelocityActual);
+  const bool dem = c_.read_demand && t.has(obj::kPositionDemand);
+  if (err) objs.push_back(obj::kErrorCode);
+  if (vel) objs.push_back(obj::kVelocityActual);
+  if (dem) objs.push_back(obj::kPositionDemand);
+  std::vector<std::int64_t> v;
+  if (const Result r = t.read(c_.node, objs, v); !r) return from(r);
+  std::size_t i = 0;
+  statusword_ = static_cast<std::uint16_t>(v[i++]);
+  pos_(v[i++]);
+  error_ = err ? static_cast<std::uint16_t>(v[i++]) : 0;
+  vel_ = vel ? v[i++] : 0;
+  if (dem) demand_(v[i++]);
+
+  if (fault(statusword_) || error_ != 0) {
+    enabled_ = false;
+    return fault_status();
+  }
+  if (!initial && enabled_ && !operation_enabled(statusword_)) {
+    enabled_ = false;
+    return fail(Status::Kind::kDrive, "not operation enabled, statusword " + hex(statusword_));
+  }
+  return {};
+}
+
+double VelocityDrive::angle() const { return map_ ? map_->counts_to_angle(pos_.value()) : 0.0; }
+
+double VelocityDrive::velocity() const { return map_ ? map_->feedback_register_to_velocity(vel_) : 0.0; }
+
+std::int64_t VelocityDrive::microsteps() const { return stepper_ ? stepper_->register_to_microsteps(pos_.value()) : 0; }
+
+std::int64_t VelocityDrive::demand_microsteps() const {
+  return stepper_ ? stepper_->register_to_microsteps(demand_.value()) : 0;
+}
+
+}  // namespace hil::cia402
