@@ -2,5 +2,5 @@ add_executable(hil-gateway
   main.cpp
   gateway_service.cpp
 )
-target_link_libraries(hil-gateway PRIVATE hil::gateway hil::dds hil::convert)
+target_link_libraries(hil-gateway PRIVATE hil::gateway_backends hil::dds hil::convert)
 hil_warnings(hil-gateway)

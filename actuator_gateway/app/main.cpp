@@ -2,6 +2,7 @@
 #include "gateway_service.hpp"
 
 #include "hil/dds/app.hpp"
+#include "hil/gateway/backends.hpp"
 #include "hil/run/shutdown.hpp"
 
 int main(int argc, char** argv) {
@@ -12,13 +13,14 @@ int main(int argc, char** argv) {
     const auto run = hil::app::run_config(doc, args);
     const auto dds = hil::dds::loadDdsConfig(doc.root());
     auto params = hil::gateway::loadGatewayParams(doc.root());
-    // --clock decides whether the modbus backend steps the drives (lockstep) or not.
-    params.modbus.lockstep_sync = run.clock == hil::ClockMode::kLockstep;
+    // --clock decides whether the drives move with each command (lockstep) or on their own clock.
+    params.lockstep = run.clock == hil::ClockMode::kLockstep;
+    params.period_s = run.gateway_period_s;
     // The plant and controller check the cluster section; the gateway reads only its size.
     doc.ignore_sections({"cluster", "spacecraft", "plant", "controller", "expect"});
     hil::app::finish(doc);
 
-    hil::gateway::Gateway gateway(params);
+    auto gateway = hil::gateway::make_gateway(params);
     hil::dds::Participant participant(dds, args.name);
     hil::gateway::GatewayService service(participant, gateway, run, args.peers);
     return service.run();

@@ -33,8 +33,6 @@ constexpr std::uint32_t kBackendCauses =
 
 }  // namespace
 
-Gateway::Gateway(const GatewayParams& p) : Gateway(p, make_backend(checked(p))) {}
-
 Gateway::Gateway(const GatewayParams& p, std::unique_ptr<DriveBackend> backend)
     : p_(checked(p)), backend_(std::move(backend)) {
   if (!backend_) throw std::invalid_argument("hil::gateway::Gateway: no drive backend");

@@ -3,7 +3,7 @@
 #include "hil/config/config.hpp"
 #include "hil/core/types.hpp"
 #include "hil/gateway/drive_map.hpp"
-#include "hil/gateway/registers.hpp"
+#include "hil/gateway/backend_registry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -78,30 +78,7 @@ GimbalDriveParams read_gimbal(const Node& n, const GimbalDriveParams& d) {
   return g;
 }
 
-// An address as decimal or 0x hex (CiA 402 objects are written in hex).
-int read_address(const Node& n, const std::string& key, int def) {
-  if (!n.has(key)) return def;
-  const std::string s = n.text(key, "");
-  try {
-    std::size_t used = 0;
-    const long v = std::stol(s, &used, 0);
-    if (used == s.size() && v >= -1 && v <= 0xFFFF) return static_cast<int>(v);
-  } catch (const std::exception&) {
-  }
-  n.fail(key, "a register address in [0, 65535] (decimal or 0x hex), or -1 for none", "'" + s + "'");
-  return def;
-}
-
-RegisterObject read_object(const Node& layout, const std::string& key, const RegisterObject& d) {
-  const Node o = layout.optional_child(key);
-  RegisterObject r = d;
-  r.address = read_address(o, "address", d.address);
-  r.words = static_cast<int>(o.integer("words", d.words, Range{1, 2}));
-  r.is_signed = o.boolean("signed", d.is_signed);
-  return r;
-}
-
-void check_map(const DriveMapParams& m, const std::string& key, bool modbus, std::vector<ParamProblem>& out) {
+void check_map(const DriveMapParams& m, const std::string& key, std::vector<ParamProblem>& out) {
   auto bad = [&](const std::string& k, const std::string& e, const std::string& f) { out.push_back({key + "." + k, e, f}); };
   if (m.sign != 1 && m.sign != -1) bad("sign", "sign +1 or -1", std::to_string(m.sign));
   if (!std::isfinite(m.gear_ratio) || m.gear_ratio <= 0.0) bad("gear_ratio", "gear_ratio > 0", num(m.gear_ratio));
@@ -113,15 +90,6 @@ void check_map(const DriveMapParams& m, const std::string& key, bool modbus, std
     bad("encoder_counts_per_rev", "encoder_counts_per_rev > 0 for counts_s units", std::to_string(m.encoder_counts_per_rev));
   if (!(m.command_lsb >= 0.0) || !std::isfinite(m.command_lsb)) bad("command_lsb", "command_lsb >= 0", num(m.command_lsb));
   if (!(m.feedback_lsb >= 0.0) || !std::isfinite(m.feedback_lsb)) bad("feedback_lsb", "feedback_lsb >= 0", num(m.feedback_lsb));
-  if (modbus) {
-    // Registers hold integers: the drive needs a resolution and an encoder.
-    if (m.command_lsb <= 0.0) bad("command_lsb", "command_lsb > 0 with backend modbus", num(m.command_lsb));
-    if (m.feedback_lsb <= 0.0) bad("feedback_lsb", "feedback_lsb > 0 with backend modbus", num(m.feedback_lsb));
-    if (m.encoder_counts_per_rev <= 0)
-      bad("encoder_counts_per_rev", "encoder_counts_per_rev > 0 with backend modbus",
-          std::to_string(m.encoder_counts_per_rev));
-    if (m.unit_id < 1 || m.unit_id > 247) bad("unit_id", "unit_id in [1, 247]", std::to_string(m.unit_id));
-  }
 }
 
 }  // namespace
@@ -158,8 +126,6 @@ std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
   auto bad = [&](const std::string& key, const std::string& expected, const std::string& found) {
     out.push_back({key, expected, found});
   };
-  const bool modbus = p.backend == "modbus";
-
   if (p.count < 1 || p.count > kMaxCmgs)
     bad("cluster.count", "count in [1, " + std::to_string(kMaxCmgs) + "]", std::to_string(p.count));
   if (p.gimbal_angle_init.size() != 0 && p.gimbal_angle_init.size() != p.count)
@@ -203,26 +169,7 @@ std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
       bad(key + ".cmg", "a CMG in [1, " + std::to_string(p.count) + "]", std::to_string(g.map.cmg + 1));
     else if (!cmgs.insert(g.map.cmg).second)
       bad(key + ".cmg", "each CMG moved by exactly one drive", "CMG " + std::to_string(g.map.cmg + 1) + " twice");
-    check_map(g.map, key, modbus, out);
-    // Over the full rate the velocity register must hold the command (INT32 or INT16).
-    const DriveMapParams& m = g.map;
-    if (modbus && m.command_lsb > 0.0 && !(m.encoder_counts_per_rev <= 0 && m.command_unit == VelocityUnit::kCountsS)) {
-      const double words = p.modbus.layout.target_velocity.words;
-      const double reg_max = std::ldexp(1.0, static_cast<int>(16 * words) - 1) - 1.0;
-      const double need = g.rate_max * m.gear_ratio /
-                          (m.command_lsb * std::max(1e-300, [&] {
-                             switch (m.command_unit) {
-                               case VelocityUnit::kDegS: return kDeg;
-                               case VelocityUnit::kRpm: return 2.0 * detail::kPi / 60.0;
-                               case VelocityUnit::kCountsS:
-                                 return 2.0 * detail::kPi / static_cast<double>(m.encoder_counts_per_rev);
-                               default: return 1.0;
-                             }
-                           }()));
-      if (need > reg_max)
-        bad(key + ".command_lsb", "rate_max within the target-velocity register (" + num(reg_max) + " LSB)",
-            num(need) + " LSB at " + num(g.rate_max / kDeg) + " deg/s");
-    }
+    check_map(g.map, key, out);
   }
 
   const StepperParams& s = p.stepper;
@@ -247,10 +194,8 @@ std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
   if (s.sign != 1 && s.sign != -1) bad("gateway.stepper.sign", "sign +1 or -1", std::to_string(s.sign));
   if (!std::isfinite(s.home_offset))
     bad("gateway.stepper.home_offset_deg", "a finite home offset", rad(s.home_offset, ""));
-  if (modbus && !(s.command_lsb > 0.0 && std::isfinite(s.command_lsb)))
-    bad("gateway.stepper.command_lsb", "command_lsb > 0 pulses/s with backend modbus", num(s.command_lsb));
-  if (modbus && (s.unit_id < 1 || s.unit_id > 247))
-    bad("gateway.stepper.unit_id", "unit_id in [1, 247]", std::to_string(s.unit_id));
+  if (!std::isfinite(s.command_lsb) || s.command_lsb < 0.0)
+    bad("gateway.stepper.command_lsb", "command_lsb >= 0 pulses/s (0 = continuous)", num(s.command_lsb));
   const bool limits_finite = std::isfinite(s.angle_min) && std::isfinite(s.angle_max);
   if (!limits_finite || s.angle_min >= s.angle_max) {
     bad("gateway.stepper.angle_limits_deg", "finite angle_min < angle_max",
@@ -276,31 +221,33 @@ std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p) {
     bad("gateway.wheels.speed_max_rad_s", "speed_max > 0 rad/s", num(w.speed_max));
   if (std::isnan(w.accel_max) || w.accel_max <= 0.0)
     bad("gateway.wheels.accel_max_rad_s2", "wheel accel_max > 0 rad/s^2", num(w.accel_max));
-  if (w.commanded) check_map(w.map, "gateway.wheels", modbus, out);
+  if (w.commanded) check_map(w.map, "gateway.wheels", out);
 
   if (!std::isfinite(p.watchdog_s) || p.watchdog_s <= 0.0)
     bad("gateway.watchdog_s", "watchdog_s > 0 s", num(p.watchdog_s) + " s");
   if (!std::isfinite(p.resume_holdoff_s) || p.resume_holdoff_s < 0.0)
     bad("gateway.resume_holdoff_s", "resume_holdoff_s >= 0 s", num(p.resume_holdoff_s) + " s");
-  if (p.backend != "sim" && p.backend != "modbus")
-    bad("gateway.backend", "backend sim or modbus", "'" + p.backend + "'");
-  // A drive in velocity mode would take the torque setpoints for rates.
-  if (modbus && p.gimbal_mode == GimbalMode::kTorque)
-    bad("gateway.gimbal.mode", "rate with backend modbus (torque mode is implemented for the sim backend only)",
-        "torque");
-  if (modbus) {
-    const ModbusParams& m = p.modbus;
-    if (m.transport != "tcp" && m.transport != "rtu")
-      bad("gateway.modbus.transport", "tcp or rtu", "'" + m.transport + "'");
-    if (m.port < 1 || m.port > 65535) bad("gateway.modbus.port", "a port in [1, 65535]", std::to_string(m.port));
-    if (!std::isfinite(m.timeout_s) || m.timeout_s <= 0.0)
-      bad("gateway.modbus.timeout_s", "timeout_s > 0 s", num(m.timeout_s) + " s");
-    for (const auto& e : check_layout(m.layout)) bad("gateway.modbus.layout", "a consistent register layout", e);
+  if (!std::isfinite(p.position_jump) || p.position_jump <= 0.0)
+    bad("gateway.position_jump_deg", "position_jump_deg > 0", rad(p.position_jump, ""));
+  if (!std::isfinite(p.period_s) || p.period_s <= 0.0)
+    bad("run.gateway_period_s", "a gateway period > 0 s", num(p.period_s) + " s");
+  return out;
+}
+
+std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p, const BackendRegistry& backends) {
+  std::vector<ParamProblem> out = checkGatewayParams(p);
+  const BackendInfo* b = backends.find(p.backend);
+  if (!b) {
+    std::string names;
+    for (const auto& n : backends.names()) names += (names.empty() ? "" : " | ") + n;
+    out.push_back({"gateway.backend", "one of " + names, "'" + p.backend + "'"});
+  } else {
+    b->check(p, out);
   }
   return out;
 }
 
-GatewayParams loadGatewayParams(const Node& root) {
+GatewayParams loadGatewayParams(const Node& root, const BackendRegistry& backends) {
   GatewayParams p;
 
   const auto cluster = root.child("cluster");
@@ -323,12 +270,13 @@ GatewayParams loadGatewayParams(const Node& root) {
   }
   p.stepper_angle_init = initial.number("stepper_deg", 0.0, Range{-kInf, kInf}, "deg") * kDeg;
 
-  // Lockstep steps the emulated drives through their cycle registers.
+  // Lockstep: the drives move with the gateway's cycles (e.g. the emulator's cycle registers).
   const auto run = root.optional_child("run");
-  p.modbus.lockstep_sync = run.choice("clock", "lockstep", {"lockstep", "realtime"}) == "lockstep";
+  p.lockstep = run.choice("clock", "lockstep", {"lockstep", "realtime"}) == "lockstep";
 
   const auto gw = root.child("gateway");
-  p.backend = gw.choice("backend", "sim", {"sim", "modbus"});
+  p.backend = gw.choice("backend", "sim", backends.names());
+  p.position_jump = gw.number("position_jump_deg", p.position_jump / kDeg, Range{1e-6, 360.0}, "deg") * kDeg;
   p.watchdog_s = gw.number("watchdog_s", 0.1, Range{1e-6, 3600.0}, "s");
   const std::string policy = gw.choice("over_limit", "reject", {"reject", "clamp"});
   p.over_limit = policy == "clamp" ? OverLimitPolicy::kClamp : OverLimitPolicy::kReject;
@@ -373,47 +321,8 @@ GatewayParams loadGatewayParams(const Node& root) {
   p.wheels.accel_max = w.number("accel_max_rad_s2", wd.accel_max, Range{1e-9, 1e9}, "rad/s^2");
   p.wheels.map = read_map(w, wd.map);
 
-  const ModbusParams md;
-  const auto m = gw.optional_child("modbus");
-  p.modbus.transport = m.choice("transport", md.transport, {"tcp", "rtu"});
-  p.modbus.host = m.text("host", md.host);
-  p.modbus.port = static_cast<int>(m.integer("port", md.port, Range{1, 65535}));
-  p.modbus.device = m.text("device", md.device);
-  p.modbus.baud = static_cast<int>(m.integer("baud", md.baud, Range{300, 4e6}));
-  p.modbus.parity = m.choice("parity", md.parity, {"N", "E", "O"});
-  p.modbus.data_bits = static_cast<int>(m.integer("data_bits", md.data_bits, Range{5, 8}));
-  p.modbus.stop_bits = static_cast<int>(m.integer("stop_bits", md.stop_bits, Range{1, 2}));
-  p.modbus.timeout_s = m.number("timeout_s", md.timeout_s, Range{1e-4, 60.0}, "s");
-  p.modbus.sync_unit_id = static_cast<int>(m.integer("sync_unit_id", md.sync_unit_id, Range{1, 247}));
-  p.modbus.sync_address = read_address(m, "sync_address", md.sync_address);
-  const auto l = m.optional_child("layout");
-  RegisterLayout& lay = p.modbus.layout;
-  lay.word_order = l.choice("word_order", "high_first", {"high_first", "low_first"}) == "low_first"
-                       ? WordOrder::kLowFirst
-                       : WordOrder::kHighFirst;
-  const RegisterLayout ld;
-  lay.controlword = read_object(l, "controlword", ld.controlword);
-  lay.statusword = read_object(l, "statusword", ld.statusword);
-  lay.error_code = read_object(l, "error_code", ld.error_code);
-  lay.mode = read_object(l, "mode", ld.mode);
-  lay.target_velocity = read_object(l, "target_velocity", ld.target_velocity);
-  lay.actual_position = read_object(l, "actual_position", ld.actual_position);
-  lay.actual_velocity = read_object(l, "actual_velocity", ld.actual_velocity);
-  lay.demand_position = read_object(l, "demand_position", ld.demand_position);
-  lay.limit_min = read_object(l, "limit_min", ld.limit_min);
-  lay.limit_max = read_object(l, "limit_max", ld.limit_max);
-
-  const auto f = gw.optional_child("sim").optional_child("faults");
-  const SimFaults fd;
-  p.sim_faults.silent_from_s = f.number("silent_from_s", fd.silent_from_s, Range{-1.0, 1e9}, "s");
-  p.sim_faults.silent_drive = static_cast<int>(f.integer("silent_drive", fd.silent_drive + 1, Range{1, kMaxCmgs})) - 1;
-  p.sim_faults.slip_from_s = f.number("slip_from_s", fd.slip_from_s, Range{-1.0, 1e9}, "s");
-  p.sim_faults.slip_every = static_cast<int>(f.integer("slip_every", fd.slip_every, Range{1, 1e6}));
-  p.sim_faults.freeze_from_s = f.number("freeze_from_s", fd.freeze_from_s, Range{-1.0, 1e9}, "s");
-  p.sim_faults.frozen_drive = static_cast<int>(f.integer("frozen_drive", fd.frozen_drive + 1, Range{1, kMaxCmgs})) - 1;
-  p.sim_faults.error_from_s = f.number("error_from_s", fd.error_from_s, Range{-1.0, 1e9}, "s");
-  p.sim_faults.error_drive = static_cast<int>(f.integer("error_drive", fd.error_drive + 1, Range{1, kMaxCmgs})) - 1;
-  p.sim_faults.error_code = static_cast<int>(f.integer("error_code", fd.error_code, Range{1, 65535}));
+  // Each backend reads its own section.
+  for (const auto& b : backends.all()) b.load(gw, p);
 
   // Cross-field checks the reader cannot do key by key, reported in the user's degrees.
   if (lim.size() == 2 && !(lim[0] < lim[1]))
@@ -423,10 +332,10 @@ GatewayParams loadGatewayParams(const Node& root) {
                  "an angle within gateway.stepper.angle_limits_deg [" + num(p.stepper.angle_min / kDeg) +
                      ", " + num(p.stepper.angle_max / kDeg) + "] deg",
                  num(p.stepper_angle_init / kDeg));
-  // The rest (per-drive mapping, register sizes, modbus needs) is checkGatewayParams',
-  // reported here with the same keys so a file is refused before anything starts.
+  // The rest (per-drive mapping, the backend's needs) is checkGatewayParams', reported
+  // here with the same keys so a file is refused before anything starts.
   if (p.count >= 1 && p.count <= kMaxCmgs && (p.gimbal_drives.empty() || p.gimbal_drives.size() == n))
-    for (const auto& pr : checkGatewayParams(p)) {
+    for (const auto& pr : checkGatewayParams(p, backends)) {
       const bool loader_has_it = pr.key.rfind("initial.", 0) == 0 || pr.key.rfind("cluster.", 0) == 0 ||
                                  pr.key == "gateway.stepper.angle_limits_deg";
       if (!loader_has_it) root.fail(pr.key, pr.expected, pr.found);

@@ -1,7 +1,9 @@
 // Shared builders for the gateway tests.
 #pragma once
 
+#include "hil/gateway/backends.hpp"
 #include "hil/gateway/gateway.hpp"
+#include "hil/gateway/sim_backend.hpp"
 
 #include <Eigen/Core>
 

@@ -3,13 +3,18 @@
 #include "helpers.hpp"
 
 #include "hil/drive_sim/bench.hpp"
-#include "hil/gateway/registers.hpp"
+#include "hil/gateway/backends.hpp"
+#include "hil/cia402/objects.hpp"
+#include "hil/gateway/modbus/params.hpp"
+#include "hil/gateway/modbus/registers.hpp"
 
 #include <gtest/gtest.h>
 
 using hil::drive_sim::Answer;
 using hil::drive_sim::Bench;
 using namespace hil::gateway;
+using namespace hil::gateway::modbus;
+namespace cia402 = hil::cia402;
 using gwtest::kDeg;
 
 namespace {
@@ -21,7 +26,7 @@ GatewayParams modbus_params() {
   p.gimbal.map.command_unit = p.gimbal.map.feedback_unit = VelocityUnit::kDegS;
   p.gimbal.map.command_lsb = p.gimbal.map.feedback_lsb = 0.1;
   p.stepper.command_lsb = 0.001;
-  EXPECT_TRUE(checkGatewayParams(p).empty());
+  EXPECT_TRUE(checkGatewayParams(p, backends()).empty());
   return p;
 }
 
@@ -34,7 +39,7 @@ std::int64_t value(Bench& b, int unit, const RegisterObject& o) {
 }
 
 void enable(Bench& b, int unit, const RegisterLayout& l) {
-  for (std::uint16_t cw : {cia402::kShutdown, cia402::kSwitchOn, cia402::kEnableOperation})
+  for (std::uint16_t cw : {cia402::cw::kShutdown, cia402::cw::kSwitchOn, cia402::cw::kEnableOperation})
     ASSERT_EQ(b.write(unit, l.controlword.address, words(l.controlword, cw)), Answer::kOk);
 }
 
@@ -47,7 +52,7 @@ std::vector<std::uint16_t> cycle(std::uint32_t dt_us, std::uint32_t k) {
 
 TEST(driveSimBench, RefusesWhatADriveWouldWithTheRightException) {
   const GatewayParams p = modbus_params();
-  const RegisterLayout& l = p.modbus.layout;
+  const RegisterLayout& l = modbus_params(p).layout;
   Bench b(p);
   // Read-only object, an address outside the layout, half a 32-bit object, a velocity over the limit.
   EXPECT_EQ(b.write(1, l.statusword.address, {0x000F}), Answer::kIllegalAddress);
@@ -68,17 +73,17 @@ TEST(driveSimBench, RefusesWhatADriveWouldWithTheRightException) {
 
 TEST(driveSimBench, DrivesMoveOnlyWhenEnabledAndOnlyOnCycleWrites) {
   const GatewayParams p = modbus_params();
-  const RegisterLayout& l = p.modbus.layout;
+  const RegisterLayout& l = modbus_params(p).layout;
   Bench b(p);
   ASSERT_EQ(b.write(1, l.target_velocity.address, words(l.target_velocity, 100)), Answer::kOk);  // 10 deg/s
-  ASSERT_EQ(b.write(p.modbus.sync_unit_id, p.modbus.sync_address, cycle(10000, 1)), Answer::kOk);
+  ASSERT_EQ(b.write(modbus_params(p).sync_unit_id, modbus_params(p).sync_address, cycle(10000, 1)), Answer::kOk);
   EXPECT_EQ(value(b, 1, l.actual_position), 0) << "not enabled: does not move";
   EXPECT_FALSE(cia402::operation_enabled(static_cast<std::uint16_t>(value(b, 1, l.statusword))));
   enable(b, 1, l);
   EXPECT_TRUE(cia402::operation_enabled(static_cast<std::uint16_t>(value(b, 1, l.statusword))));
   EXPECT_EQ(value(b, 1, l.actual_position), 0) << "no cycle write, no motion";
   for (std::uint32_t k = 2; k <= 101; ++k)
-    ASSERT_EQ(b.write(p.modbus.sync_unit_id, p.modbus.sync_address, cycle(10000, k)), Answer::kOk);
+    ASSERT_EQ(b.write(modbus_params(p).sync_unit_id, modbus_params(p).sync_address, cycle(10000, k)), Answer::kOk);
   // 100 cycles of 10 ms at 10 deg/s (accel 1e5 deg/s^2: 0.5 ms ramp) = 9.9995 deg = 113.77 counts.
   EXPECT_EQ(value(b, 1, l.actual_position), 114);
   EXPECT_EQ(value(b, 1, l.actual_velocity), 100);

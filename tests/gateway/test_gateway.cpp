@@ -162,7 +162,7 @@ TEST(gatewaySubmit, ClampPolicyClampsPerDriveAcceptsAndFlags) {
 }
 
 TEST(gatewaySubmit, StaleAndDuplicateStepsAreRejected) {
-  Gateway gw(params());
+  Gateway gw = make_gateway(params());
   EXPECT_TRUE(gw.submit(cmd(0, 0.1), 0.0));  // the first command may have step 0
   EXPECT_TRUE(gw.submit(cmd(5, 0.2), 0.0));
   RejectReason why = RejectReason::kCount;
@@ -194,7 +194,7 @@ TEST(gatewayAdvance, StateCarriesNominalWheelsAndInitialPosition) {
   GatewayParams p = params();
   p.gimbal_angle_init << -70 * kDeg, 0.0, 75 * kDeg, 0.0;
   p.stepper_angle_init = 10 * kDeg;
-  Gateway gw(p);
+  Gateway gw = make_gateway(p);
   EXPECT_TRUE(gw.last().gimbal_angle.isApprox(p.gimbal_angle_init));
   const double mu = p.stepper.microstep_angle();
   EXPECT_EQ(gw.last().stepper_microsteps, std::llround(10 * kDeg / mu));
@@ -224,7 +224,7 @@ namespace {
 
 // Lockstep service loop over 500 steps; every 50th command (from step 7) is bad when asked.
 std::vector<hil::ActuatorStateData> run_lockstep(const GatewayParams& p, bool with_rejections) {
-  Gateway gw(p);
+  Gateway gw = make_gateway(p);
   std::vector<hil::ActuatorStateData> out;
   for (std::uint64_t k = 0; k < 500; ++k) {
     const double x = static_cast<double>(k);
@@ -281,7 +281,7 @@ TEST(gatewayLockstep, SameCommandsGiveTheSameNumbers) {
 TEST(gatewayLockstep, RejectedCommandKeepsTheDrivesOnTheLastAcceptedOne) {
   GatewayParams p = params();
   p.gimbal.accel_max = kInf;
-  Gateway gw(p);
+  Gateway gw = make_gateway(p);
   ASSERT_TRUE(gw.submit(cmd(0, 0.25), 0.0));
   gw.advance(kDt, 0.0);
   ASSERT_FALSE(gw.submit(cmd(1, 10.0), kDt));  // over limit
@@ -296,7 +296,7 @@ TEST(gatewayWatchdog, CommandLossEntersSafeRampsDownHoldsStepperAndResumes) {
   p.resume_holdoff_s = 0.0;  // resume at the first valid command (hold-off: gatewaySafe tests)
   p.gimbal.accel_max = 5.0;  // rad/s^2: 0.05 rad/s per 10 ms step
   const double a_dt = p.gimbal.accel_max * kDt;
-  Gateway gw(p);
+  Gateway gw = make_gateway(p);
   double t = 0.0;
   std::uint64_t k = 0;
   // Spin up to 0.5 rad/s gimbals and a moving stepper.
@@ -344,7 +344,7 @@ TEST(gatewayWatchdog, CommandLossEntersSafeRampsDownHoldsStepperAndResumes) {
 }
 
 TEST(gatewayWatchdog, NoCommandAtAllEntersSafeAfterWatchdogFromFirstContact) {
-  Gateway gw(params());
+  Gateway gw = make_gateway(params());
   EXPECT_FALSE(gw.advance(kDt, 100.0).safe);  // arms at 100 s
   EXPECT_FALSE(gw.advance(kDt, 100.1).safe);
   EXPECT_TRUE(gw.advance(kDt, 100.11).safe);
@@ -360,7 +360,7 @@ namespace {
 
 void expect_refused(const GatewayParams& p, const std::string& key, const std::string& fragment) {
   try {
-    Gateway gw(p);
+    Gateway gw = make_gateway(p);
     ADD_FAILURE() << "accepted, expected a refusal naming " << key;
   } catch (const std::invalid_argument& e) {
     const std::string msg = e.what();
@@ -375,7 +375,7 @@ TEST(gatewayConstruct, DefaultsAreAccepted) {
   EXPECT_TRUE(hil::gateway::checkGatewayParams(params()).empty());
   GatewayParams p = params();
   p.gimbal_angle_init.resize(0);  // empty = all zero
-  EXPECT_NO_THROW(Gateway{p});
+  EXPECT_NO_THROW(hil::gateway::make_gateway(p));
 }
 
 TEST(gatewayConstruct, RefusalsNameTheKeyAndTheNumbers) {

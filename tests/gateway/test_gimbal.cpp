@@ -16,7 +16,7 @@ namespace {
 constexpr double kDt = 0.01;
 
 struct GimbalRig {
-  explicit GimbalRig(const GatewayParams& p) : gw(p) {}
+  explicit GimbalRig(const GatewayParams& p) : gw(make_gateway(p)) {}
   hil::ActuatorStateData step(const Eigen::VectorXd& rates) {
     const double t = static_cast<double>(k) * kDt;
     EXPECT_TRUE(gw.submit(cmd(k, rates), t));

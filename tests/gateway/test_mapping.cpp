@@ -4,7 +4,8 @@
 
 #include "hil/gateway/drive_map.hpp"
 #include "hil/gateway/drive_models.hpp"
-#include "hil/gateway/registers.hpp"
+#include "hil/cia402/objects.hpp"
+#include "hil/gateway/modbus/registers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,6 +13,7 @@
 #include <limits>
 
 using namespace hil::gateway;
+using namespace hil::gateway::modbus;
 using gwtest::kDeg;
 
 namespace {
@@ -143,8 +145,8 @@ TEST(gatewayRegisters, LayoutProblemsAreNamed) {
   ASSERT_EQ(p.size(), 2u);
   EXPECT_NE(p[0].find("statusword: expected an address"), std::string::npos) << p[0];
   EXPECT_NE(p[1].find("actual_position: overlaps actual_velocity"), std::string::npos) << p[1];
-  EXPECT_TRUE(hil::gateway::cia402::operation_enabled(0x0237));
-  EXPECT_FALSE(hil::gateway::cia402::operation_enabled(0x0233));
+  EXPECT_TRUE(hil::cia402::operation_enabled(0x0237));
+  EXPECT_FALSE(hil::cia402::operation_enabled(0x0233));
 }
 
 TEST(gatewayModels, BandwidthLagsButNeverExceedsTheAccelerationLimit) {

@@ -1,6 +1,8 @@
 // loadGatewayParams against the strict config reader and the shipped P1 scenario.
 #include "hil/config/config.hpp"
+#include "hil/gateway/backends.hpp"
 #include "hil/gateway/gateway.hpp"
+#include "hil/gateway/modbus/params.hpp"
 
 #include <gtest/gtest.h>
 
@@ -85,7 +87,7 @@ TEST(gatewayParamsLoad, ShippedScenario) {
   EXPECT_DOUBLE_EQ(p.stepper.angle_min, -180 * kDeg);
   EXPECT_DOUBLE_EQ(p.stepper.angle_max, 180 * kDeg);
   EXPECT_TRUE(hil::gateway::checkGatewayParams(p).empty());
-  EXPECT_NO_THROW(hil::gateway::Gateway{p});
+  EXPECT_NO_THROW(hil::gateway::make_gateway(p));
 }
 
 TEST(gatewayParamsLoad, MinimalFileIsCleanAndOptionalKeysDefault) {
@@ -183,11 +185,11 @@ TEST(gatewayParamsLoad, PerDriveMappingModbusLayoutAndSafetyKeys) {
   EXPECT_EQ(d0.map.unit_id, 7);
   EXPECT_DOUBLE_EQ(p.drive(3).rate_max, 30 * kDeg);
   EXPECT_DOUBLE_EQ(p.drive(1).rate_max, 60 * kDeg);  // from gateway.gimbal
-  EXPECT_EQ(p.modbus.port, 15999);
-  EXPECT_EQ(p.modbus.layout.word_order, hil::gateway::WordOrder::kLowFirst);
-  EXPECT_EQ(p.modbus.layout.target_velocity.address, 0x2000);
-  EXPECT_EQ(p.modbus.layout.actual_velocity.address, 8194);
-  EXPECT_EQ(p.modbus.layout.controlword.address, 0x6040);  // default
+  EXPECT_EQ(modbus_params(p).port, 15999);
+  EXPECT_EQ(modbus_params(p).layout.word_order, hil::gateway::modbus::WordOrder::kLowFirst);
+  EXPECT_EQ(modbus_params(p).layout.target_velocity.address, 0x2000);
+  EXPECT_EQ(modbus_params(p).layout.actual_velocity.address, 8194);
+  EXPECT_EQ(modbus_params(p).layout.controlword.address, 0x6040);  // default
   EXPECT_DOUBLE_EQ(p.stepper.gear_ratio, 2.0);
   EXPECT_DOUBLE_EQ(p.stepper.microstep_angle(), 1.8 * kDeg / 512);
 }
@@ -231,7 +233,7 @@ TEST(gatewayParamsLoad, TorqueModeAndTorqueLimitsAreRead) {
   EXPECT_EQ(p.gimbal_mode, GimbalMode::kTorque);
   EXPECT_DOUBLE_EQ(p.drive(0).torque_max, 0.25);  // from gateway.gimbal
   EXPECT_DOUBLE_EQ(p.drive(1).torque_max, 0.5);
-  EXPECT_NO_THROW(hil::gateway::Gateway{p});
+  EXPECT_NO_THROW(hil::gateway::make_gateway(p));
 }
 
 namespace {

@@ -20,7 +20,7 @@ constexpr double kDt = 0.01;
 
 // Lockstep-style driver: one command per step on simulation time.
 struct Loop {
-  explicit Loop(const GatewayParams& p) : gw(p) {}
+  explicit Loop(const GatewayParams& p) : gw(make_gateway(p)) {}
   hil::ActuatorStateData step(double gimbal, double stepper = 0.0, const std::string& source = "controller") {
     auto c = cmd(k, gimbal, stepper);
     c.source = source;
@@ -114,8 +114,8 @@ TEST(gatewaySafe, UnexpectedSourceIsRejectedBeforeAnythingElse) {
 TEST(gatewaySafe, InjectedDriveFaultsAreSafeWithTheFaultNamed) {
   {
     GatewayParams p = params();
-    p.sim_faults.silent_from_s = 0.05;
-    p.sim_faults.silent_drive = 2;
+    sim_params(p).faults.silent_from_s = 0.05;
+    sim_params(p).faults.silent_drive = 2;
     Loop l(p);
     hil::ActuatorStateData s;
     for (int i = 0; i < 10; ++i) s = l.step(0.2);
@@ -125,8 +125,8 @@ TEST(gatewaySafe, InjectedDriveFaultsAreSafeWithTheFaultNamed) {
   }
   {
     GatewayParams p = params();
-    p.sim_faults.slip_from_s = 0.0;
-    p.sim_faults.slip_every = 10;
+    sim_params(p).faults.slip_from_s = 0.0;
+    sim_params(p).faults.slip_every = 10;
     p.stepper.slip_limit = 16;
     Loop l(p);
     hil::ActuatorStateData s;
@@ -137,8 +137,8 @@ TEST(gatewaySafe, InjectedDriveFaultsAreSafeWithTheFaultNamed) {
   }
   {
     GatewayParams p = params();
-    p.sim_faults.freeze_from_s = 0.095;  // from step 10 (simulated time sums dt)
-    p.sim_faults.frozen_drive = 1;
+    sim_params(p).faults.freeze_from_s = 0.095;  // from step 10 (simulated time sums dt)
+    sim_params(p).faults.frozen_drive = 1;
     Loop l(p);
     hil::ActuatorStateData s;
     for (int i = 0; i < 40 && !l.gw.safe(); ++i) s = l.step(0.5);  // 0.29 deg per step
@@ -162,7 +162,7 @@ TEST(gatewayDrives, EachDriveHasItsOwnCmgLimitAndQuantum) {
   p.gimbal_drives[3].map.encoder_counts_per_rev = 360;
   p.gimbal_drives[3].map.gear_ratio = 2.0;  // 0.5 deg at the gimbal
   ASSERT_TRUE(hil::gateway::checkGatewayParams(p).empty());
-  Gateway gw(p);
+  Gateway gw = make_gateway(p);
   RejectReason why = RejectReason::kCount;
   EXPECT_FALSE(gw.submit(cmd(0, Eigen::Vector4d(0.0, 11 * kDeg, 0.0, 0.0)), 0.0, &why));
   EXPECT_EQ(why, RejectReason::kOverLimit);  // CMG 2's own limit
@@ -181,8 +181,8 @@ TEST(gatewayDrives, EachDriveHasItsOwnCmgLimitAndQuantum) {
 TEST(gatewaySafe, DriveErrorLatchesUntilAFaultResetAfterTheHoldOff) {
   GatewayParams p = params();
   p.resume_holdoff_s = 0.05;
-  p.sim_faults.error_from_s = 0.095;  // from step 10 (simulated time sums dt)
-  p.sim_faults.error_drive = 1;
+  sim_params(p).faults.error_from_s = 0.095;  // from step 10 (simulated time sums dt)
+  sim_params(p).faults.error_drive = 1;
   Loop l(p);
   hil::ActuatorStateData s;
   for (int i = 0; i < 11; ++i) s = l.step(0.2);
@@ -203,7 +203,7 @@ TEST(gatewayWheels, CommandedWheelsRampWithinTheirLimitAndOverSpeedIsRejected) {
   p.wheels.commanded = true;
   p.wheels.accel_max = 50.0;  // rad/s^2: 0.5 rad/s per step
   p.wheels.speed_max = 1100.0;
-  Gateway gw(p);
+  Gateway gw = make_gateway(p);
   auto c = cmd(0, 0.0);
   c.wheel_speed_cmd = Eigen::Vector4d(1047.2, 1048.2, 1046.2, 1047.2);
   ASSERT_TRUE(gw.submit(c, 0.0));
@@ -219,7 +219,7 @@ TEST(gatewayWheels, CommandedWheelsRampWithinTheirLimitAndOverSpeedIsRejected) {
   s = gw.advance(kDt, kDt);
   EXPECT_NEAR(s.wheel_speed(1), 1048.2, 1e-9);  // still the accepted command
   // GCMG (wheels not commanded): the command's wheel speeds are checked, not executed.
-  Gateway fixed(params());
+  Gateway fixed = make_gateway(params());
   c = cmd(0, 0.0);
   c.wheel_speed_cmd = Eigen::Vector4d::Constant(2000.0);
   ASSERT_TRUE(fixed.submit(c, 0.0));

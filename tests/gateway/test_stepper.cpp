@@ -190,7 +190,7 @@ TEST(gatewayStepper, ExactlyHalfAMicrostepWaitsForTheNextHalf) {
   p.stepper.step_angle = 1.0 / 1024.0;
   p.stepper.microsteps = 1;
   const double dt = 1.0 / 16.0;
-  Gateway gw(p);
+  Gateway gw = make_gateway(p);
   ASSERT_TRUE(gw.submit(cmd(0, 0.0, 1.0 / 128.0, dt), 0.0));
   EXPECT_EQ(gw.advance(dt, 0.0).stepper_microsteps, 0);  // a tie is not yet a pulse
   const auto& sim = dynamic_cast<const SimDriveBackend&>(gw.backend());
@@ -206,7 +206,7 @@ TEST(gatewayStepper, ExactlyHalfAMicrostepWaitsForTheNextHalf) {
 TEST(gatewayStepper, InitialAngleIsRoundedToAMicrostep) {
   GatewayParams p = params();
   p.stepper_angle_init = 10.001 * kDeg;
-  Gateway gw(p);
+  Gateway gw = make_gateway(p);
   EXPECT_EQ(gw.last().stepper_microsteps, std::llround(10.001 / 0.00703125));
   expect_on_microstep(gw.last(), p);
 }
@@ -217,7 +217,7 @@ TEST(gatewayStepperLimit, ReachingALimitIsSafeWithTheAngleNamed) {
   GatewayParams p = params();
   p.stepper_angle_init = 179.5 * kDeg;
   p.resume_holdoff_s = 0.0;
-  Gateway gw(p);
+  Gateway gw = make_gateway(p);
   std::uint64_t k = 0;
   hil::ActuatorStateData s;
   for (; k < 10 && !gw.safe(); ++k) {

@@ -232,8 +232,8 @@ TEST(gatewayTorque, RateModeChecksTorquesButNeverExecutesThem) {
 TEST(gatewayTorque, FrozenEncoderDoesNotApplyButDriveFaultsDo) {
   {
     GatewayParams p = torque_params();
-    p.sim_faults.freeze_from_s = 0.0;
-    Gateway gw(p);
+    sim_params(p).faults.freeze_from_s = 0.0;
+    Gateway gw = make_gateway(p);
     hil::ActuatorStateData s;
     for (std::uint64_t k = 0; k < 50; ++k) {
       ASSERT_TRUE(gw.submit(torque_cmd(k, kGood, 0.5), static_cast<double>(k) * kDt));
@@ -244,9 +244,9 @@ TEST(gatewayTorque, FrozenEncoderDoesNotApplyButDriveFaultsDo) {
   }
   {
     GatewayParams p = torque_params();
-    p.sim_faults.silent_from_s = 0.05;
-    p.sim_faults.silent_drive = 2;
-    Gateway gw(p);
+    sim_params(p).faults.silent_from_s = 0.05;
+    sim_params(p).faults.silent_drive = 2;
+    Gateway gw = make_gateway(p);
     hil::ActuatorStateData s;
     for (std::uint64_t k = 0; k < 10; ++k) {
       gw.submit(torque_cmd(k, kGood), static_cast<double>(k) * kDt);

@@ -19,19 +19,19 @@ target_compile_definitions(test_realtime PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_realtime hil hil-plant hil-controller hil-gateway)
 
 # The gateway against hil-drive-sim over Modbus TCP on 127.0.0.1 (domains 120-139, ports 15120-15139).
-hil_test(test_gateway_modbus SOURCES test_gateway_modbus.cpp LIBS hil::runner hil::dds hil::convert hil::gateway yaml-cpp
+hil_test(test_gateway_modbus SOURCES test_gateway_modbus.cpp LIBS hil::runner hil::dds hil::convert hil::gateway_backends yaml-cpp
   PROPERTIES TIMEOUT 120 LABELS integration)
 target_compile_definitions(test_gateway_modbus PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_modbus hil hil-plant hil-controller hil-gateway hil-drive-sim)
 
 # The same over Modbus RTU on a socat pty pair (domains 132-135); skipped without socat.
-hil_test(test_gateway_modbus_rtu SOURCES test_gateway_modbus_rtu.cpp LIBS hil::runner hil::dds hil::convert hil::gateway yaml-cpp
+hil_test(test_gateway_modbus_rtu SOURCES test_gateway_modbus_rtu.cpp LIBS hil::runner hil::dds hil::convert hil::gateway_backends yaml-cpp
   PROPERTIES TIMEOUT 120 LABELS integration)
 target_compile_definitions(test_gateway_modbus_rtu PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_modbus_rtu hil hil-plant hil-controller hil-gateway hil-drive-sim)
 
 # Gateway safety across processes: SIGKILLed controller (realtime, so alone), bad commands and e-stop at the drives.
-hil_test(test_gateway_safety SOURCES test_gateway_safety.cpp LIBS hil::runner hil::dds hil::convert hil::gateway yaml-cpp
+hil_test(test_gateway_safety SOURCES test_gateway_safety.cpp LIBS hil::runner hil::dds hil::convert hil::gateway_backends yaml-cpp
   PROPERTIES TIMEOUT 120 LABELS integration RUN_SERIAL TRUE)
 target_compile_definitions(test_gateway_safety PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_safety hil hil-plant hil-controller hil-gateway hil-drive-sim)

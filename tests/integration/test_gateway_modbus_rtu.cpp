@@ -5,7 +5,8 @@
 
 #include "hil/config/config.hpp"
 #include "hil/gateway/drive_map.hpp"
-#include "hil/gateway/params.hpp"
+#include "hil/gateway/backends.hpp"
+#include "hil/gateway/modbus/params.hpp"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -59,7 +60,7 @@ TEST(GatewayModbusRtu, P1OverModbusRtuOnAPtyPairReproducesTheSimBackend) {
     const auto doc = config::Document::load(file);
     return gateway::loadGatewayParams(doc.root());
   }();
-  ASSERT_EQ(p.modbus.transport, "rtu");
+  ASSERT_EQ(hil::gateway::modbus_params(p).transport, "rtu");
 
   // The emulator's line settings come from the file; it serves its own end of the line.
   auto drives = start(dir, {bin("hil-drive-sim"), "--config", file, "--rtu", drive_end, "--log", dir / "drives.csv"}, "drives");

@@ -5,7 +5,8 @@
 
 #include "hil/config/config.hpp"
 #include "hil/gateway/drive_map.hpp"
-#include "hil/gateway/params.hpp"
+#include "hil/gateway/backends.hpp"
+#include "hil/gateway/modbus/params.hpp"
 
 #include <cmath>
 #include <set>

@@ -5,11 +5,11 @@ add_library(hil_drive_sim
 )
 add_library(hil::drive_sim ALIAS hil_drive_sim)
 target_include_directories(hil_drive_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_drive_sim PUBLIC hil::gateway)
+target_link_libraries(hil_drive_sim PUBLIC hil::gateway hil::gateway_modbus hil::gateway_sim hil::cia402)
 hil_warnings(hil_drive_sim)
 
 add_executable(hil-drive-sim
   src/main.cpp
 )
-target_link_libraries(hil-drive-sim PRIVATE hil::drive_sim hil::config PkgConfig::MODBUS)
+target_link_libraries(hil-drive-sim PRIVATE hil::drive_sim hil::gateway_backends hil::config PkgConfig::MODBUS)
 hil_warnings(hil-drive-sim)

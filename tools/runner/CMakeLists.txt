@@ -8,5 +8,5 @@ add_library(hil_runner
 )
 add_library(hil::runner ALIAS hil_runner)
 target_include_directories(hil_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_runner PUBLIC hil::plant hil::controller hil::gateway hil::run hil::config)
+target_link_libraries(hil_runner PUBLIC hil::plant hil::controller hil::gateway_backends hil::run hil::config)
 hil_warnings(hil_runner)

@@ -13,10 +13,13 @@
 //
 // --log writes every value written to a drive register, decoded, one line each:
 //   cycle,unit,object,value,accepted
-// so a test can prove what did (and did not) reach the drives.
+// so a test can prove what did (and did not) reach the drives. What a drive does on its
+// own (its communication watchdog, bench.hpp) goes to stderr, one line each:
+//   hil-drive-sim: t=12.340 s: unit 1: no valid write for 0.100 s (comm_timeout 100 ms): quick stop, then fault
 #include "hil/config/config.hpp"
 #include "hil/drive_sim/bench.hpp"
-#include "hil/gateway/gateway.hpp"
+#include "hil/gateway/backends.hpp"
+#include "hil/gateway/modbus/params.hpp"
 
 #include <modbus/modbus.h>
 #include <sys/select.h>
@@ -199,19 +202,23 @@ int main(int argc, char** argv) {
     if (period_s <= 0.0) period_s = run.number("dt_s", 0.01, {1e-6, 10.0}, "s");
     doc.ignore_sections({"run", "dds", "cluster", "spacecraft", "plant", "controller", "expect"});
     doc.finish();
-    const auto problems = hil::gateway::checkGatewayParams(params);
+    // The drives are served over Modbus whatever gateway.backend says: the modbus checks apply.
+    auto as_modbus = params;
+    as_modbus.backend = hil::gateway::modbus::kName;
+    const auto problems = hil::gateway::checkGatewayParams(as_modbus, hil::gateway::backends());
     if (!problems.empty()) throw std::invalid_argument(problems.front().str());
   } catch (const std::exception& e) {
     std::cerr << "hil-drive-sim: " << e.what() << std::endl;
     return 1;
   }
-  const bool lockstep = clock.empty() ? params.modbus.lockstep_sync : clock == "lockstep";
-  if (port == 0) port = params.modbus.port;
+  const auto& mb = hil::gateway::modbus_params(params);
+  const bool lockstep = clock.empty() ? params.lockstep : clock == "lockstep";
+  if (port == 0) port = mb.port;
   const bool rtu = !rtu_device.empty();
-  if (baud == 0) baud = params.modbus.baud;
-  if (parity.empty()) parity = params.modbus.parity.empty() ? "N" : params.modbus.parity;
-  if (data_bits == 0) data_bits = params.modbus.data_bits;
-  if (stop_bits == 0) stop_bits = params.modbus.stop_bits;
+  if (baud == 0) baud = mb.baud;
+  if (parity.empty()) parity = mb.parity.empty() ? "N" : mb.parity;
+  if (data_bits == 0) data_bits = mb.data_bits;
+  if (stop_bits == 0) stop_bits = mb.stop_bits;
 
   std::FILE* log = nullptr;
   if (!log_file.empty()) {
@@ -282,6 +289,9 @@ int main(int argc, char** argv) {
       bench.step(period_s);
       next += std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(period_s));
     }
+    // Watchdog events at once, also while no gateway talks (that is when they happen).
+    for (const auto& e : bench.take_events())
+      std::fprintf(stderr, "hil-drive-sim: t=%.3f s: unit %d: %s\n", e.t_s, e.unit, e.what.c_str());
     if (ready <= 0) continue;
     if (server >= 0 && FD_ISSET(server, &fds)) {
       // One gateway at a time; a new connection (a restarted gateway) replaces the old.
@@ -305,6 +315,8 @@ int main(int argc, char** argv) {
         link = -1;
       }
     }
+    for (const auto& e : bench.take_events())  // lockstep: steps come with requests
+      std::fprintf(stderr, "hil-drive-sim: t=%.3f s: unit %d: %s\n", e.t_s, e.unit, e.what.c_str());
     if (log)
       for (const auto& w : bench.take_log())
         std::fprintf(log, "%u,%d,%s,%lld,%d\n", w.cycle, w.unit, w.object.c_str(), static_cast<long long>(w.value),

@@ -1,5 +1,6 @@
 #include "hil/runner/in_process.hpp"
 
+#include "hil/gateway/backends.hpp"
 #include "hil/gateway/lockstep.hpp"
 
 #include <stdexcept>
@@ -10,7 +11,7 @@ namespace hil::runner {
 Record run_in_process(const Scenario& s) {
   const auto plant = plant::make_plant(s.plant);
   const auto ctrl = controller::make_controller(s.controller);
-  gateway::Gateway gw(s.gateway);
+  auto gw = gateway::make_gateway(s.gateway);
   Record rec;
   const long n = s.run.steps();
   rec.rows.reserve(static_cast<std::size_t>(n + 1));

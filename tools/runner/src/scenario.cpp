@@ -1,6 +1,7 @@
 #include "hil/runner/scenario.hpp"
 
 #include "hil/config/config.hpp"
+#include "hil/gateway/backends.hpp"
 
 namespace hil::runner {
 

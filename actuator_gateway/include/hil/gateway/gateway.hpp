@@ -43,12 +43,10 @@ namespace hil::gateway {
 
 class Gateway {
  public:
-  /// Builds the gateway and its backend (make_backend). Throws std::invalid_argument
-  /// naming the numbers and the key, e.g. "expected microsteps >= 1, got 0
-  /// (gateway.stepper.microsteps)", or why the bus could not be opened.
-  explicit Gateway(const GatewayParams& p);
-  /// Same, with a caller-supplied backend (tests, other field buses). Throws
-  /// std::invalid_argument on bad params or a null backend.
+  /// The gateway over `backend` (make_gateway in backends.hpp builds the one p.backend
+  /// names). Throws std::invalid_argument on a null backend or bad shared params, naming
+  /// the numbers and the key, e.g. "expected microsteps >= 1, got 0
+  /// (gateway.stepper.microsteps)".
   Gateway(const GatewayParams& p, std::unique_ptr<DriveBackend> backend);
 
   /// Validates `c` before anything reaches a drive, in this order: Header.source not

@@ -8,7 +8,9 @@
 
 #include <Eigen/Core>
 
+#include <any>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -51,7 +53,7 @@ struct DriveMapParams {
   VelocityUnit feedback_unit = VelocityUnit::kRadS;
   /// 0, feedback_unit per LSB; 0 = continuous (sim only).
   double feedback_lsb = 0.0;
-  /// 1, 1. Modbus unit id (slave address) of this drive (modbus backend only).
+  /// 1, 1. Address of this drive on its field bus (Modbus unit id; field-bus backends only).
   int unit_id = 1;
 };
 
@@ -111,11 +113,11 @@ struct StepperParams {
   /// 16 microsteps; 0 = off. SAFE when the position feedback and the pulses sent differ
   /// by more than this (lost steps).
   std::int64_t slip_limit = 16;
-  /// +1. Direction of the position register relative to the cluster angle (modbus only).
+  /// +1. Direction of the position register relative to the cluster angle (field-bus backends).
   int sign = 1;
-  /// 0 pulses/s per LSB; 0 = continuous. Resolution of the pulse-rate register (modbus).
+  /// 0 pulses/s per LSB; 0 = continuous. Resolution of the pulse-rate register (field-bus backends).
   double command_lsb = 0.0;
-  /// 5, 1. Modbus unit id of the stepper drive (modbus backend only).
+  /// 5, 1. Address of the stepper drive on its field bus (Modbus unit id; field-bus backends only).
   int unit_id = 5;
 
   /// step_angle / (microsteps * gear_ratio), rad at the cluster.
@@ -154,74 +156,31 @@ enum class ResumePolicy {
   kRearm,    ///< "rearm": only on an EmergencyStop release (engaged = false)
 };
 
-/// One CiA 402 object as Modbus holding registers.
-struct RegisterObject {
-  int address = -1;    ///< first holding register; -1 = the drive has no such object
-  int words = 1;       ///< 1 (16 bit) or 2 (32 bit)
-  bool is_signed = true;
-};
+/// Each drive backend's own parameters (its section of `gateway`, e.g. gateway.modbus),
+/// by backend name: a backend's loader stores its struct here and its check and factory
+/// read it back (backend_registry.hpp), so the shared parameters know no backend.
+/// Copyable like the rest of GatewayParams.
+class BackendParams {
+ public:
+  /// The struct of `backend`; a default T when its loader has not run (params built in code).
+  template <class T>
+  const T& get(const std::string& backend) const {
+    const auto it = m_.find(backend);
+    if (it != m_.end())
+      if (const T* v = std::any_cast<T>(&it->second)) return *v;
+    static const T defaults{};
+    return defaults;
+  }
+  /// The struct of `backend` to fill in (default-constructed on first use).
+  template <class T>
+  T& edit(const std::string& backend) {
+    std::any& a = m_[backend];
+    if (!std::any_cast<T>(&a)) a = T{};
+    return *std::any_cast<T>(&a);
+  }
 
-/// Word order of 32-bit objects.
-enum class WordOrder { kHighFirst, kLowFirst };
-
-/// CiA 402 velocity-mode objects as a register layout (yaml: gateway.modbus.layout).
-/// Defaults: the object index is the register address (a common CiA 402 over Modbus mapping).
-struct RegisterLayout {
-  RegisterObject controlword{0x6040, 1, false};      ///< 0x6040 UINT16
-  RegisterObject statusword{0x6041, 1, false};       ///< 0x6041 UINT16
-  RegisterObject error_code{0x603F, 1, false};       ///< 0x603F UINT16, 0 = no error
-  RegisterObject mode{0x6060, 1, true};              ///< 0x6060 modes of operation (3 = profile velocity)
-  RegisterObject target_velocity{0x60FF, 2, true};   ///< 0x60FF INT32, drive units / LSB
-  RegisterObject actual_position{0x6064, 2, true};   ///< 0x6064 INT32, counts (stepper: microsteps)
-  RegisterObject actual_velocity{0x606C, 2, true};   ///< 0x606C INT32, drive units / LSB
-  RegisterObject demand_position{0x6062, 2, true};   ///< 0x6062 INT32, stepper pulses sent (slip check)
-  RegisterObject limit_min{0x607D, 2, true};         ///< 0x607D sub 1: software position limit min
-  RegisterObject limit_max{0x607F, 2, true};         ///< 0x607D sub 2 (here 0x607F): limit max
-  WordOrder word_order = WordOrder::kHighFirst;
-};
-
-/// The Modbus field bus (yaml: gateway.modbus).
-struct ModbusParams {
-  /// "tcp". tcp | rtu.
-  std::string transport = "tcp";
-  /// 127.0.0.1. TCP: address of the drives' Modbus server (a lab sets its bench's).
-  std::string host = "127.0.0.1";
-  /// 1502. TCP port.
-  int port = 1502;
-  /// RTU: serial device, baud, parity (N | E | O), data and stop bits.
-  std::string device = "/dev/ttyUSB0";
-  int baud = 115200;
-  std::string parity = "N";
-  int data_bits = 8;
-  int stop_bits = 1;
-  /// 0.05 s. Response timeout of one request; a timeout is a fault, never silent.
-  double timeout_s = 0.05;
-  RegisterLayout layout;
-  /// Lockstep: unit id and address of the emulator's cycle registers (hil-drive-sim):
-  /// [dt_us hi, dt_us lo, cycle hi, cycle lo]; writing them steps every emulated drive.
-  int sync_unit_id = 247;
-  int sync_address = 0x7000;
-  /// true. Step the drives through the cycle registers (lockstep); false: the drives
-  /// run on their own clock (real hardware, realtime). The service sets it from run.clock.
-  bool lockstep_sync = true;
-};
-
-/// Software drive faults for tests (yaml: gateway.sim.faults), at simulated time t_s.
-struct SimFaults {
-  /// -1 = never. From this time on, gimbal drive `silent_drive` does not answer.
-  double silent_from_s = -1.0;
-  int silent_drive = 0;
-  /// -1 = never. From this time on, the stepper loses one microstep in every `slip_every`.
-  double slip_from_s = -1.0;
-  int slip_every = 4;
-  /// -1 = never. From this time on, the encoder of gimbal drive `frozen_drive` holds its value.
-  double freeze_from_s = -1.0;
-  int frozen_drive = 0;
-  /// -1 = never. At this time gimbal drive `error_drive` latches error code `error_code`
-  /// (statusword fault) until a fault reset.
-  double error_from_s = -1.0;
-  int error_drive = 0;
-  int error_code = 0x7500;  ///< CiA 402 0x7500: communication error
+ private:
+  std::map<std::string, std::any> m_;
 };
 
 /// Everything the gateway needs.
@@ -256,10 +215,22 @@ struct GatewayParams {
   OverLimitPolicy over_limit = OverLimitPolicy::kReject;
   /// empty = any. Header.source values accepted (yaml: gateway.allowed_sources).
   std::vector<std::string> allowed_sources;
-  /// "sim". Drive backend: sim | modbus (yaml: gateway.backend).
+  /// 2 deg, rad. Position-jump check: a gimbal or stepper position that moved between two
+  /// readouts by more than this plus its rate_max times the time between them (a drive
+  /// restarted or was moved while unseen) is SAFE until an EmergencyStop release
+  /// (yaml: gateway.position_jump_deg).
+  double position_jump = 2.0 * detail::kDeg;
+  /// "sim". Drive backend, a name of the backend registry (yaml: gateway.backend).
   std::string backend = "sim";
-  ModbusParams modbus;
-  SimFaults sim_faults;
+  /// Every backend's own section (gateway.sim, gateway.modbus, ...).
+  BackendParams backend_params;
+  /// true. Lockstep: the drives move only with the gateway's cycles (field buses: through
+  /// the emulator's cycle registers); false: they run on their own clock (yaml: run.clock;
+  /// hil-gateway sets it from --clock).
+  bool lockstep = true;
+  /// 0.01 s. The gateway's cycle in realtime (run.gateway_period_s, default run.dt_s; set
+  /// by hil-gateway); backends derive timing defaults from it.
+  double period_s = 0.01;
 
   /// Gimbal drive i (0 <= i < count): gimbal_drives[i], or `gimbal` moving CMG i.
   GimbalDriveParams drive(int i) const;
@@ -274,14 +245,23 @@ struct ParamProblem {
   std::string str() const;
 };
 
-/// Every problem of `p` (empty when the gateway can be built from it). Never throws.
+class BackendRegistry;
+
+/// Every problem of the parameters all backends share (empty when a Gateway can be built
+/// from them with a backend of its caller's). Never throws.
 std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p);
+/// The same, plus gateway.backend against the registry and that backend's own checks
+/// (empty when the gateway and its backend can be built). Never throws.
+std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p, const BackendRegistry& backends);
 
 /// Reads cluster.count, cluster.wheel_speed_rad_s, section `initial` (gimbal_deg,
-/// stepper_deg), run.clock (lockstep: the modbus backend steps the drives) and
-/// section `gateway` (README "Actuator gateway and drives" lists every key).
-/// Problems are recorded on the document (Node::fail); nothing is thrown. Other keys
-/// of `cluster` and `run` belong to other components and are not read here.
-GatewayParams loadGatewayParams(const hil::config::Node& root);
+/// stepper_deg), run.clock (lockstep) and section `gateway`: the shared keys here, each
+/// backend's section by its loader (every registered backend's, so one file may carry
+/// them all and switch with gateway.backend alone). README "Actuator gateway and drives"
+/// lists every key. Problems, checkGatewayParams(p, backends)' included, are recorded on
+/// the document (Node::fail); nothing is thrown. Other keys of `cluster` and `run` belong
+/// to other components and are not read here. hil::gateway::loadGatewayParams(root)
+/// (backends.hpp) calls this with every backend of the build.
+GatewayParams loadGatewayParams(const hil::config::Node& root, const BackendRegistry& backends);
 
 }  // namespace hil::gateway

@@ -2,16 +2,31 @@
 // unit ids and scaling of the gateway's YAML) and their dynamics, the same models as
 // the gateway's sim backend (RateServo, StepperModel, DriveMap). No I/O: the server
 // (main.cpp) hands it Modbus requests as (unit, address, words) and sends its answers.
+// The CiA 402 definitions (objects, device-control state machine) and the register codec
+// are the gateway's own (hil/cia402, hil/gateway/modbus/registers.hpp), never copies.
 //
 // Lockstep: the dynamics advance only when the cycle registers of the sync unit are
 // written ([dt_us hi, lo, cycle hi, lo]); so the gateway's requests, not a clock,
 // decide what the drives do, and a lockstep run is reproducible. Realtime: the
 // server calls step(dt) on its own period.
+//
+// Communication watchdog, as real drives offer it: once the master has written
+// comm_timeout (ms, 0 = off), a drive in operation enabled that receives no valid
+// (accepted) write for that long, on the bench's clock, quick-stops: quick stop active
+// (statusword bit 5 clear), the target becomes zero and the drive ramps down at its
+// acceleration limit (the quick-stop deceleration); at standstill it takes the reaction
+// of abort_connection (0x6007): 1 fault (error code 0x8130, the default), 2 disable
+// voltage, 3 stay in quick stop active; 0 does nothing. In lockstep the clock is the
+// cycle registers, written after each cycle's target velocities, so it only trips when
+// the gateway writes no target velocities; a dead gateway stops the clock anyway.
 #pragma once
 
+#include "hil/cia402/device.hpp"
 #include "hil/gateway/drive_map.hpp"
 #include "hil/gateway/drive_models.hpp"
+#include "hil/gateway/modbus/params.hpp"
 #include "hil/gateway/params.hpp"
+#include "hil/gateway/sim_backend.hpp"
 
 #include <cstdint>
 #include <map>
@@ -32,6 +47,13 @@ struct WriteRecord {
   bool accepted;         ///< false: refused with an exception, the drive did not take it
 };
 
+/// Something a drive did on its own (the watchdog), for the emulator's log.
+struct Event {
+  double t_s;        ///< bench time
+  int unit;
+  std::string what;  ///< "no valid write for 0.100 s: quick stop", "stopped: fault, error code 0x8130"
+};
+
 class Bench {
  public:
   /// Builds one drive per gimbal (units from the mapping), the stepper and, when
@@ -44,38 +66,50 @@ class Bench {
   Answer write(int unit, int address, const std::vector<std::uint16_t>& words);
   /// A read of `count` registers (FC3) into `out`.
   Answer read(int unit, int address, int count, std::vector<std::uint16_t>& out);
-  /// Advance every enabled drive by dt (lockstep: from a cycle write; realtime: the clock).
+  /// Advance every drive by dt (lockstep: from a cycle write; realtime: the clock),
+  /// watchdogs first.
   void step(double dt);
 
   /// Writes since the last call, oldest first.
   std::vector<WriteRecord> take_log();
+  /// Watchdog events since the last call, oldest first.
+  std::vector<Event> take_events();
   std::uint32_t cycles() const { return cycle_; }
   double time_s() const { return t_; }
+  /// The device-control state of `unit` (nullptr: no drive there).
+  const cia402::DeviceControl* control(int unit) const;
 
  private:
   enum class Kind { kGimbal, kStepper, kWheel };
   struct Drive {
-    Kind kind;
-    int index;
+    Drive() = default;
+    Drive(Kind k, int i) : kind(k), index(i) {}
+    Kind kind = Kind::kGimbal;
+    int index = 0;
     std::map<int, std::uint16_t> regs;  // the layout's registers only
-    std::uint16_t controlword = 0;
-    std::uint16_t state = 0x0040;        // statusword: switch on disabled
-    std::uint16_t error = 0;
+    cia402::DeviceControl control;
     std::int64_t target = 0;             // target velocity register
     double angle = 0.0;                  // gimbal: true CMG angle, rad
+    double rate = 0.0;                   // gimbal: mean rate over the last step, rad/s
     bool frozen = false;
     std::int64_t frozen_counts = 0;
+    std::int64_t comm_timeout_ms = 0;    // watchdog, 0 = off
+    std::int64_t abort_connection = static_cast<std::int64_t>(cia402::AbortConnection::kFault);
+    double last_write_s = 0.0;           // bench time of the last accepted write
+    bool stopping = false;               // quick-stopped by the watchdog, reaction at standstill
   };
 
-  bool enabled(const Drive& d) const;
-  void control(Drive& d, std::uint16_t cw);
-  void put(Drive& d, const gateway::RegisterObject& o, std::int64_t value);
-  void refresh(Drive& d, double mean_rate);
+  void put(Drive& d, const gateway::modbus::RegisterObject& o, std::int64_t value);
+  void refresh(Drive& d);
+  void watchdog(int unit, Drive& d);
+  bool standstill(const Drive& d) const;
   Drive* drive(int unit);
   bool limit_hit_ = false;
   bool error_done_ = false;
 
   gateway::GatewayParams p_;
+  gateway::modbus::ModbusParams m_;
+  gateway::SimFaults faults_;
   std::vector<gateway::GimbalDriveParams> gimbals_;
   std::vector<gateway::DriveMap> maps_;
   std::vector<gateway::RateServo> servos_;
@@ -87,6 +121,7 @@ class Bench {
   std::uint32_t cycle_ = 0;
   double t_ = 0.0;
   std::vector<WriteRecord> log_;
+  std::vector<Event> events_;
 };
 
 }  // namespace hil::drive_sim

@@ -1,8 +1,11 @@
-#include "hil/gateway/drive_backend.hpp"
+#include "hil/gateway/sim_backend.hpp"
+
+#include "hil/config/config.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 namespace hil::gateway {
 
@@ -55,6 +58,7 @@ SimDriveBackend::SimDriveBackend(const GatewayParams& p)
   out_.stepper_pulses = stepper_.pulses();
   out_.stepper_angle = stepper_map_.angle(stepper_.position());
   out_.wheel_speed = Eigen::VectorXd::Constant(n, p.wheel_speed_nominal);
+  out_.gimbal_measured.assign(static_cast<std::size_t>(n), true);
 }
 
 void SimDriveBackend::write(const DriveSetpoints& s) {
@@ -92,7 +96,7 @@ void SimDriveBackend::cycle(double dt) {
     out_.stepper_rate = 0.0;
     return;
   }
-  const SimFaults& f = p_.sim_faults;
+  const SimFaults& f = sim_params(p_).faults;
   if (active(f.slip_from_s, t_)) stepper_.lose_steps(f.slip_every);
   if (active(f.error_from_s, t_) && !error_done_) {
     error_done_ = true;
@@ -105,6 +109,7 @@ void SimDriveBackend::cycle(double dt) {
     if (!torque_) angle_(c) += mean * dt;
     const bool silent = active(f.silent_from_s, t_) && static_cast<int>(i) == f.silent_drive;
     const bool frozen = active(f.freeze_from_s, t_) && static_cast<int>(i) == f.frozen_drive;
+    out_.gimbal_measured[static_cast<std::size_t>(c)] = !silent;
     if (silent) {
       // It still moves on its last setpoint, but nothing comes back: the readout keeps
       // its last values and says so.
@@ -147,5 +152,46 @@ void SimDriveBackend::cycle(double dt) {
   out_.stepper_rate = (out_.stepper_angle - angle_start) / dt;
   t_ += dt;
 }
+
+namespace sim {
+
+namespace {
+
+using config::Range;
+
+void load(const config::Node& gw, GatewayParams& p) {
+  const auto f = gw.optional_child("sim").optional_child("faults");
+  const SimFaults fd;
+  SimFaults& o = sim_params(p).faults;
+  o.silent_from_s = f.number("silent_from_s", fd.silent_from_s, Range{-1.0, 1e9}, "s");
+  o.silent_drive = static_cast<int>(f.integer("silent_drive", fd.silent_drive + 1, Range{1, kMaxCmgs})) - 1;
+  o.slip_from_s = f.number("slip_from_s", fd.slip_from_s, Range{-1.0, 1e9}, "s");
+  o.slip_every = static_cast<int>(f.integer("slip_every", fd.slip_every, Range{1, 1e6}));
+  o.freeze_from_s = f.number("freeze_from_s", fd.freeze_from_s, Range{-1.0, 1e9}, "s");
+  o.frozen_drive = static_cast<int>(f.integer("frozen_drive", fd.frozen_drive + 1, Range{1, kMaxCmgs})) - 1;
+  o.error_from_s = f.number("error_from_s", fd.error_from_s, Range{-1.0, 1e9}, "s");
+  o.error_drive = static_cast<int>(f.integer("error_drive", fd.error_drive + 1, Range{1, kMaxCmgs})) - 1;
+  o.error_code = static_cast<int>(f.integer("error_code", fd.error_code, Range{1, 65535}));
+}
+
+void check(const GatewayParams& p, std::vector<ParamProblem>& out) {
+  // A fault on a drive that does not exist would never happen: a test that cannot fail.
+  const SimFaults& f = sim_params(p).faults;
+  const std::pair<const char*, int> drives[] = {
+      {"silent_drive", f.silent_drive}, {"frozen_drive", f.frozen_drive}, {"error_drive", f.error_drive}};
+  for (const auto& [key, d] : drives)
+    if (d < 0 || d >= p.count)
+      out.push_back({std::string("gateway.sim.faults.") + key,
+                     "a gimbal drive in [1, " + std::to_string(p.count) + "] (cluster.count)", std::to_string(d + 1)});
+  if (f.slip_every < 1) out.push_back({"gateway.sim.faults.slip_every", "slip_every >= 1", std::to_string(f.slip_every)});
+}
+
+}  // namespace
+
+BackendInfo backend() {
+  return {kName, load, check, [](const GatewayParams& p) { return std::make_unique<SimDriveBackend>(p); }};
+}
+
+}  // namespace sim
 
 }  // namespace hil::gateway

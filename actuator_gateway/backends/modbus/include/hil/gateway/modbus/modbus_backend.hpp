@@ -1,0 +1,78 @@
+// The `modbus` drive backend: CiA 402 velocity-mode drives (cia402::VelocityDrive) over
+// Modbus TCP / RTU (ModbusTransport), whose register layout, unit ids and scaling come
+// from the YAML (gateway.modbus, gateway.gimbal*, gateway.stepper, gateway.wheels), so a
+// vendor's drive is a configuration.
+//
+// One cycle: enable every drive that is not (fault reset only when the gateway asked for
+// it), write every drive's target velocity; in lockstep write the cycle registers of
+// hil-drive-sim ([dt_us, cycle], each UINT32), which steps the emulated drives by dt
+// before it answers anything else; then read every drive's statusword, error code,
+// actual position and velocity (and the stepper's demand position). Requests are
+// sequential on one connection, so the emulator sees the same order in every run: the
+// lockstep result depends only on the command sequence.
+// At enable each drive gets its drive-side communication watchdog (drive_watchdog_s in
+// layout.comm_timeout, reaction abort_connection in 0x6007), so the drives stop on their
+// own when the gateway dies or the bus breaks.
+// Every timeout, Modbus exception, drive fault or value that does not fit its register
+// is a fault in the readout with the drive, unit id and register named; a broken
+// connection is reopened on the next cycle. Never throws after construction.
+#pragma once
+
+#include "hil/cia402/drive.hpp"
+#include "hil/gateway/drive_backend.hpp"
+#include "hil/gateway/modbus/params.hpp"
+#include "hil/gateway/modbus/transport.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hil::gateway::modbus {
+
+class ModbusDriveBackend final : public DriveBackend {
+ public:
+  /// Expects checked params (backend modbus). Connects and reads the initial positions;
+  /// a bus that cannot be reached is reported in read() (error, fault), not thrown.
+  /// Throws std::invalid_argument only when libmodbus refuses the settings themselves.
+  explicit ModbusDriveBackend(const GatewayParams& p);
+  /// Leaves the drives standing: zero velocity, then shutdown (best effort).
+  ~ModbusDriveBackend() override;
+
+  void write(const DriveSetpoints& s) override;
+  void cycle(double dt) override;
+  const DriveReadout& read() const override { return out_; }
+  void clear_faults() override { reset_faults_ = true; }
+
+  /// Modbus requests sent so far (for the poll-rate figures in tests).
+  std::uint64_t requests() const { return bus_.requests(); }
+
+ private:
+  enum class Kind { kGimbal, kStepper, kWheel };
+  struct Axis {
+    Kind kind;
+    int index;  // drive index within its kind
+    int cmg;    // CMG it moves (gimbal/wheel)
+    cia402::VelocityDrive drive;
+  };
+
+  bool connect();
+  void report(const cia402::Status& s);
+  void read_axis(Axis& a, double dt, bool initial);
+  double setpoint(const Axis& a, bool moving) const;
+
+  GatewayParams p_;
+  ModbusParams m_;
+  std::vector<GimbalDriveParams> gimbals_;
+  ModbusTransport bus_;
+  std::vector<Axis> axes_;
+  bool reset_faults_ = false;
+  std::uint32_t cycle_ = 0;
+  DriveSetpoints sp_;
+  DriveReadout out_;
+};
+
+/// The factory of the registry entry (params checked by it): a ModbusDriveBackend.
+std::unique_ptr<DriveBackend> make(const GatewayParams& p);
+
+}  // namespace hil::gateway::modbus

@@ -1,0 +1,66 @@
+// The `modbus` drive backend's parameters (yaml: gateway.modbus) and its registry entry.
+// The drives' mapping and scaling are the shared keys (gateway.gimbal*, stepper, wheels);
+// what is Modbus's alone is here.
+#pragma once
+
+#include "hil/cia402/objects.hpp"
+#include "hil/gateway/backend_registry.hpp"
+#include "hil/gateway/modbus/registers.hpp"
+#include "hil/gateway/params.hpp"
+
+#include <optional>
+#include <string>
+
+namespace hil::gateway::modbus {
+
+/// "modbus": the name in gateway.backend.
+inline constexpr const char* kName = "modbus";
+
+/// The Modbus field bus (yaml: gateway.modbus).
+struct ModbusParams {
+  /// "tcp". tcp | rtu.
+  std::string transport = "tcp";
+  /// 127.0.0.1. TCP: address of the drives' Modbus server (a lab sets its bench's).
+  std::string host = "127.0.0.1";
+  /// 1502. TCP port.
+  int port = 1502;
+  /// RTU: serial device, baud, parity (N | E | O), data and stop bits.
+  std::string device = "/dev/ttyUSB0";
+  int baud = 115200;
+  std::string parity = "N";
+  int data_bits = 8;
+  int stop_bits = 1;
+  /// 0.05 s. Response timeout of one request; a timeout is a fault, never silent.
+  double timeout_s = 0.05;
+  RegisterLayout layout;
+  /// Lockstep: unit id and address of the emulator's cycle registers (hil-drive-sim):
+  /// [dt_us hi, dt_us lo, cycle hi, cycle lo]; writing them steps every emulated drive.
+  int sync_unit_id = 247;
+  int sync_address = 0x7000;
+  /// none = 10 gateway periods (0.1 s at 10 ms), s; 0 = off. The drives' own
+  /// communication watchdog, written at enable (layout.comm_timeout, in ms): a drive that
+  /// receives no valid write for this long quick-stops and then reacts as abort_connection
+  /// says, so the drives stop when the gateway dies (yaml: drive_watchdog_s).
+  std::optional<double> drive_watchdog_s;
+  /// fault. The drives' reaction to a silent gateway (0x6007, written with the watchdog):
+  /// fault | disable_voltage | quick_stop (yaml: abort_connection).
+  cia402::AbortConnection abort_connection = cia402::AbortConnection::kFault;
+};
+
+/// The drive watchdog in effect, s (0 = off): drive_watchdog_s, or 10 gateway periods.
+double drive_watchdog(const ModbusParams& m, const GatewayParams& p);
+
+/// Its entry of the backend registry.
+BackendInfo backend();
+
+}  // namespace hil::gateway::modbus
+
+namespace hil::gateway {
+/// The modbus section of `p` (defaults when never loaded).
+inline const modbus::ModbusParams& modbus_params(const GatewayParams& p) {
+  return p.backend_params.get<modbus::ModbusParams>(modbus::kName);
+}
+inline modbus::ModbusParams& modbus_params(GatewayParams& p) {
+  return p.backend_params.edit<modbus::ModbusParams>(modbus::kName);
+}
+}  // namespace hil::gateway
