@@ -89,3 +89,30 @@ TEST(driveSimBench, DrivesMoveOnlyWhenEnabledAndOnlyOnCycleWrites) {
   EXPECT_EQ(value(b, 1, l.actual_velocity), 100);
   EXPECT_EQ(b.cycles(), 101u);
 }
+
+// Realtime: the server steps the drives on its clock and the gateway writes and reads in
+// between. A write must not change what a drive reports: the velocity read after the
+// gateway's target write is the mean rate of the last step, as before the write.
+TEST(driveSimBench, AWriteDoesNotZeroTheReportedVelocity) {
+  const GatewayParams p = modbus_params();
+  const RegisterLayout& l = modbus_params(p).layout;
+  Bench b(p);
+  enable(b, 1, l);
+  ASSERT_EQ(b.write(1, l.target_velocity.address, words(l.target_velocity, 100)), Answer::kOk);  // 10 deg/s
+  b.step(0.01);  // the clock
+  b.step(0.01);
+  ASSERT_EQ(value(b, 1, l.actual_velocity), 100);  // 10 deg/s held over the whole step
+  for (int k = 0; k < 5; ++k) {
+    ASSERT_EQ(b.write(1, l.target_velocity.address, words(l.target_velocity, 100)), Answer::kOk);
+    EXPECT_EQ(value(b, 1, l.actual_velocity), 100) << "after write " << k;
+    ASSERT_EQ(b.write(1, l.controlword.address, words(l.controlword, cia402::cw::kEnableOperation)), Answer::kOk);
+    EXPECT_EQ(value(b, 1, l.actual_velocity), 100) << "after controlword " << k;
+    b.step(0.01);
+  }
+  // A new target shows in the velocity only once the drive has run on it.
+  ASSERT_EQ(b.write(1, l.target_velocity.address, words(l.target_velocity, -200)), Answer::kOk);
+  EXPECT_EQ(value(b, 1, l.actual_velocity), 100);
+  b.step(0.01);
+  // -20 deg/s after a 0.3 ms ramp at 1e5 deg/s^2 from +10: a mean of -19.55 deg/s.
+  EXPECT_NEAR(static_cast<double>(value(b, 1, l.actual_velocity)), -195.5, 1.0);
+}

@@ -193,7 +193,6 @@ Answer Bench::write(int unit, int address, const std::vector<std::uint16_t>& wor
   if (answer == Answer::kOk) d->last_write_s = t_;
   put(*d, l.comm_timeout, d->comm_timeout_ms);
   put(*d, l.abort_connection, d->abort_connection);
-  d->rate = 0.0;  // as before this change: a write reports zero velocity (fixed next)
   refresh(*d);
   return answer;
 }
