@@ -116,3 +116,136 @@ TEST(driveSimBench, AWriteDoesNotZeroTheReportedVelocity) {
   // -20 deg/s after a 0.3 ms ramp at 1e5 deg/s^2 from +10: a mean of -19.55 deg/s.
   EXPECT_NEAR(static_cast<double>(value(b, 1, l.actual_velocity)), -195.5, 1.0);
 }
+
+namespace {
+
+std::uint16_t statusword(Bench& b, int unit, const RegisterLayout& l) {
+  return static_cast<std::uint16_t>(value(b, unit, l.statusword));
+}
+
+// Gimbal drive 1 enabled at 10 deg/s with a 100 ms watchdog and the given reaction.
+Bench watched(const GatewayParams& p, std::int64_t abort_connection) {
+  const RegisterLayout& l = modbus_params(p).layout;
+  Bench b(p);
+  EXPECT_EQ(b.write(1, l.comm_timeout.address, words(l.comm_timeout, 100)), Answer::kOk);
+  EXPECT_EQ(b.write(1, l.abort_connection.address, words(l.abort_connection, abort_connection)), Answer::kOk);
+  enable(b, 1, l);
+  EXPECT_EQ(b.write(1, l.target_velocity.address, words(l.target_velocity, 100)), Answer::kOk);
+  return b;
+}
+
+}  // namespace
+
+// The drive-side communication watchdog: no valid write for comm_timeout -> quick stop
+// (statusword bit 5 clear, ramp to zero at the drive's acceleration limit), then at
+// standstill the fault abort_connection asks for, error code 0x8130.
+TEST(driveSimWatchdog, ASilentMasterMeansQuickStopThenFault) {
+  GatewayParams p = modbus_params();
+  p.gimbal.accel_max = 100.0 * kDeg;  // a visible ramp: 10 deg/s in 0.1 s
+  const RegisterLayout& l = modbus_params(p).layout;
+  Bench b = watched(p, 1);
+  for (int k = 0; k < 10; ++k) b.step(0.01);  // 100 ms of silence, now
+  EXPECT_TRUE(cia402::operation_enabled(statusword(b, 1, l)));
+  EXPECT_TRUE(b.take_events().empty());
+  b.step(0.01);  // trips at its start: 100 ms without a valid write
+  const std::uint16_t sw = statusword(b, 1, l);
+  EXPECT_EQ(cia402::state_of(sw), cia402::State::kQuickStopActive);
+  EXPECT_FALSE(sw & cia402::sw::kQuickStop);
+  auto ev = b.take_events();
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].unit, 1);
+  EXPECT_NE(ev[0].what.find("no valid write for 0.100 s (comm_timeout 100 ms): quick stop, then fault"), std::string::npos)
+      << ev[0].what;
+  // The ramp: never faster than the acceleration limit, down to zero.
+  std::int64_t prev = value(b, 1, l.actual_velocity);
+  int steps = 0;
+  while (cia402::state_of(statusword(b, 1, l)) == cia402::State::kQuickStopActive && steps < 100) {
+    // A target written meanwhile does not restart the motor.
+    b.step(0.01);
+    ++steps;
+    const std::int64_t v = value(b, 1, l.actual_velocity);
+    EXPECT_LE(prev - v, 10) << "more than 1 deg/s (100 deg/s^2 over 10 ms) in one step";
+    EXPECT_LE(v, prev);
+    prev = v;
+  }
+  EXPECT_GE(steps, 9);
+  EXPECT_LE(steps, 11);
+  EXPECT_TRUE(cia402::fault(statusword(b, 1, l)));
+  EXPECT_EQ(value(b, 1, l.error_code), cia402::kErrorHeartbeat);
+  ev = b.take_events();
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_NE(ev[0].what.find("stopped: fault, error code 0x8130"), std::string::npos) << ev[0].what;
+  // Nothing moves it until a fault reset and a new enable.
+  ASSERT_EQ(b.write(1, l.target_velocity.address, words(l.target_velocity, 100)), Answer::kOk);
+  for (int k = 0; k < 5; ++k) b.step(0.01);
+  EXPECT_EQ(value(b, 1, l.actual_velocity), 0);  // (velocities are step means: 0 from the next step on)
+  ASSERT_EQ(b.write(1, l.controlword.address, words(l.controlword, 0)), Answer::kOk);
+  ASSERT_EQ(b.write(1, l.controlword.address, words(l.controlword, cia402::cw::kFaultReset)), Answer::kOk);
+  EXPECT_EQ(value(b, 1, l.error_code), 0);
+  enable(b, 1, l);
+  ASSERT_EQ(b.write(1, l.target_velocity.address, words(l.target_velocity, 100)), Answer::kOk);
+  b.step(0.01);
+  EXPECT_GT(value(b, 1, l.actual_velocity), 0);
+}
+
+TEST(driveSimWatchdog, ValidWritesKeepItQuietAndRefusedOnesDoNot) {
+  const GatewayParams p = modbus_params();
+  const RegisterLayout& l = modbus_params(p).layout;
+  Bench b = watched(p, 1);
+  for (int k = 0; k < 100; ++k) {  // a second of a live master
+    ASSERT_EQ(b.write(1, l.target_velocity.address, words(l.target_velocity, 100)), Answer::kOk);
+    b.step(0.01);
+  }
+  EXPECT_TRUE(cia402::operation_enabled(statusword(b, 1, l)));
+  EXPECT_TRUE(b.take_events().empty());
+  // Reads are no proof of life, and neither are refused writes (61 deg/s is over the limit).
+  for (int k = 0; k < 10; ++k) {
+    statusword(b, 1, l);
+    EXPECT_EQ(b.write(1, l.target_velocity.address, words(l.target_velocity, 610)), Answer::kIllegalValue);
+    b.step(0.01);
+  }
+  // Quick stop at 1e5 deg/s^2: at standstill within the step, so already in fault.
+  EXPECT_EQ(cia402::state_of(statusword(b, 1, l)), cia402::State::kFault);
+  EXPECT_EQ(b.take_events().size(), 2u);
+  // Other drives of the bus keep their own watchdog: the stepper was never given one.
+  EXPECT_EQ(b.control(p.stepper.unit_id)->state(), cia402::State::kSwitchOnDisabled);
+}
+
+TEST(driveSimWatchdog, TheReactionFollowsAbortConnectionAndZeroIsOff) {
+  const GatewayParams p = modbus_params();
+  const RegisterLayout& l = modbus_params(p).layout;
+  struct Case {
+    std::int64_t option;
+    cia402::State end;
+  };
+  for (const Case c : {Case{2, cia402::State::kSwitchOnDisabled}, Case{3, cia402::State::kQuickStopActive},
+                       Case{0, cia402::State::kOperationEnabled}}) {
+    Bench b = watched(p, c.option);
+    for (int k = 0; k < 20; ++k) b.step(0.01);
+    EXPECT_EQ(b.control(1)->state(), c.end) << "abort_connection " << c.option;
+    EXPECT_EQ(value(b, 1, l.error_code), 0) << "only option 1 is a fault";
+    EXPECT_EQ(value(b, 1, l.actual_velocity), c.option == 0 ? 100 : 0) << "abort_connection " << c.option;
+  }
+  // comm_timeout 0 (never written: the drive's default) is no watchdog.
+  Bench b(p);
+  enable(b, 1, l);
+  for (int k = 0; k < 100; ++k) b.step(0.01);
+  EXPECT_TRUE(b.control(1)->operation_enabled());
+  EXPECT_EQ(b.write(1, l.abort_connection.address, words(l.abort_connection, 4)), Answer::kIllegalValue);
+}
+
+// Lockstep: the cycle registers are the clock and come after the cycle's target
+// velocities, so a gateway in step never trips it; one that stops writing targets does.
+TEST(driveSimWatchdog, LockstepCountsCycles) {
+  const GatewayParams p = modbus_params();
+  const RegisterLayout& l = modbus_params(p).layout;
+  const auto& mp = modbus_params(p);
+  Bench b = watched(p, 1);
+  for (std::uint32_t k = 1; k <= 200; ++k) {
+    ASSERT_EQ(b.write(1, l.target_velocity.address, words(l.target_velocity, 100)), Answer::kOk);
+    ASSERT_EQ(b.write(mp.sync_unit_id, mp.sync_address, cycle(10000, k)), Answer::kOk);
+  }
+  EXPECT_TRUE(b.control(1)->operation_enabled());
+  for (std::uint32_t k = 201; k <= 211; ++k) ASSERT_EQ(b.write(mp.sync_unit_id, mp.sync_address, cycle(10000, k)), Answer::kOk);
+  EXPECT_FALSE(b.control(1)->operation_enabled());
+}

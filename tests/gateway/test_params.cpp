@@ -3,6 +3,7 @@
 #include "hil/gateway/backends.hpp"
 #include "hil/gateway/gateway.hpp"
 #include "hil/gateway/modbus/params.hpp"
+#include "hil/gateway/sim_backend.hpp"
 
 #include <gtest/gtest.h>
 
@@ -294,4 +295,86 @@ TEST(gatewayParamsLoad, TorqueModeRefusalsNameTheKey) {
   EXPECT_THROW(doc.finish(), hil::config::ConfigError);
   EXPECT_EQ(issue_at(doc, "gateway.gimbal_drives[0].mode").found, "unknown key")
       << (doc.issues().empty() ? "" : doc.issues().front().str());
+}
+
+namespace {
+
+// kMinimal on backend modbus with the drives' register scaling.
+std::string modbus_minimal(const std::string& modbus_section = "") {
+  std::string t = replaced(kMinimal, "  backend: sim\n", "  backend: modbus\n");
+  t = replaced(t, "    accel_max_deg_s2: 100000.0\n",
+               "    accel_max_deg_s2: 100000.0\n    encoder_counts_per_rev: 4096\n    command_lsb: 0.1\n"
+               "    feedback_lsb: 0.1\n");
+  t = replaced(t, "    angle_limits_deg: [-180.0, 180.0]\n", "    angle_limits_deg: [-180.0, 180.0]\n    command_lsb: 0.001\n");
+  return t + modbus_section;
+}
+
+}  // namespace
+
+// The backend is one of the registry's names, and the message lists them.
+TEST(gatewayParamsLoad, TheBackendIsOneOfTheRegistry) {
+  EXPECT_EQ(hil::gateway::backends().names(), (std::vector<std::string>{"sim", "modbus"}));
+  const auto doc = Document::parse(replaced(kMinimal, "  backend: sim\n", "  backend: canopen\n"), "bad.yaml");
+  loadGatewayParams(doc.root());
+  const auto i = issue_at(doc, "gateway.backend");
+  EXPECT_EQ(i.expected, "one of sim | modbus") << i.str();
+  EXPECT_EQ(i.found, "'canopen'") << i.str();
+  // Each backend's section is read whichever backend is selected: one file can carry both.
+  const auto both = Document::parse(kMinimal + std::string("  modbus: {port: 15999}\n  sim: {faults: {silent_drive: 2}}\n"),
+                                    "both.yaml");
+  const GatewayParams p = loadGatewayParams(both.root());
+  for (const auto& is : both.issues()) ADD_FAILURE() << is.str();
+  EXPECT_EQ(hil::gateway::modbus_params(p).port, 15999);
+  EXPECT_EQ(hil::gateway::sim_params(p).faults.silent_drive, 1);
+  // The sim backend checks its own section: a fault on a drive that does not exist.
+  const auto ghost = Document::parse(kMinimal + std::string("  sim: {faults: {frozen_drive: 7}}\n"), "ghost.yaml");
+  loadGatewayParams(ghost.root());
+  EXPECT_NE(issue_at(ghost, "gateway.sim.faults.frozen_drive").expected.find("a gimbal drive in [1, 4]"), std::string::npos);
+}
+
+// gateway.modbus.drive_watchdog_s: default 10 gateway periods, 0 only when the file says so,
+// never shorter than two periods, and only with a register to write it to.
+TEST(gatewayParamsLoad, DriveWatchdogKeys) {
+  using hil::gateway::modbus::drive_watchdog;
+  {
+    const auto doc = Document::parse(modbus_minimal(), "default.yaml");
+    GatewayParams p = loadGatewayParams(doc.root());
+    for (const auto& i : doc.issues()) ADD_FAILURE() << i.str();
+    EXPECT_DOUBLE_EQ(drive_watchdog(hil::gateway::modbus_params(p), p), 0.1);
+    p.period_s = 0.002;
+    EXPECT_DOUBLE_EQ(drive_watchdog(hil::gateway::modbus_params(p), p), 0.02);
+    EXPECT_EQ(hil::gateway::modbus_params(p).abort_connection, hil::cia402::AbortConnection::kFault);
+    EXPECT_EQ(hil::gateway::modbus_params(p).layout.comm_timeout.address, 0x100C);
+    EXPECT_EQ(hil::gateway::modbus_params(p).layout.abort_connection.address, 0x6007);
+  }
+  {
+    const auto doc = Document::parse(
+        modbus_minimal("  modbus:\n    drive_watchdog_s: 0\n    abort_connection: quick_stop\n"
+                       "    layout: {comm_timeout: {address: -1}}\n"),
+        "off.yaml");
+    const GatewayParams p = loadGatewayParams(doc.root());
+    for (const auto& i : doc.issues()) ADD_FAILURE() << i.str();
+    EXPECT_DOUBLE_EQ(drive_watchdog(hil::gateway::modbus_params(p), p), 0.0);
+    EXPECT_EQ(hil::gateway::modbus_params(p).abort_connection, hil::cia402::AbortConnection::kQuickStop);
+  }
+  struct Case {
+    const char* section;
+    const char* key;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"  modbus: {drive_watchdog_s: 0.015}\n", "gateway.modbus.drive_watchdog_s", "at least two gateway periods"},
+      {"  modbus: {drive_watchdog_s: 70}\n", "gateway.modbus.drive_watchdog_s", ""},
+      {"  modbus: {layout: {comm_timeout: {address: -1}}}\n", "gateway.modbus.layout.comm_timeout",
+       "an address for the drive watchdog of 0.1 s"},
+      {"  modbus: {abort_connection: coast}\n", "gateway.modbus.abort_connection", ""},
+      {"  modbus: {layout: {limit_max: {address: -1}}}\n", "gateway.modbus.layout", "a consistent register layout"},
+  };
+  for (const auto& c : cases) {
+    const auto doc = Document::parse(modbus_minimal(c.section), "bad.yaml");
+    loadGatewayParams(doc.root());
+    const auto i = issue_at(doc, c.key);
+    EXPECT_EQ(i.key, c.key) << c.section << (doc.issues().empty() ? "" : doc.issues().front().str());
+    EXPECT_NE(i.expected.find(c.expected), std::string::npos) << i.str();
+  }
 }

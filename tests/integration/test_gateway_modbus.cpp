@@ -58,8 +58,11 @@ TEST(GatewayModbus, P1OverModbusTcpReproducesTheSimBackend) {
   const auto p = params_of(file);
   const auto log = drive_log(dir / "drives.csv");
   std::size_t cycles = 0, velocities = 0;
+  std::map<int, long long> watchdog, reaction;
   for (const auto& w : log) {
     EXPECT_TRUE(w.accepted) << w.object << " " << w.value << " at cycle " << w.cycle;
+    if (w.object == "comm_timeout") watchdog[w.unit] = w.value;
+    if (w.object == "abort_connection") reaction[w.unit] = w.value;
     if (w.object == "cycle") ++cycles;
     if (w.object == "target_velocity" && w.unit >= 1 && w.unit <= 4) {
       ++velocities;
@@ -68,6 +71,11 @@ TEST(GatewayModbus, P1OverModbusTcpReproducesTheSimBackend) {
     }
   }
   EXPECT_EQ(cycles, 2001u);  // steps 0..2000: the final state is answered too
+  // Every drive got its watchdog at enable: 10 gateway periods of 10 ms, reaction fault.
+  for (int unit = 1; unit <= 5; ++unit) {
+    EXPECT_EQ(watchdog[unit], 100) << "unit " << unit;
+    EXPECT_EQ(reaction[unit], 1) << "unit " << unit;
+  }
   EXPECT_GE(velocities, 4u * 2001u);
 }
 
