@@ -1,5 +1,7 @@
 #include "hil/gateway/gateway.hpp"
 
+#include "hil/gateway/drive_map.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -51,6 +53,10 @@ Gateway::Gateway(const GatewayParams& p, std::unique_ptr<DriveBackend> backend)
   last_.wheel_speed = r.wheel_speed;
   if (torque_mode()) last_.gimbal_torque = r.gimbal_torque;
   last_angle_ = r.gimbal_angle;
+  seen_.resize(drives_.size() + 1);
+  for (const auto& d : drives_) quantum_.push_back(DriveMap(d.map).angle_quantum());
+  quantum_.push_back(StepperMap(p_.stepper).microstep_angle());
+  check_jumps(r, 0.0, std::numeric_limits<double>::quiet_NaN());  // what the drives report at start
   // A bus that failed while opening reports it in its first readout.
   if (r.error || (r.fault_bits & kBackendCauses)) {
     enter_safe(r.fault_bits ? r.fault_bits & kBackendCauses : kFaultBackend, r.fault);
@@ -188,13 +194,16 @@ ActuatorStateData Gateway::advance(double dt, double now_s) {
   }
   if (safe_ && !gap && !estop_ && backend_clean_ && has_command_) {
     const double since = std::max({heard_since_s_, clean_since_s_, released_s_});
-    const bool go = p_.resume == ResumePolicy::kRearm ? rearm_ : now_s - since >= p_.resume_holdoff_s - 1e-12;
+    const bool rule = p_.resume == ResumePolicy::kRearm ? rearm_ : now_s - since >= p_.resume_holdoff_s - 1e-12;
+    // A position jump needs the operator on top of the rule.
+    const bool go = rule && (!jump_latched_ || rearm_);
     if (go) {
       backend_->clear_faults();
       safe_ = false;
       causes_ = 0;
       safe_reason_.clear();
       rearm_ = false;
+      jump_latched_ = false;
     } else {
       awaiting = true;
     }
@@ -311,6 +320,13 @@ void Gateway::check_readout(const DriveReadout& r, const Eigen::VectorXd& gimbal
     }
     last_angle_ = r.gimbal_angle;
   }
+  const std::string jump = check_jumps(r, dt, now_s);
+  if (!jump.empty()) {
+    // The jump is what holds the gateway now, whatever put it in SAFE before: named first.
+    enter_safe(kFaultPositionJump, jump);
+    safe_reason_ = jump;
+    jump_latched_ = true;
+  }
   if (bits) {
     enter_safe(bits, why);
     backend_clean_ = false;
@@ -319,6 +335,41 @@ void Gateway::check_readout(const DriveReadout& r, const Eigen::VectorXd& gimbal
     if (!backend_clean_) clean_since_s_ = std::isfinite(now_s) ? now_s : clean_since_s_;
     backend_clean_ = true;
   }
+}
+
+std::string Gateway::check_jumps(const DriveReadout& r, double dt, double now_s) {
+  const double step = std::isfinite(dt) && dt > 0.0 ? dt : 0.0;
+  std::string why;
+  auto look = [&](std::size_t k, bool measured, double v, double rate_max, const std::string& name) {
+    Seen& s = seen_[k];
+    if (!measured || !std::isfinite(v)) {
+      s.last_fresh = false;
+      return;
+    }
+    if (s.known) {
+      // Unseen in between: only this cycle's motion is expected, the drive should have
+      // stood still (its own watchdog stops it when the bus is gone).
+      const double elapsed = s.last_fresh && std::isfinite(now_s) && std::isfinite(s.t) ? std::max(step, now_s - s.t) : step;
+      const double allowed = p_.position_jump + rate_max * elapsed + quantum_[k];
+      const double d = v - s.value;
+      if (std::abs(d) > allowed && why.empty())
+        why = "position jump: " + name + " moved " + num(d / detail::kDeg) + " deg (" + num(s.value / detail::kDeg) +
+              " -> " + num(v / detail::kDeg) + " deg) in " + num(elapsed) + " s, tolerance " +
+              num(p_.position_jump / detail::kDeg) + " deg (gateway.position_jump_deg) + " +
+              num(rate_max * elapsed / detail::kDeg) + " deg of motion; SAFE until an emergency-stop release";
+    }
+    s = {true, true, v, now_s};
+  };
+  const Eigen::Index n = p_.count;
+  if (r.gimbal_angle.size() == n)
+    for (std::size_t i = 0; i < drives_.size(); ++i) {
+      const int c = drives_[i].map.cmg;
+      const bool measured = r.gimbal_measured.empty() ||
+                            (static_cast<std::size_t>(c) < r.gimbal_measured.size() && r.gimbal_measured[static_cast<std::size_t>(c)]);
+      look(i, measured, r.gimbal_angle(c), drives_[i].rate_max, "gimbal drive " + std::to_string(i + 1));
+    }
+  look(drives_.size(), r.stepper_measured, r.stepper_angle, p_.stepper.rate_max, "stepper");
+  return why;
 }
 
 }  // namespace hil::gateway

@@ -1,7 +1,7 @@
 # Actuator gateway core, DDS-free: command validation, watchdog, drive models, the CiA 402 layer.
 hil_test(gateway_core_tests
   SOURCES test_gateway.cpp test_stepper.cpp test_gimbal.cpp test_mapping.cpp test_safety.cpp test_torque.cpp
-          test_cia402.cpp
+          test_cia402.cpp test_position_jump.cpp
   LIBS hil::gateway_backends
 )
 # The YAML loader against the strict config reader and the shipped scenario.

@@ -18,7 +18,7 @@
 // command (or the arming time, before any) is more than watchdog_s old; (b) an
 // emergency stop is engaged; (c) the backend reports a fault (drive not answering,
 // Modbus timeout or exception, drive error code, stepper soft limit reached, lost
-// steps, frozen encoder). In SAFE each gimbal setpoint ramps to zero at its drive's
+// steps, frozen encoder); (d) a drive position jumps (below). In SAFE each gimbal setpoint ramps to zero at its drive's
 // accel_max (torque mode: every gimbal torque is zero at once, so the gimbals coast;
 // the gateway cannot brake them and a torque-mode bench needs its own brake), the
 // stepper holds its microstep, the wheels hold their speed, and the state carries
@@ -28,6 +28,15 @@
 // commands have been accepted for resume_holdoff_s without a watchdog gap (0 = at
 // once); rearm: an emergency-stop release arrives after the cause is gone. Until then
 // the state has kFaultAwaitRearm. The active command takes over at once on leaving.
+//
+// Position jump: every measured gimbal angle and stepper position is compared with the
+// drive's previous measured one. A change beyond position_jump plus the drive's rate_max
+// times the time between them (only this cycle's dt when readouts were missed in
+// between: the drive should have stood still while unseen) plus one encoder count means
+// the drive restarted, or moved while the bus was lost: SAFE with kFaultPositionJump, the
+// reason naming the drive, the jump and the tolerance, and, whatever gateway.resume says,
+// SAFE is left only after an EmergencyStop release that comes after the jump (on top of
+// the resume rule). A drive never measured yet is not compared.
 #pragma once
 
 #include "hil/core/types.hpp"
@@ -101,6 +110,15 @@ class Gateway {
   void arm(double now_s);
   void enter_safe(std::uint32_t cause, const std::string& reason);
   void check_readout(const DriveReadout& r, const Eigen::VectorXd& gimbal_sp, double dt, double now_s);
+  std::string check_jumps(const DriveReadout& r, double dt, double now_s);
+
+  // The position-jump check's memory of one axis.
+  struct Seen {
+    bool known = false;       // measured at least once
+    bool last_fresh = false;  // measured in the previous readout too
+    double value = 0.0;       // last measured position, rad
+    double t = 0.0;           // caller's clock at that readout
+  };
 
   GatewayParams p_;
   std::vector<GimbalDriveParams> drives_;
@@ -124,6 +142,9 @@ class Gateway {
   Eigen::VectorXd setpoint_;     // gimbal setpoints last written, per CMG
   Eigen::VectorXd unseen_;       // commanded motion not seen by the encoder, per CMG, rad
   Eigen::VectorXd last_angle_;   // measured angles of the previous readout
+  std::vector<Seen> seen_;       // position-jump check per gimbal drive, then the stepper
+  std::vector<double> quantum_;  // one encoder count per gimbal drive, then one microstep, rad
+  bool jump_latched_ = false;    // a position jump holds SAFE until an EmergencyStop release
   bool rejected_since_advance_ = false;
   bool clamped_since_advance_ = false;
   std::uint64_t clamped_ = 0;

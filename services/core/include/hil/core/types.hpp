@@ -63,6 +63,7 @@ enum FaultBit : std::uint32_t {
   kFaultEncoderFrozen = 1u << 8,   ///< a gimbal encoder stopped changing while the drive moves
   kFaultAwaitRearm = 1u << 9,      ///< SAFE cause cleared; waiting for the hold-off or a re-arm
   kFaultGimbalTorqueLimit = 1u << 10,  ///< torque-driven gimbals: a drive is at its torque limit
+  kFaultPositionJump = 1u << 11,   ///< a drive's position jumped while unseen (restart, bus loss); SAFE until an EmergencyStop release
 };
 
 /// Why a command was refused before it could reach a drive.
