@@ -24,7 +24,8 @@ gateway::GatewayParams params_of(const std::string& file) {
 // result as the sim backend within the stepper's microstep (and far below it elsewhere).
 TEST(GatewayModbus, P1OverModbusTcpReproducesTheSimBackend) {
   TempDir dir;
-  const auto file = modbus_scenario(dir, "mb.yaml", 15120);
+  // Lockstep does not depend on time: a response timeout a loaded host cannot hit.
+  const auto file = modbus_scenario(dir, "mb.yaml", 15120, {{"timeout_s: 0.05", "timeout_s: 2.0"}});
   auto drives = start_drive_sim(dir, file);
   const auto mb = run(dir, {bin("hil"), "run", file, "--domain", "120", "--out", dir / "mb"}, 60, "mb");
   ::kill(drives.pid, SIGTERM);

@@ -54,6 +54,9 @@ TEST(GatewayModbusRtu, P1OverModbusRtuOnAPtyPairReproducesTheSimBackend) {
 
   const auto file = modbus_scenario(dir, "rtu.yaml", 15132,
                                     {{"duration_s: 20.0", "duration_s: 2.5"},
+                                     // Lockstep does not depend on time: a response timeout a loaded
+                                     // host (ctest -j, a build) cannot hit, so no request is lost.
+                                     {"timeout_s: 0.05", "timeout_s: 2.0"},
                                      {"    transport: tcp\n", "    transport: rtu\n    device: " + master_end +
                                                                   "\n    baud: 115200\n    parity: E\n    data_bits: 8\n    stop_bits: 1\n"}});
   const auto p = [&] {

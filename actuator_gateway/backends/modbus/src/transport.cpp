@@ -3,6 +3,8 @@
 #include <modbus/modbus.h>
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <cerrno>
 #include <cmath>
 #include <stdexcept>
@@ -51,9 +53,19 @@ void ModbusTransport::disconnect() {
 
 Result ModbusTransport::failed(const std::string& what) {
   const int e = errno;
-  // After a timeout a late answer could be taken for the next one: start afresh.
-  if (e == ETIMEDOUT || e == ECONNRESET || e == EPIPE || e == EBADF) disconnect();
-  else modbus_flush(ctx_);
+  const bool gone = e == ECONNRESET || e == EPIPE || e == EBADF;
+  if (gone || (e == ETIMEDOUT && m_.transport != "rtu")) {
+    // TCP: after a timeout a late answer could be taken for the next one: start afresh.
+    disconnect();
+  } else {
+    // RTU: the line stays open (closing it makes the other end reset too, and a real
+    // adapter loses bytes). After a timeout or an answer that was not ours (a late one),
+    // wait one more response timeout for what is still on its way and drop it, so the
+    // next request does not read the answer to this one. An exception was a whole answer.
+    const bool misaligned = e == ETIMEDOUT || e == EMBBADSLAVE || e == EMBBADDATA || e == EMBBADCRC;
+    if (m_.transport == "rtu" && misaligned) std::this_thread::sleep_for(std::chrono::duration<double>(m_.timeout_s));
+    modbus_flush(ctx_);
+  }
   return Result::bus(what + ": " + modbus_strerror(e));
 }
 
