@@ -353,10 +353,10 @@ std::string Gateway::check_jumps(const DriveReadout& r, double dt, double now_s)
       const double allowed = p_.position_jump + rate_max * elapsed + quantum_[k];
       const double d = v - s.value;
       if (std::abs(d) > allowed && why.empty())
-        why = "position jump: " + name + " moved " + num(d / detail::kDeg) + " deg (" + num(s.value / detail::kDeg) +
-              " -> " + num(v / detail::kDeg) + " deg) in " + num(elapsed) + " s, tolerance " +
-              num(p_.position_jump / detail::kDeg) + " deg (gateway.position_jump_deg) + " +
-              num(rate_max * elapsed / detail::kDeg) + " deg of motion; SAFE until an emergency-stop release";
+        // Short enough for ActuatorState.safe_reason (96 characters on the wire).
+        why = "position jump: " + name + " moved " + num(d / detail::kDeg) + " deg, tolerance " +
+              num(p_.position_jump / detail::kDeg) + " deg + " + num(rate_max * elapsed / detail::kDeg) +
+              " deg motion; needs re-arm";
     }
     s = {true, true, v, now_s};
   };

@@ -89,8 +89,8 @@ TEST(gatewayPositionJump, ARestartedDriveHoldsSafeUntilAnEmergencyStopRelease) {
   ASSERT_TRUE(s.safe);
   EXPECT_TRUE(s.fault_bits & hil::kFaultPositionJump);
   EXPECT_NE(s.safe_reason.find("position jump: gimbal drive 2 moved -4.5"), std::string::npos) << s.safe_reason;
-  EXPECT_NE(s.safe_reason.find("tolerance 2 deg (gateway.position_jump_deg)"), std::string::npos) << s.safe_reason;
-  EXPECT_NE(s.safe_reason.find("SAFE until an emergency-stop release"), std::string::npos) << s.safe_reason;
+  EXPECT_NE(s.safe_reason.find("tolerance 2 deg + 0.6 deg motion; needs re-arm"), std::string::npos) << s.safe_reason;
+  EXPECT_LE(s.safe_reason.size(), 96u) << "ActuatorState.safe_reason is string<96>";
   // The hold-off passes, the bus is clean, commands flow: still SAFE, awaiting the operator.
   for (int i = 0; i < 50; ++i) {
     s = r.step();

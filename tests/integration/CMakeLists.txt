@@ -35,3 +35,12 @@ hil_test(test_gateway_safety SOURCES test_gateway_safety.cpp LIBS hil::runner hi
   PROPERTIES TIMEOUT 120 LABELS integration RUN_SERIAL TRUE)
 target_compile_definitions(test_gateway_safety PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_safety hil hil-plant hil-controller hil-gateway hil-drive-sim)
+
+# Faults at the drives (SIGKILLed gateway, emulator killed and restarted, wrong unit id,
+# absent emulator), with the emulator's registers read over Modbus (domains 140-143,
+# ports 15140-15143); realtime, so alone.
+hil_test(test_gateway_faults SOURCES test_gateway_faults.cpp
+  LIBS hil::runner hil::dds hil::convert hil::gateway_backends yaml-cpp PkgConfig::MODBUS
+  PROPERTIES TIMEOUT 150 LABELS integration RUN_SERIAL TRUE)
+target_compile_definitions(test_gateway_faults PRIVATE ${HIL_IT_DEFS})
+add_dependencies(test_gateway_faults hil hil-plant hil-controller hil-gateway hil-drive-sim)

@@ -29,16 +29,18 @@ inline std::string modbus_scenario(const TempDir& dir, const std::string& name, 
   return file;
 }
 
-/// hil-drive-sim started on `file` with its write log at dir/drives.csv; returns once it listens.
-inline runner::Child start_drive_sim(const TempDir& dir, const std::string& file, const std::string& clock = "") {
-  std::vector<std::string> argv = {bin("hil-drive-sim"), "--config", file, "--log", dir / "drives.csv"};
+/// hil-drive-sim started on `file` with its write log at dir/TAG.csv (stderr dir/TAG.err);
+/// returns once it listens.
+inline runner::Child start_drive_sim(const TempDir& dir, const std::string& file, const std::string& clock = "",
+                                     const std::string& tag = "drives") {
+  std::vector<std::string> argv = {bin("hil-drive-sim"), "--config", file, "--log", dir / (tag + ".csv")};
   if (!clock.empty()) argv.insert(argv.end(), {"--clock", clock});
-  auto c = start(dir, argv, "drives");
+  auto c = start(dir, argv, tag);
   for (int i = 0; i < 500; ++i) {
-    if (read_file(dir / "drives.err").find("drives on 127.0.0.1") != std::string::npos) break;
+    if (read_file(dir / (tag + ".err")).find("drives on 127.0.0.1") != std::string::npos) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  EXPECT_NE(read_file(dir / "drives.err").find("drives on 127.0.0.1"), std::string::npos) << read_file(dir / "drives.err");
+  EXPECT_NE(read_file(dir / (tag + ".err")).find("drives on 127.0.0.1"), std::string::npos) << read_file(dir / (tag + ".err"));
   return c;
 }
 

@@ -34,7 +34,8 @@
 // times the time between them (only this cycle's dt when readouts were missed in
 // between: the drive should have stood still while unseen) plus one encoder count means
 // the drive restarted, or moved while the bus was lost: SAFE with kFaultPositionJump, the
-// reason naming the drive, the jump and the tolerance, and, whatever gateway.resume says,
+// reason naming the drive, the jump and the tolerance ("position jump: gimbal drive 1
+// moved -8.59 deg, tolerance 2 deg + 0.6 deg motion; needs re-arm"), and, whatever gateway.resume says,
 // SAFE is left only after an EmergencyStop release that comes after the jump (on top of
 // the resume rule). A drive never measured yet is not compared.
 #pragma once
