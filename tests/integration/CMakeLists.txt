@@ -44,3 +44,9 @@ hil_test(test_gateway_faults SOURCES test_gateway_faults.cpp
   PROPERTIES TIMEOUT 150 LABELS integration RUN_SERIAL TRUE)
 target_compile_definitions(test_gateway_faults PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_faults hil hil-plant hil-controller hil-gateway hil-drive-sim)
+
+# The realtime Modbus rehearsal against the lockstep sim result (domain 144, port 15144); alone.
+hil_test(test_gateway_modbus_realtime SOURCES test_gateway_modbus_realtime.cpp LIBS hil::runner hil::dds hil::convert yaml-cpp
+  PROPERTIES TIMEOUT 150 LABELS integration RUN_SERIAL TRUE)
+target_compile_definitions(test_gateway_modbus_realtime PRIVATE ${HIL_IT_DEFS})
+add_dependencies(test_gateway_modbus_realtime hil hil-plant hil-controller hil-gateway hil-drive-sim)

@@ -3,7 +3,7 @@
 // killed and restarted mid-run (a position jump: SAFE until re-armed), a wrong unit id
 // and an absent emulator (faults naming the unit and the bus). Each case also reads the
 // emulator's write log: no bad value ever reached a drive register.
-// Domains 140-143, ports 15140-15143. Runs alone (RUN_SERIAL): the first case is realtime.
+// Domains 140-143, ports 15140-15143 (144: test_gateway_modbus_realtime). Runs alone (RUN_SERIAL): the first case is realtime.
 #include "test_gateway_helpers.hpp"
 
 #include "hil/config/config.hpp"
