@@ -83,6 +83,8 @@ gateway:
     host: 127.0.0.1
     port: 1502
     timeout_s: 0.05
+    drive_watchdog_s: 0.1    # the drives stop on their own 0.1 s after the gateway falls silent
+    abort_connection: fault  # ... and then fault (0x8130): fault | disable_voltage | quick_stop
     layout:                  # CiA 402 objects at their index (the defaults, written out)
       word_order: high_first
       controlword: {address: 0x6040}
@@ -95,3 +97,5 @@ gateway:
       demand_position: {address: 0x6062, words: 2}
       limit_min: {address: 0x607D, words: 2}
       limit_max: {address: 0x607F, words: 2}
+      abort_connection: {address: 0x6007}
+      comm_timeout: {address: 0x100C}   # the watchdog in ms: vendor-specific on Modbus drives (README)
