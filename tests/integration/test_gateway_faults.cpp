@@ -3,7 +3,8 @@
 // killed and restarted mid-run (a position jump: SAFE until re-armed), a wrong unit id
 // and an absent emulator (faults naming the unit and the bus). Each case also reads the
 // emulator's write log: no bad value ever reached a drive register.
-// Domains 140-143, ports 15140-15143 (144: test_gateway_modbus_realtime). Runs alone (RUN_SERIAL): the first case is realtime.
+// DDS domains from the tests' allocator; Modbus ports 15140-15143 (15144:
+// test_gateway_modbus_realtime). Runs alone (RUN_SERIAL): the first case is realtime.
 #include "test_gateway_helpers.hpp"
 
 #include "hil/config/config.hpp"
@@ -94,7 +95,8 @@ struct Lockstep {
 // and its registers, read by the test as a Modbus master, show.
 TEST(GatewayFaults, AKilledGatewayLeavesTheDrivesQuickStoppedWithinTheWatchdog) {
   TempDir dir;
-  const int domain = 140, port = 15140;
+  TestDomain test_domain;
+  const int domain = test_domain.id(), port = 15140;
   const auto file = modbus_scenario(dir, "rt.yaml", port, {{"duration_s: 20.0", "duration_s: 60.0"},
                                                            {"clock: lockstep", "clock: realtime"}});
   const auto p = params_of(file);
@@ -106,7 +108,7 @@ TEST(GatewayFaults, AKilledGatewayLeavesTheDrivesQuickStoppedWithinTheWatchdog) 
   auto ct = start(dir, {bin("hil-controller"), "--config", file}, "ct");
   auto gw = start(dir, {bin("hil-gateway"), "--config", file}, "gw");
   ::unsetenv("HIL_DOMAIN_ID");
-  dds::Participant part(FakeController::config(domain), "recorder");
+  dds::Participant part(FakeController::config(domain), {"monitor", dds::Role::kMonitor});
   auto states = part.reader<hil::ActuatorState>(dds::Qos::kLatest);
 
   // Mid-manoeuvre: the gimbals well on their way (the 90 deg roll starts at 2 s).
@@ -180,13 +182,14 @@ TEST(GatewayFaults, AKilledGatewayLeavesTheDrivesQuickStoppedWithinTheWatchdog) 
 // restarted drives.
 TEST(GatewayFaults, ARestartedEmulatorIsAPositionJumpAndStaysSafeUntilReArmed) {
   TempDir dir;
-  const int domain = 141, port = 15141;
+  TestDomain test_domain;
+  const int domain = test_domain.id(), port = 15141;
   const auto file = modbus_scenario(dir, "mb.yaml", port, {{"duration_s: 20.0", "duration_s: 5.0"}});
   const auto p = params_of(file);
   auto drives = start_drive_sim(dir, file);
   ::setenv("HIL_DOMAIN_ID", std::to_string(domain).c_str(), 1);
-  auto pl = start(dir, {bin("hil-plant"), "--config", file}, "pl");
-  auto gw = start(dir, {bin("hil-gateway"), "--config", file}, "gw");
+  auto pl = start(dir, {bin("hil-plant"), "--config", file, "--peers", FakeController::kPeers}, "pl");
+  auto gw = start(dir, {bin("hil-gateway"), "--config", file, "--peers", FakeController::kPeers}, "gw");
   ::unsetenv("HIL_DOMAIN_ID");
   Lockstep run(domain);
   ASSERT_TRUE(run.ctl.ready()) << read_file(dir / "gw.err");
@@ -234,9 +237,9 @@ TEST(GatewayFaults, ARestartedEmulatorIsAPositionJumpAndStaysSafeUntilReArmed) {
     EXPECT_TRUE(s->fault_bits & kFaultPositionJump);
     EXPECT_NE(s->safe_reason.find("position jump"), std::string::npos) << s->safe_reason;
   }
-  run.ctl.peers->poll();
+  run.ctl.peers_table->poll();
   hil::Heartbeat hb;
-  ASSERT_TRUE(run.ctl.peers->get("gateway", hb));
+  ASSERT_TRUE(run.ctl.peers_table->get("gateway", hb));
   EXPECT_NE(hb.message().to_string().find("SAFE: position jump: gimbal drive 1"), std::string::npos)
       << hb.message().to_string();
 
@@ -283,24 +286,25 @@ TEST(GatewayFaults, AWrongUnitIdAndAnAbsentEmulatorAreFaultsNamingTheUnitAndTheB
     bool emulator;
     std::vector<std::pair<std::string, std::string>> edits;
     std::vector<std::string> expect;
-    int domain, port;
+    int port;
   };
   const std::vector<Case> cases = {
       {"wrong unit", true, {{"    unit_id: 1 ", "    unit_id: 7 "}},
-       {"gimbal drive 1 (unit 7): reading", "Connection timed out"}, 142, 15142},
-      {"absent", false, {}, {"modbus tcp 127.0.0.1:15143: cannot connect: Connection refused"}, 143, 15143},
+       {"gimbal drive 1 (unit 7): reading", "Connection timed out"}, 15142},
+      {"absent", false, {}, {"modbus tcp 127.0.0.1:15143: cannot connect: Connection refused"}, 15143},
   };
   for (const auto& c : cases) {
     TempDir dir;
+    TestDomain domain;
     const auto file = modbus_scenario(dir, "mb.yaml", c.port, c.edits);
     const auto p = params_of(file);
     std::optional<runner::Child> drives;
     if (c.emulator) drives = start_drive_sim(dir, modbus_scenario(dir, "emu.yaml", c.port));  // the bench as it is
-    ::setenv("HIL_DOMAIN_ID", std::to_string(c.domain).c_str(), 1);
-    auto pl = start(dir, {bin("hil-plant"), "--config", file}, "pl");
-    auto gw = start(dir, {bin("hil-gateway"), "--config", file}, "gw");
+    ::setenv("HIL_DOMAIN_ID", domain.str().c_str(), 1);
+    auto pl = start(dir, {bin("hil-plant"), "--config", file, "--peers", FakeController::kPeers}, "pl");
+    auto gw = start(dir, {bin("hil-gateway"), "--config", file, "--peers", FakeController::kPeers}, "gw");
     ::unsetenv("HIL_DOMAIN_ID");
-    Lockstep run(c.domain);
+    Lockstep run(domain.id());
     ASSERT_TRUE(run.ctl.ready()) << c.name << ": " << read_file(dir / "gw.err");
     for (int k = 0; k < 20; ++k) {
       const auto s = run.step(Eigen::Vector4d(0.1, 0.1, 0.1, 0.1));
@@ -309,9 +313,9 @@ TEST(GatewayFaults, AWrongUnitIdAndAnAbsentEmulatorAreFaultsNamingTheUnitAndTheB
       EXPECT_TRUE(s->fault_bits & kFaultBackend) << c.name;
       for (const auto& e : c.expect) EXPECT_NE(s->safe_reason.find(e), std::string::npos) << c.name << ": " << s->safe_reason;
     }
-    run.ctl.peers->poll();
+    run.ctl.peers_table->poll();
     hil::Heartbeat hb;
-    ASSERT_TRUE(run.ctl.peers->get("gateway", hb));
+    ASSERT_TRUE(run.ctl.peers_table->get("gateway", hb));
     EXPECT_NE(hb.message().to_string().find("SAFE: " + c.expect.front()), std::string::npos) << hb.message().to_string();
     ::kill(pl.pid, SIGTERM);
     ::kill(gw.pid, SIGTERM);

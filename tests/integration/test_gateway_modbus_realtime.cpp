@@ -1,7 +1,7 @@
 // The realtime Modbus rehearsal the README recommends: hil-drive-sim on its own clock,
 // the three processes in realtime, the gateway on Modbus TCP. Ends near the lockstep sim
-// result within the tolerance of the realtime test (test_realtime.cpp). Domain 144, port
-// 15144. Runs alone (RUN_SERIAL): it measures wall time.
+// result within the tolerance of the realtime test (test_realtime.cpp). A domain from the
+// tests' allocator, port 15144. Runs alone (RUN_SERIAL): it measures wall time.
 #include "test_gateway_helpers.hpp"
 
 namespace hil::test {
@@ -9,9 +9,10 @@ namespace {
 
 TEST(GatewayModbusRealtime, RehearsalEndsNearTheLockstepSimResult) {
   TempDir dir;
+  TestDomain domain;
   const auto file = modbus_scenario(dir, "rt.yaml", 15144, {{"clock: lockstep", "clock: realtime"}});
   auto drives = start_drive_sim(dir, file, "realtime");
-  const auto rt = run(dir, {bin("hil"), "run", file, "--domain", "144", "--out", dir / "rt"}, 110, "rt");
+  const auto rt = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "rt"}, 110, "rt");
   ::kill(drives.pid, SIGTERM);
   const auto ds = wait(dir, drives, "drives", 10);
   ASSERT_EQ(rt.code, 0) << rt.err;

@@ -1,6 +1,7 @@
 // The gateway's modbus backend over Modbus RTU, without hardware: socat makes a virtual
 // serial line (two ptys), hil-drive-sim serves RTU on one end, the gateway is the RTU
-// master on the other. Domains 132-135, port 15132 (only to check nothing listens there).
+// master on the other. A DDS domain from the tests' allocator, port 15132 (only to check
+// nothing listens there).
 #include "test_gateway_helpers.hpp"
 
 #include "hil/config/config.hpp"
@@ -75,7 +76,8 @@ TEST(GatewayModbusRtu, P1OverModbusRtuOnAPtyPairReproducesTheSimBackend) {
   EXPECT_FALSE(tcp_port_open(15132));
 
   const auto t0 = std::chrono::steady_clock::now();
-  const auto mb = run(dir, {bin("hil"), "run", file, "--domain", "132", "--out", dir / "rtu"}, 60, "rtu");
+  TestDomain domain;
+  const auto mb = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "rtu"}, 60, "rtu");
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ::kill(drives.pid, SIGTERM);
   const auto ds = wait(dir, drives, "drives", 10);

@@ -1,7 +1,7 @@
 #include "distributed.hpp"
 
+#include "hil/cli/exit_codes.hpp"
 #include "hil/convert/convert.hpp"
-#include "hil/dds/app.hpp"
 #include "hil/dds/health.hpp"
 #include "hil/dds/participant.hpp"
 #include "hil/run/shutdown.hpp"
@@ -32,6 +32,7 @@ struct Recorded {
   std::map<std::uint64_t, PlantStateData> states;
   std::map<std::uint64_t, ControllerStatusData> status;
   std::uint64_t actuator_states = 0;
+  std::uint64_t commands = 0;
   bool final_seen = false;
   std::uint64_t final_step = 0;
 };
@@ -47,12 +48,14 @@ int run_distributed(const runner::Scenario& sc, const DistributedOptions& o, run
   const bool lockstep = sc.run.clock == ClockMode::kLockstep;
   const std::vector<std::string> peers = {"plant", "controller", "gateway", "recorder"};
 
-  dds::Participant part(dcfg, "recorder");
-  // The recorder keeps everything, whatever the writers' history.
+  dds::Participant part(dcfg, {"recorder", dds::Role::kRecorder}, sc.run.clock);
+  // The recorder keeps everything, whatever the writers' history; it reads every
+  // handshake topic its role reads, so the processes wait for it before step 0.
   auto states = part.reader<hil::PlantState>(dds::Qos::kStream);
   auto status = part.reader<hil::ControllerStatus>(dds::Qos::kStream);
   auto actuators = part.reader<hil::ActuatorState>(dds::Qos::kStream);
-  dds::Health health(part, "recorder");
+  auto commands = part.reader<hil::ActuatorCommand>(dds::Qos::kStream);
+  dds::Health health(part);
   health.set_state(dds::ProcessState::kStarting);
 
   std::string peer_list;
@@ -70,7 +73,7 @@ int run_distributed(const runner::Scenario& sc, const DistributedOptions& o, run
     if (::access(c[0].c_str(), X_OK) != 0) {
       std::fprintf(stderr, "hil run: %s not found (use --bin DIR)\n", c[0].c_str());
       terminate_all(children);
-      return 2;
+      return cli::kProcessFailed;
     }
     children.push_back(spawn(c, fs::path(c[0]).filename().string()));
   }
@@ -79,14 +82,10 @@ int run_distributed(const runner::Scenario& sc, const DistributedOptions& o, run
   std::fprintf(stderr, " on domain %d, partition %s\n", dcfg.domain_id, dcfg.partition.c_str());
 
   Recorded r;
-  const int n_state = app::writers_of("plant_state", peers, "recorder");
-  const int n_act = app::writers_of("actuator_state", peers, "recorder");
-  const int n_status = app::writers_of("controller_status", peers, "recorder");
   bool ready = false;
   int rc = 0;
   for (;;) {
-    if (!ready && states->matched() >= n_state && actuators->matched() >= n_act &&
-        status->matched() >= n_status) {
+    if (!ready && part.unmatched(peers).empty()) {
       ready = true;
       health.set_matched(true);
       health.set_state(dds::ProcessState::kReady);
@@ -120,6 +119,8 @@ int run_distributed(const runner::Scenario& sc, const DistributedOptions& o, run
     }
     hil::ActuatorState ma;
     while (actuators->take(ma)) ++r.actuator_states;
+    hil::ActuatorCommand mcmd;
+    while (commands->take(mcmd)) ++r.commands;
     health.set_step(r.states.empty() ? 0 : r.states.rbegin()->first);
 
     bool all_exited = true;
@@ -131,7 +132,7 @@ int run_distributed(const runner::Scenario& sc, const DistributedOptions& o, run
       if (c.status != 0 && rc == 0) {
         std::fprintf(stderr, "hil run: %s exited with code %d; stopping the others\n", c.name.c_str(),
                      c.status);
-        rc = 2;
+        rc = cli::kProcessFailed;
       }
     }
     if (rc != 0) {
@@ -141,7 +142,7 @@ int run_distributed(const runner::Scenario& sc, const DistributedOptions& o, run
     if (shutdown_requested()) {
       std::fprintf(stderr, "hil run: interrupted; stopping %zu processes\n", children.size());
       terminate_all(children);
-      return 130;
+      return cli::kInterrupted;
     }
     if (all_exited) break;
   }
@@ -159,7 +160,7 @@ int run_distributed(const runner::Scenario& sc, const DistributedOptions& o, run
   health.set_state(dds::ProcessState::kFinished);
   if (!r.final_seen) {
     std::fprintf(stderr, "hil run: the plant finished without a final sample\n");
-    return 2;
+    return cli::kProcessFailed;
   }
   // In lockstep nothing may be missing; in realtime the recorder keeps what came.
   for (const auto& [step, s] : r.states) {
@@ -175,11 +176,10 @@ int run_distributed(const runner::Scenario& sc, const DistributedOptions& o, run
     if (r.states.size() != expected || r.status.size() != expected) {
       std::fprintf(stderr, "hil run: recorder got %zu plant states and %zu controller statuses, expected %zu\n",
                    r.states.size(), r.status.size(), expected);
-      return 2;
+      return cli::kProcessFailed;
     }
   }
-  return 0;
+  return cli::kDone;
 }
-
 
 }  // namespace hil::tools

@@ -3,7 +3,7 @@
 // These are the in-memory twins of the IDL topics (idl/hil.idl). They carry Eigen
 // vectors so the math never touches generated code; services/convert is the one
 // place that maps between the two. SI units and radians throughout; quaternions
-// scalar-first [q0, q1, q2, q3] (Hamilton), body rates (DESIGN.md conventions).
+// scalar-first [q0, q1, q2, q3] (Hamilton), body rates (docs/design.md#conventions).
 #pragma once
 
 #include <Eigen/Core>
@@ -49,7 +49,8 @@ struct ActuatorCommandData {
   std::string source;              ///< publishing process (Header.source); the gateway may check it
 };
 
-/// Bit positions of ActuatorStateData::fault_bits.
+/// Bit positions of ActuatorStateData::fault_bits; on the wire as FAULT_* in idl/hil.idl
+/// (tests/convert keeps the two equal).
 enum FaultBit : std::uint32_t {
   kFaultNone = 0,
   kFaultWatchdog = 1u << 0,        ///< no valid command within the watchdog period
@@ -66,7 +67,7 @@ enum FaultBit : std::uint32_t {
   kFaultPositionJump = 1u << 11,   ///< a drive's position jumped while unseen (restart, bus loss); SAFE until an EmergencyStop release
 };
 
-/// Why a command was refused before it could reach a drive.
+/// Why a command was refused before it could reach a drive; REJECT_* in idl/hil.idl.
 enum class RejectReason : int {
   kNotFinite = 0,   ///< NaN or infinity in any field
   kWrongSize = 1,   ///< wrong number of gimbal or wheel entries
