@@ -1,10 +1,11 @@
 // The gateway's modbus backend for real: Modbus TCP on 127.0.0.1 against hil-drive-sim.
-// Domains 120-129, ports 15120-15129.
+// DDS domains from the tests' allocator, Modbus ports 15120-15129.
 #include "test_gateway_helpers.hpp"
 
 #include "hil/config/config.hpp"
 #include "hil/gateway/drive_map.hpp"
-#include "hil/gateway/params.hpp"
+#include "hil/gateway/backends.hpp"
+#include "hil/gateway/modbus/params.hpp"
 
 #include <cmath>
 #include <set>
@@ -23,9 +24,11 @@ gateway::GatewayParams params_of(const std::string& file) {
 // result as the sim backend within the stepper's microstep (and far below it elsewhere).
 TEST(GatewayModbus, P1OverModbusTcpReproducesTheSimBackend) {
   TempDir dir;
-  const auto file = modbus_scenario(dir, "mb.yaml", 15120);
+  // Lockstep does not depend on time: a response timeout a loaded host cannot hit.
+  const auto file = modbus_scenario(dir, "mb.yaml", 15120, {{"timeout_s: 0.05", "timeout_s: 2.0"}});
   auto drives = start_drive_sim(dir, file);
-  const auto mb = run(dir, {bin("hil"), "run", file, "--domain", "120", "--out", dir / "mb"}, 60, "mb");
+  TestDomain domain;
+  const auto mb = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "mb"}, 60, "mb");
   ::kill(drives.pid, SIGTERM);
   const auto ds = wait(dir, drives, "drives", 10);
   ASSERT_EQ(mb.code, 0) << mb.err;
@@ -57,8 +60,11 @@ TEST(GatewayModbus, P1OverModbusTcpReproducesTheSimBackend) {
   const auto p = params_of(file);
   const auto log = drive_log(dir / "drives.csv");
   std::size_t cycles = 0, velocities = 0;
+  std::map<int, long long> watchdog, reaction;
   for (const auto& w : log) {
     EXPECT_TRUE(w.accepted) << w.object << " " << w.value << " at cycle " << w.cycle;
+    if (w.object == "comm_timeout") watchdog[w.unit] = w.value;
+    if (w.object == "abort_connection") reaction[w.unit] = w.value;
     if (w.object == "cycle") ++cycles;
     if (w.object == "target_velocity" && w.unit >= 1 && w.unit <= 4) {
       ++velocities;
@@ -67,6 +73,11 @@ TEST(GatewayModbus, P1OverModbusTcpReproducesTheSimBackend) {
     }
   }
   EXPECT_EQ(cycles, 2001u);  // steps 0..2000: the final state is answered too
+  // Every drive got its watchdog at enable: 10 gateway periods of 10 ms, reaction fault.
+  for (int unit = 1; unit <= 5; ++unit) {
+    EXPECT_EQ(watchdog[unit], 100) << "unit " << unit;
+    EXPECT_EQ(reaction[unit], 1) << "unit " << unit;
+  }
   EXPECT_GE(velocities, 4u * 2001u);
 }
 
@@ -77,28 +88,29 @@ TEST(GatewayModbus, TimeoutAndExceptionAreFaultsNeverSilent) {
     const char* name;
     std::vector<std::pair<std::string, std::string>> edits;
     const char* expect;
-    int domain, port;
+    int port;
   };
   const std::vector<Case> cases = {
       {"timeout",
        {{"  allowed_sources: [controller]", "  allowed_sources: [controller]\n  sim:\n    faults: {silent_drive: 3, silent_from_s: 0.1}"}},
-       "gimbal drive 3 (unit 3): reading", 121, 15121},
-      {"exception", {{"      error_code: {address: 0x603F}", "      error_code: {address: 0x5000}"}}, "Illegal data address", 122, 15122},
+       "gimbal drive 3 (unit 3): reading", 15121},
+      {"exception", {{"      error_code: {address: 0x603F}", "      error_code: {address: 0x5000}"}}, "Illegal data address", 15122},
       {"drive_error",
        {{"  allowed_sources: [controller]", "  allowed_sources: [controller]\n  sim:\n    faults: {error_drive: 2, error_from_s: 0.1, error_code: 29952}"}},
-       "gimbal drive 2 (unit 2): drive fault, error code 0x7500", 123, 15123},
+       "gimbal drive 2 (unit 2): drive fault, error code 0x7500", 15123},
   };
   for (const auto& c : cases) {
     TempDir dir;
+    TestDomain domain;
     const auto file = modbus_scenario(dir, "mb.yaml", c.port, c.edits);
     // The emulator's drives do not have 0x5000: it serves the unedited layout.
     const auto emu = std::string(c.name) == "exception" ? modbus_scenario(dir, "emu.yaml", c.port) : file;
     auto drives = start_drive_sim(dir, emu);
-    ::setenv("HIL_DOMAIN_ID", std::to_string(c.domain).c_str(), 1);
+    ::setenv("HIL_DOMAIN_ID", domain.str().c_str(), 1);
     auto pl = start(dir, {bin("hil-plant"), "--config", file, "--peers", FakeController::kPeers}, "pl");
     auto gw = start(dir, {bin("hil-gateway"), "--config", file, "--peers", FakeController::kPeers}, "gw");
     ::unsetenv("HIL_DOMAIN_ID");
-    FakeController ctl(c.domain);
+    FakeController ctl(domain.id());
     ASSERT_TRUE(ctl.ready()) << c.name;
     std::uint64_t last_step = 0;
     for (int i = 0; i < 60; ++i) {

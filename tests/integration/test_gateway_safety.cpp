@@ -1,11 +1,12 @@
 // The gateway's safety across processes: command loss (a controller killed with
 // SIGKILL), every kind of bad command checked at the emulated drives' registers,
-// emergency stop. Domains 130-139, ports 15130-15139.
+// emergency stop. DDS domains from the tests' allocator, Modbus ports 15130-15139.
 #include "test_gateway_helpers.hpp"
 
 #include "hil/config/config.hpp"
 #include "hil/gateway/drive_map.hpp"
-#include "hil/gateway/params.hpp"
+#include "hil/gateway/backends.hpp"
+#include "hil/gateway/modbus/params.hpp"
 
 #include <cmath>
 #include <set>
@@ -32,7 +33,8 @@ TEST(GatewaySafety, KilledControllerMeansSafeRampToZeroAndARestartTakesOver) {
   const auto file = write_scenario(dir, "rt.yaml", {{"duration_s: 20.0", "duration_s: 60.0"},
                                                    {"- t_s: 2.0", "- t_s: 0.3"},
                                                    {"accel_max_deg_s2: 100000.0", "accel_max_deg_s2: 500.0"}});
-  const int domain = 130;
+  TestDomain test_domain;
+  const int domain = test_domain.id();
   ::setenv("HIL_DOMAIN_ID", std::to_string(domain).c_str(), 1);
   auto pl = start(dir, {bin("hil-plant"), "--config", file, "--clock", "realtime"}, "pl");
   auto ct = start(dir, {bin("hil-controller"), "--config", file, "--clock", "realtime"}, "ct");
@@ -123,7 +125,8 @@ TEST(GatewaySafety, KilledControllerMeansSafeRampToZeroAndARestartTakesOver) {
 // accepted commands, or the ramp to zero, was ever written to a drive.
 TEST(GatewaySafety, BadCommandsAndEmergencyStopNeverReachTheDrives) {
   TempDir dir;
-  const int domain = 131;
+  TestDomain test_domain;
+  const int domain = test_domain.id();
   const auto file = modbus_scenario(dir, "bad.yaml", 15131, {{"duration_s: 20.0", "duration_s: 0.6"}});
   const auto p = [&] {
     const auto doc = config::Document::load(file);

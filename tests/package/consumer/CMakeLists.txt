@@ -9,7 +9,7 @@ find_package(hil 0.1 REQUIRED)
 message(STATUS "hil ${hil_VERSION} from ${hil_DIR} (DDS: ${hil_WITH_DDS})")
 
 add_executable(consumer main.cpp)
-target_link_libraries(consumer PRIVATE hil::plant hil::controller hil::gateway hil::core hil::config hil::runner)
+target_link_libraries(consumer PRIVATE hil::plant hil::controller hil::gateway_backends hil::core hil::config hil::runner)
 target_compile_definitions(consumer PRIVATE HIL_SCENARIO_DIR="${hil_SCENARIO_DIR}")
 if(hil_WITH_DDS)
   target_link_libraries(consumer PRIVATE hil::dds hil::convert hil::idl)

@@ -4,6 +4,7 @@
 #include "hil/config/config.hpp"
 #include "hil/controller/controller.hpp"
 #include "hil/core/attitude.hpp"
+#include "hil/gateway/backends.hpp"
 #include "hil/gateway/lockstep.hpp"
 #include "hil/plant/plant.hpp"
 #include "hil/runner/scenario.hpp"
@@ -21,7 +22,7 @@ int main() {
   hil::controller::ControllerParams cp;
   cp.targets = {hil::AttitudeTargetData{0.0, hil::att::from_axis_angle(Eigen::Vector3d::UnitX(), -90.0 * hil::att::kDeg)}};
   const auto controller = hil::controller::make_controller(cp);
-  hil::gateway::Gateway gateway(hil::gateway::GatewayParams{});
+  auto gateway = hil::gateway::make_gateway(hil::gateway::GatewayParams{});
   const double dt = 0.01;
   for (int k = 0; k < 10; ++k) {
     const hil::ActuatorCommandData cmd = controller->compute(plant->state());
