@@ -1,11 +1,13 @@
 // The gateway's modbus backend over Modbus RTU, without hardware: socat makes a virtual
 // serial line (two ptys), hil-drive-sim serves RTU on one end, the gateway is the RTU
-// master on the other. Domains 132-135, port 15132 (only to check nothing listens there).
+// master on the other. A DDS domain from the tests' allocator, port 15132 (only to check
+// nothing listens there).
 #include "test_gateway_helpers.hpp"
 
 #include "hil/config/config.hpp"
 #include "hil/gateway/drive_map.hpp"
-#include "hil/gateway/params.hpp"
+#include "hil/gateway/backends.hpp"
+#include "hil/gateway/modbus/params.hpp"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -53,13 +55,16 @@ TEST(GatewayModbusRtu, P1OverModbusRtuOnAPtyPairReproducesTheSimBackend) {
 
   const auto file = modbus_scenario(dir, "rtu.yaml", 15132,
                                     {{"duration_s: 20.0", "duration_s: 2.5"},
+                                     // Lockstep does not depend on time: a response timeout a loaded
+                                     // host (ctest -j, a build) cannot hit, so no request is lost.
+                                     {"timeout_s: 0.05", "timeout_s: 2.0"},
                                      {"    transport: tcp\n", "    transport: rtu\n    device: " + master_end +
                                                                   "\n    baud: 115200\n    parity: E\n    data_bits: 8\n    stop_bits: 1\n"}});
   const auto p = [&] {
     const auto doc = config::Document::load(file);
     return gateway::loadGatewayParams(doc.root(), loadRunConfig(doc.root()));
   }();
-  ASSERT_EQ(p.modbus.transport, "rtu");
+  ASSERT_EQ(hil::gateway::modbus_params(p).transport, "rtu");
 
   // The emulator's line settings come from the file; it serves its own end of the line.
   auto drives = start(dir, {bin("hil-drive-sim"), "--config", file, "--rtu", drive_end, "--log", dir / "drives.csv"}, "drives");
@@ -71,7 +76,8 @@ TEST(GatewayModbusRtu, P1OverModbusRtuOnAPtyPairReproducesTheSimBackend) {
   EXPECT_FALSE(tcp_port_open(15132));
 
   const auto t0 = std::chrono::steady_clock::now();
-  const auto mb = run(dir, {bin("hil"), "run", file, "--domain", "132", "--out", dir / "rtu"}, 60, "rtu");
+  TestDomain domain;
+  const auto mb = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "rtu"}, 60, "rtu");
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ::kill(drives.pid, SIGTERM);
   const auto ds = wait(dir, drives, "drives", 10);

@@ -1,5 +1,6 @@
 #include "hil/runner/in_process.hpp"
 
+#include "hil/gateway/backends.hpp"
 #include "hil/gateway/lockstep.hpp"
 #include "hil/lockstep/sequencer.hpp"
 
@@ -65,7 +66,7 @@ class InProcessPorts final : public lockstep::ClockPorts {
 Record run_in_process(const Scenario& s, const RowSink& sink) {
   const auto plant = plant::make_plant(s.plant);
   const auto ctrl = controller::make_controller(s.controller);
-  gateway::Gateway gw(s.gateway);
+  auto gw = gateway::make_gateway(s.gateway);
   Record rec;
   rec.rows.reserve(static_cast<std::size_t>(s.run.steps() + 1));
   InProcessPorts ports(*plant, *ctrl, gw, s.run.dt_s, rec, sink);

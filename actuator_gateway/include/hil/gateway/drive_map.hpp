@@ -6,7 +6,7 @@
 //   counts       = round(motor angle / (2 pi) * encoder_counts_per_rev)
 //   register     = round(motor rate in command_unit / command_lsb)
 //
-// Register values are int64 here; the register codec (registers.hpp) packs them
+// Register values are int64 here; the Modbus register codec (hil/gateway/modbus/registers.hpp) packs them
 // into 16/32-bit words and refuses what does not fit.
 #pragma once
 
