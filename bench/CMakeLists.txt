@@ -16,7 +16,7 @@ if(HIL_BUILD_BENCHMARKS)
     add_executable(hil-bench-recorder
       bench_recorder.cpp
     )
-    target_link_libraries(hil-bench-recorder PRIVATE hil::fields hil::recording hil::runner)
+    target_link_libraries(hil-bench-recorder PRIVATE hil::fields hil::recording hil::runner hil::cli)
     target_compile_definitions(hil-bench-recorder PRIVATE HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenarios")
     hil_warnings(hil-bench-recorder)
   endif()

@@ -12,7 +12,9 @@
 //    than commands), and the recorder's own per-sample cost (from the recording's
 //    metadata) against the raw write of the recorded bytes.
 //
-// Usage: hil-bench-recorder [--samples N] [--seconds S] [--bin DIR] [--no-live]
+// Usage: hil-bench-recorder [--samples N] [--seconds S] [--bin DIR] [--no-live] (--help)
+#include "hil/cli/exit_codes.hpp"
+#include "hil/cli/program.hpp"
 #include "hil/fields/fields.hpp"
 #include "hil/recording/recording.hpp"
 #include "hil/runner/process.hpp"
@@ -89,26 +91,30 @@ std::string self_dir() {
   return ec ? std::string(".") : p.parent_path().string();
 }
 
+int run(std::size_t n, double seconds, const std::string& bin, bool live);
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::size_t n = 20000;
   double seconds = 5.0;
   std::string bin = self_dir();
-  bool live = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--samples" && i + 1 < argc) n = std::strtoul(argv[++i], nullptr, 10);
-    else if (a == "--seconds" && i + 1 < argc) seconds = std::strtod(argv[++i], nullptr);
-    else if (a == "--bin" && i + 1 < argc) bin = argv[++i];
-    else if (a == "--no-live") live = false;
-    else {
-      std::fprintf(stderr, "usage: hil-bench-recorder [--samples N] [--seconds S] [--bin DIR] [--no-live]\n");
-      return 64;
-    }
-  }
+  bool no_live = false;
+  hil::cli::Program p("hil-bench-recorder",
+                      "hil-bench-recorder: the recorder's cost per sample against a raw write, and a live 1 kHz run recorded");
+  p.app().add_option("--samples", n, "samples for the per-sample figures (default 20000)")->check(CLI::Range(100, 10000000));
+  p.app().add_option("--seconds", seconds, "length of the live 1 kHz run, s (default 5)")->check(CLI::Range(1.0, 600.0));
+  p.app().add_option("--bin", bin, "where hil, hil-plant, hil-controller, hil-gateway are (default: beside this)");
+  p.app().add_flag("--no-live", no_live, "the per-sample figures only");
+  if (const auto exit = p.parse(argc, argv)) return *exit;
+  return hil::cli::guarded("hil-bench-recorder", [&] { return run(n, seconds, bin, !no_live); });
+}
+
+namespace {
+
+int run(std::size_t n, double seconds, const std::string& bin, bool live) {
   char tmpl[] = "/tmp/hil-bench-recorder-XXXXXX";
-  if (!::mkdtemp(tmpl)) return 6;
+  if (!::mkdtemp(tmpl)) return hil::cli::kOutputIncomplete;
   const std::string dir = tmpl;
   const std::size_t commit_every = 500;
 
@@ -171,7 +177,7 @@ int main(int argc, char** argv) {
   std::snprintf(dur, sizeof dur, "duration_s: %g ", seconds);
   if (!edit("dt_s: 0.01 ", "dt_s: 0.001 ") || !edit("duration_s: 20.0 ", dur) || !edit("clock: lockstep ", "clock: realtime ")) {
     std::fprintf(stderr, "hil-bench-recorder: the shipped scenario changed: cannot set dt_s, duration_s, clock\n");
-    return 1;
+    return hil::cli::kConfigRefused;
   }
   std::ofstream(dir + "/rt1k.yaml") << text;
   const int domain = 200 + static_cast<int>(::getpid() % 30);
@@ -181,7 +187,7 @@ int main(int argc, char** argv) {
   while (!hil::runner::poll(c)) ::usleep(20000);
   if (!fs::exists(dir + "/run.db")) {
     std::fprintf(stderr, "hil-bench-recorder: hil run exited %d without a recording:\n%s", c.status, read_text(dir + "/run.err").c_str());
-    return 2;
+    return hil::cli::kProcessFailed;
   }
   hil::recording::Reader r(dir + "/run.db");
   std::printf("\nlive: realtime run at 1 kHz for %g s, hil run --record (exit %d)\n", seconds, c.status);
@@ -251,3 +257,5 @@ int main(int argc, char** argv) {
   fs::remove_all(dir);
   return 0;
 }
+
+}  // namespace
