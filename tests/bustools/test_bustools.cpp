@@ -627,6 +627,8 @@ TEST(HilRunRecord, EveryTopicOfARunIsRecordedByARecorderInItsHandshake) {
     EXPECT_TRUE(procs.count(p)) << p;
   }
   expect_recording_matches_run(dir / "run", dir / "run.db");
+  EXPECT_NE(read_file(dir / "run/paper_check.txt").find("16 of 16 figures within tolerance"), std::string::npos)
+      << "the paper check beside summary.json";
   // hil compare says so too, and exits 0.
   const auto cmp = run(dir, {bin("hil"), "compare", dir / "run", dir / "run.db"}, 60, "cmp");
   EXPECT_EQ(cmp.code, 0) << cmp.out << cmp.err;

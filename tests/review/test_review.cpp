@@ -250,6 +250,7 @@ TEST(Report, APageWithTheVerdictTheEventsAndTheFiguresEmbedded) {
     "verdict": {"status": "unhealthy", "complete": true, "reason": "SAFE 15.0 s", "exit_code": 4},
     "health": {"safe_episodes": [{"from_s": 5.0, "to_s": null, "reason": "emergency stop"}], "lost_samples": 0,
                "timing": [{"process": "plant", "overruns": 0, "missed_deadlines": 0, "set_aside": 0, "refused": 0}]}})";
+  std::ofstream(dir + "/paper_check.txt") << "Paper check (P1):\n  min_manipulability_R  0.466  0.4658  +-0.005  ok  Fig. 7h\n";
   const RunTable t = load(dir);
   const auto ev = events(t);
   ASSERT_GE(ev.size(), 2u);
@@ -264,6 +265,7 @@ TEST(Report, APageWithTheVerdictTheEventsAndTheFiguresEmbedded) {
   EXPECT_NE(page.find("SAFE 15.0 s"), std::string::npos);
   EXPECT_NE(page.find("emergency stop"), std::string::npos);
   EXPECT_NE(page.find("final_attitude_error_deg"), std::string::npos);
+  EXPECT_NE(page.find("min_manipulability_R  0.466  0.4658"), std::string::npos) << "the paper check";
   EXPECT_NE(page.find("rejected over_limit +2"), std::string::npos);
   EXPECT_EQ(std::count(page.begin(), page.end(), '\n') > 10, true);
   std::size_t images = 0;

@@ -132,6 +132,10 @@ int run(Options o) {
                            : sc.run.clock == ClockMode::kLockstep ? "lockstep, 3 processes"
                                                                   : "realtime, 3 processes";
   out->begin(sc.run.name, mode, sc.file);
+  {
+    std::error_code ec;  // a folder used again: no paper check of an earlier run in it
+    fs::remove(fs::path(o.out_dir) / "paper_check.txt", ec);
+  }
   install_shutdown_handlers();
   runner::Record rec;
   const runner::RowSink sink = [&out](const runner::Row& r) { out->row(r); };
@@ -182,7 +186,10 @@ int run(Options o) {
   bool missed = false;
   if (res.code == 0 && have_rows && !sc.expect.figures.empty() && !o.no_check) {
     const auto rows = runner::check(sc.expect, rec, target, sc.run.dt_s);
-    std::cout << "\n" << runner::format_check(sc.expect, rows);
+    const std::string table = runner::format_check(sc.expect, rows);
+    std::cout << "\n" << table;
+    // Beside summary.json, for hil report (and a reader of the folder).
+    std::ofstream(fs::path(o.out_dir) / "paper_check.txt") << table;
     // The papers are discrete-time simulations: a wall-clock run, with its jitter, is
     // compared for information only.
     const bool binding = o.in_process || sc.run.clock == ClockMode::kLockstep;

@@ -179,6 +179,10 @@ bool write_report(const RunTable& t, const std::string& file, std::string* why) 
     for (auto it = sum.begin(); it != sum.end(); ++it)
       if (it.key() != "verdict" && it.key() != "health") page += row(it.key(), value_text(it.value()));
   page += "</table>\n";
+  // The paper check hil run printed.
+  page += "<h2>Paper check</h2>\n";
+  page += t.paper_check.empty() ? std::string("<p>(none: the scenario expects no paper figures, or hil run did not check)</p>\n")
+                                : "<pre>" + html(t.paper_check) + "</pre>\n";
   // Health.
   page += "<h2>Health</h2>\n";
   if (sum.contains("health")) {

@@ -266,6 +266,8 @@ std::optional<RunTable> load_run(const std::string& path, std::string* why) {
     t.kind = "run folder";
     const std::string summary = (fs::path(path) / "summary.json").string();
     if (fs::exists(summary, ec)) t.summary_json = read_text(summary);
+    const std::string check = (fs::path(path) / "paper_check.txt").string();
+    if (fs::exists(check, ec)) t.paper_check = read_text(check);
     return load_csv(csv, t, why);
   }
   if (is_sqlite(path)) return load_recording(path, t, why);

@@ -20,6 +20,7 @@ struct RunTable {
   std::vector<std::string> names;          ///< column names, timeseries.csv's ("t_s", "roll_deg", ...)
   std::vector<std::vector<double>> cols;   ///< one per name; NaN for an empty cell
   std::string summary_json;                ///< the run folder's summary.json ("" without)
+  std::string paper_check;                 ///< the run folder's paper_check.txt, hil run's table ("" without)
   std::map<std::string, std::string> meta; ///< a recording's metadata
   std::string note;                        ///< where reading stopped early (damage, a short row); "" when whole
 
