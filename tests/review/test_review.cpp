@@ -147,6 +147,15 @@ TEST(Compare, APerturbedRunNamesTheSignalAndWhenItLeftItsTolerance) {
   Tolerances wide;
   wide.abs["omega_y_deg_s"] = 0.06;
   EXPECT_TRUE(compare(a, b, wide).agree());
+  // Up to t = 9.99 s, before the perturbation: they agree; from 10 s on: not.
+  Window before;
+  before.to_s = 9.995;
+  const Comparison early = compare(a, b, Tolerances{}, {}, before);
+  EXPECT_TRUE(early.agree());
+  EXPECT_EQ(early.aligned, 1000u);
+  Window after;
+  after.from_s = 10.0;
+  EXPECT_FALSE(compare(a, b, Tolerances{}, {}, after).agree());
   // Only the attitude compared: they agree too.
   EXPECT_TRUE(compare(a, b, Tolerances{}, {"roll_deg", "pitch_deg", "yaw_deg"}).agree());
 }
@@ -314,6 +323,8 @@ TEST(ReviewCommands, CompareExitsZeroWhenTheRunsAgreeAndFiveWhenNot) {
   EXPECT_NE(differ.err.find("first gimbal_3_deg from t = 15 s"), std::string::npos) << differ.err;
   auto tol = hil(d, {"compare", a, c, "--tol", "gimbal_3_deg=2.5"});
   EXPECT_EQ(tol.code, 0) << tol.out << tol.err;
+  auto before = hil(d, {"compare", a, c, "--to", "14.9"});
+  EXPECT_EQ(before.code, 0) << before.out << before.err;
 }
 
 TEST(ReviewCommands, BadInputIsRefusedWithOneLine) {
@@ -331,6 +342,8 @@ TEST(ReviewCommands, BadInputIsRefusedWithOneLine) {
       {{"compare", a, a, "--tol", "roll_deg=-1"}, cli::kUsage, "VALUE >= 0"},
       {{"compare", a, a, "--tol", "rol_deg=1"}, cli::kUsage, "no signal 'rol_deg'"},
       {{"compare", a, a, "--rel", "2"}, cli::kUsage, "--rel"},
+      {{"compare", a, a, "--from", "5", "--to", "4"}, cli::kUsage, "--from 5 is after --to 4"},
+      {{"compare", a, a, "--to", "x"}, cli::kUsage, "--to"},
       {{"compare", a, d / "junk.db"}, cli::kUsage, "expected a timeseries.csv"},
       {{"plot", a}, cli::kUsage, "--out"},
       {{"plot", d / "nope", "-o", d / "f"}, cli::kUsage, "no such file"},

@@ -47,7 +47,8 @@ bool Comparison::agree() const {
   return true;
 }
 
-Comparison compare(const RunTable& a, const RunTable& b, const Tolerances& tol, const std::vector<std::string>& only) {
+Comparison compare(const RunTable& a, const RunTable& b, const Tolerances& tol, const std::vector<std::string>& only,
+                   const Window& w) {
   Comparison c;
   c.rows_a = a.rows();
   c.rows_b = b.rows();
@@ -57,8 +58,12 @@ Comparison compare(const RunTable& a, const RunTable& b, const Tolerances& tol, 
     c.problem = std::string(!ta || ta->empty() ? a.source : b.source) + ": no rows with a sim time (t_s)";
     return c;
   }
-  c.from_s = std::max(ta->front(), tb->front());
-  c.to_s = std::min(ta->back(), tb->back());
+  c.from_s = std::max({ta->front(), tb->front(), w.from_s});
+  c.to_s = std::min({ta->back(), tb->back(), w.to_s});
+  if (c.from_s > c.to_s && (w.from_s > ta->front() || w.to_s < ta->back())) {
+    c.problem = "no sim time of both runs within --from/--to";
+    return c;
+  }
   if (c.from_s > c.to_s) {
     c.problem = "no common sim time: " + a.source + " covers " + std::to_string(ta->front()) + ".." +
                 std::to_string(ta->back()) + " s, " + b.source + " " + std::to_string(tb->front()) + ".." +
@@ -80,8 +85,8 @@ Comparison compare(const RunTable& a, const RunTable& b, const Tolerances& tol, 
     if (std::abs((*tb)[j] - t) <= 1e-9) {
       at.push_back({i, j, j, 0.0});
     } else if (j + 1 < tb->size()) {
-      const double w = (t - (*tb)[j]) / ((*tb)[j + 1] - (*tb)[j]);
-      at.push_back({i, j, j + 1, w});
+      const double weight = (t - (*tb)[j]) / ((*tb)[j + 1] - (*tb)[j]);
+      at.push_back({i, j, j + 1, weight});
       c.interpolated = true;
     }
   }

@@ -36,6 +36,7 @@ struct CompareOptions {
   double rel = 0.01;
   std::vector<std::string> signals;
   std::string plots;
+  Window window;
 };
 
 int compare_runs(const CompareOptions& o) {
@@ -69,7 +70,11 @@ int compare_runs(const CompareOptions& o) {
                    name.c_str(), known.c_str());
       return cli::kUsage;
     }
-  const Comparison c = compare(*a, *b, tol, o.signals);
+  if (o.window.from_s > o.window.to_s) {
+    std::fprintf(stderr, "hil compare: --from %g is after --to %g\n", o.window.from_s, o.window.to_s);
+    return cli::kUsage;
+  }
+  const Comparison c = compare(*a, *b, tol, o.signals, o.window);
   std::fputs(format_comparison(c, *a, *b).c_str(), stdout);
   if (!c.problem.empty()) {
     std::fprintf(stderr, "hil compare: cannot compare %s with %s: %s\n", o.a.c_str(), o.b.c_str(), c.problem.c_str());
@@ -187,6 +192,8 @@ void add_review_commands(cli::Program& hil) {
     cmd.add_option("--signals", o->signals, "compare only these signals (globs: 'omega_*,roll_deg')")
         ->delimiter(',')
         ->type_name("LIST");
+    cmd.add_option("--from", o->window.from_s, "compare from this sim time on, s")->check(cli::finite_number())->type_name("T");
+    cmd.add_option("--to", o->window.to_s, "compare up to this sim time, s")->check(cli::finite_number())->type_name("T");
     cmd.add_option("--plots", o->plots, "draw overlays (A, B, A - B) of the signals that differ into DIR")->type_name("DIR");
     cmd.footer(
         "Default tolerances: 1% of the signal's peak in A, at least 0.01 deg, 0.01 deg/s, 1e-4 N m s, 1e-5 N m, 1e-4 "

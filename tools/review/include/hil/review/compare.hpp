@@ -46,9 +46,15 @@ struct Comparison {
   bool agree() const;
 };
 
+/// A part of the run in sim time, s (the whole run by default).
+struct Window {
+  double from_s = -1e300, to_s = 1e300;
+};
+
 /// Compares every signal both tables have (but step and t_s), or those whose names match
-/// one of `only` (globs, "omega_*"; empty: all).
-Comparison compare(const RunTable& a, const RunTable& b, const Tolerances& tol, const std::vector<std::string>& only = {});
+/// one of `only` (globs, "omega_*"; empty: all), over the sim time both cover within `w`.
+Comparison compare(const RunTable& a, const RunTable& b, const Tolerances& tol, const std::vector<std::string>& only = {},
+                   const Window& w = {});
 
 /// The report of `hil compare`: a table, disagreeing signals first.
 std::string format_comparison(const Comparison& c, const RunTable& a, const RunTable& b);
