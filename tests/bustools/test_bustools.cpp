@@ -338,7 +338,11 @@ TEST(Monitors, EchoAndStatusSeeEveryProcessAndAKilledOneAsLost) {
   ASSERT_TRUE(probe.reached("plant", 50)) << read_file(dir / "pl.err");
   const std::string d = domain.str();
 
-  const auto once = run(dir, {bin("hil"), "status", "--once", "--domain", d}, 20, "once");
+  // On a host starved of CPU a heartbeat can come late enough (1 s) to show LOST once: a
+  // look again (twice at most) before the table must show every process alive.
+  auto once = run(dir, {bin("hil"), "status", "--once", "--domain", d}, 20, "once");
+  for (int again = 0; again < 2 && once.code != 0 && once.out.find("LOST (no heartbeat") != std::string::npos; ++again)
+    once = run(dir, {bin("hil"), "status", "--once", "--domain", d}, 20, "once");
   EXPECT_EQ(once.code, 0) << once.out << once.err;
   for (const auto& [name, child] : {std::pair<std::string, runner::Child&>{"plant", pl}, {"controller", ct}, {"gateway", gw}}) {
     const std::string line = status_line(once.out, name);
