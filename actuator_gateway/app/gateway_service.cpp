@@ -32,7 +32,8 @@ std::string health_text(const ActuatorStateData& s) {
     if (s.rejected[i])
       rej += (rej.empty() ? "" : ", ") + std::string(reject_reason_name(static_cast<RejectReason>(i))) + " " +
              std::to_string(s.rejected[i]);
-  std::string m = s.safe ? "SAFE: " + s.safe_reason : std::string();
+  std::string m = s.safe ? "SAFE: " + s.safe_reason
+                         : (s.fault_bits & kFaultArming) ? "arming: waiting for the first command" : std::string();
   if (!rej.empty()) m += (m.empty() ? "" : " | ") + std::string("rejected: ") + rej;
   return m;
 }

@@ -171,15 +171,18 @@ bool Gateway::submit(const ActuatorCommandData& c, double now_s, RejectReason* w
 
 ActuatorStateData Gateway::advance(double dt, double now_s) {
   arm(now_s);
+  // Before the first accepted command the gateway is arming (the controller may still be
+  // starting), bounded by the arming time; after it, the watchdog period applies.
   // Also trips on a non-finite clock: without time there is no proof of liveness.
-  const bool gap = !std::isfinite(now_s) || now_s - last_accept_s_ > p_.watchdog_s;
+  const double limit_s = has_command_ ? p_.watchdog_s : p_.arming_timeout_s;
+  const bool gap = !std::isfinite(now_s) || now_s - last_accept_s_ > limit_s;
   if (gap) {
     in_gap_ = true;
     if (!safe_ || !(causes_ & kFaultWatchdog)) {
-      const std::string since = has_command_ ? "no valid command for " : "no valid command yet, ";
+      const std::string since = has_command_ ? "no valid command for " : "no valid command since arming, ";
       enter_safe(kFaultWatchdog, "watchdog: " + since +
                                      (std::isfinite(now_s) ? num(now_s - last_accept_s_) + " s" : "clock not finite") +
-                                     " (limit " + num(p_.watchdog_s) + " s)");
+                                     " (limit " + num(limit_s) + " s)");
     }
   }
 
@@ -246,6 +249,7 @@ ActuatorStateData Gateway::advance(double dt, double now_s) {
   check_readout(r, sp.gimbal_rate, dt, now_s);
 
   std::uint32_t faults = causes_;
+  if (!has_command_ && !safe_) faults |= kFaultArming;
   if (awaiting) faults |= kFaultAwaitRearm;
   if (rejected_since_advance_) faults |= kFaultCommandRejected;
   if (r.stepper_limited) faults |= kFaultStepperLimit;

@@ -274,6 +274,7 @@ GatewayParams loadGatewayParams(const Node& root, const RunConfig& run, const Ba
   // Lockstep: the drives move with the gateway's cycles (e.g. the emulator's cycle registers).
   p.lockstep = run.clock == ClockMode::kLockstep;
   p.period_s = run.gateway_period_s;
+  p.arming_timeout_s = run.start_timeout_s;
 
   const auto gw = root.child("gateway");
   p.backend = gw.choice("backend", "sim", backends.names());

@@ -854,6 +854,7 @@ TEST(convertConstants, IdlFaultBitsEqualTheCoreFaultBits) {
       {hil::FAULT_AWAIT_REARM, kFaultAwaitRearm},
       {hil::FAULT_GIMBAL_TORQUE_LIMIT, kFaultGimbalTorqueLimit},
       {hil::FAULT_POSITION_JUMP, kFaultPositionJump},
+      {hil::FAULT_ARMING, kFaultArming},
   };
   ASSERT_EQ(pairs.size(), static_cast<std::size_t>(kFaultBitCount));
   std::uint32_t all = 0;

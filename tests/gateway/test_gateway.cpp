@@ -199,9 +199,9 @@ TEST(gatewayAdvance, StateCarriesNominalWheelsAndInitialPosition) {
   const double mu = p.stepper.microstep_angle();
   EXPECT_EQ(gw.last().stepper_microsteps, std::llround(10 * kDeg / mu));
   EXPECT_DOUBLE_EQ(gw.last().stepper_angle, static_cast<double>(gw.last().stepper_microsteps) * mu);
-  const auto s = gw.advance(kDt, 0.0);  // no command yet: drives at rest, not SAFE yet
+  const auto s = gw.advance(kDt, 0.0);  // no command yet: drives at rest, arming, not SAFE
   EXPECT_FALSE(s.safe);
-  EXPECT_EQ(s.fault_bits, 0u);
+  EXPECT_EQ(s.fault_bits, static_cast<std::uint32_t>(hil::kFaultArming));
   EXPECT_TRUE(s.gimbal_angle.isApprox(p.gimbal_angle_init));
   EXPECT_TRUE(s.wheel_speed.isApprox(Eigen::VectorXd::Constant(4, p.wheel_speed_nominal)));
   EXPECT_EQ(s.commands_accepted, 0u);
@@ -343,12 +343,40 @@ TEST(gatewayWatchdog, CommandLossEntersSafeRampsDownHoldsStepperAndResumes) {
   EXPECT_NEAR(s.gimbal_rate(0), 0.025, 1e-12);  // from rest towards 0.1 rad/s at 0.05 rad/s per step
 }
 
-TEST(gatewayWatchdog, NoCommandAtAllEntersSafeAfterWatchdogFromFirstContact) {
-  Gateway gw = make_gateway(params());
-  EXPECT_FALSE(gw.advance(kDt, 100.0).safe);  // arms at 100 s
-  EXPECT_FALSE(gw.advance(kDt, 100.1).safe);
-  EXPECT_TRUE(gw.advance(kDt, 100.11).safe);
+// Before its first command the gateway is arming: a state of its own (not SAFE, no
+// watchdog), bounded by the arming time; then the watchdog period applies.
+TEST(gatewayWatchdog, ArmingBeforeTheFirstCommandIsNotSafeButIsBounded) {
+  auto p = params();
+  p.arming_timeout_s = 2.0;
+  Gateway gw = make_gateway(p);
+  auto s = gw.advance(kDt, 100.0);  // first contact at 100 s
+  EXPECT_FALSE(s.safe);
+  EXPECT_EQ(s.fault_bits & ~hil::kFaultArming, 0u) << hil::fault_bit_names(s.fault_bits);
+  EXPECT_TRUE(s.fault_bits & hil::kFaultArming);
+  s = gw.advance(kDt, 101.9);  // far beyond the watchdog period, within the arming time
+  EXPECT_FALSE(s.safe);
+  EXPECT_TRUE(s.fault_bits & hil::kFaultArming);
+  s = gw.advance(kDt, 102.01);  // the arming time is over: SAFE by the watchdog, named as such
+  EXPECT_TRUE(s.safe);
+  EXPECT_TRUE(s.fault_bits & hil::kFaultWatchdog);
+  EXPECT_FALSE(s.fault_bits & hil::kFaultArming);
+  EXPECT_NE(gw.safe_reason().find("no valid command since arming"), std::string::npos) << gw.safe_reason();
+  EXPECT_NE(gw.safe_reason().find("limit 2 s"), std::string::npos) << gw.safe_reason();
   EXPECT_TRUE(gw.advance(kDt, kNaN).safe);
+}
+
+TEST(gatewayWatchdog, TheFirstCommandEndsArmingAndStartsTheWatchdog) {
+  Gateway gw = make_gateway(params());
+  EXPECT_TRUE(gw.advance(kDt, 100.0).fault_bits & hil::kFaultArming);
+  ASSERT_TRUE(gw.submit(cmd(0, 0.1), 100.5));
+  auto s = gw.advance(kDt, 100.5);
+  EXPECT_FALSE(s.safe);
+  EXPECT_FALSE(s.fault_bits & hil::kFaultArming);
+  EXPECT_FALSE(gw.advance(kDt, 100.6).safe);
+  s = gw.advance(kDt, 100.61);  // 0.11 s without a command: the watchdog's 0.1 s
+  EXPECT_TRUE(s.safe);
+  EXPECT_TRUE(s.fault_bits & hil::kFaultWatchdog);
+  EXPECT_NE(gw.safe_reason().find("no valid command for"), std::string::npos) << gw.safe_reason();
 }
 
 TEST(gatewayWatchdog, NonFiniteClockAtAdvanceIsSafe) {

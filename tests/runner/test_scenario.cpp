@@ -154,6 +154,39 @@ TEST_F(runnerScenario, EveryProblemOfABrokenScenarioIsListed) {
   }
 }
 
+// One file holds both processes' limits: a rejecting gateway below the controller's
+// rates is refused by name; a clamping one is accepted with a warning.
+TEST_F(runnerScenario, GatewayLimitsBelowTheControllersAreRefusedByName) {
+  std::string text = read_text(kScenario);
+  auto edit = [&](const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << "the shipped scenario no longer has '" << from << "'";
+    text.replace(at, from.size(), to);
+  };
+  edit("    rate_max_deg_s: 60.0     # drive limit", "    rate_max_deg_s: 30.0     # drive limit");
+  edit("    rate_max_deg_s: 60.0\n    angle_limits_deg", "    rate_max_deg_s: 40.0\n    angle_limits_deg");
+  const std::string file = write_tmp(text);
+  try {
+    hil::runner::loadScenario(file);
+    FAIL() << "a gateway below the controller's limits was accepted";
+  } catch (const hil::config::ConfigError& e) {
+    ASSERT_EQ(e.issues().size(), 2u) << e.what();
+    EXPECT_EQ(e.issues()[0].key, "gateway.gimbal.rate_max_deg_s") << e.what();
+    EXPECT_EQ(e.issues()[0].found, "30 deg/s");
+    EXPECT_NE(e.issues()[0].expected.find("controller.gimbal_rate_max_deg_s = 50 deg/s"), std::string::npos)
+        << e.issues()[0].str();
+    EXPECT_EQ(e.issues()[1].key, "gateway.stepper.rate_max_deg_s") << e.what();
+    EXPECT_EQ(e.issues()[1].found, "40 deg/s");
+  }
+  edit("  watchdog_s: 0.1 ", "  over_limit: clamp\n  watchdog_s: 0.1 ");
+  const auto s = hil::runner::loadScenario(write_tmp(text));
+  ASSERT_EQ(s.warnings.size(), 2u);
+  EXPECT_NE(s.warnings[0].find("gateway.gimbal.rate_max_deg_s 30 deg/s is below controller.gimbal_rate_max_deg_s 50 deg/s"),
+            std::string::npos)
+      << s.warnings[0];
+  EXPECT_TRUE(hil::runner::loadScenario(kScenario).warnings.empty());
+}
+
 TEST_F(runnerScenario, MissingFileIsRefusedNamingIt) {
   const std::string missing = ::testing::TempDir() + "no_such_scenario.yaml";
   try {

@@ -99,6 +99,7 @@ int run(Options o) {
     std::cerr << "hil run: " << o.scenario << ": " << e.what() << std::endl;
     return cli::kConfigRefused;
   }
+  for (const auto& w : sc.warnings) std::cerr << "hil run: warning: " << w << std::endl;
   if (!o.clock.empty()) sc.run.clock = o.clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
   if (!o.in_process && !distributed_available()) {
     std::fprintf(stderr, "hil run: this build has no DDS (HIL_WITH_DDS=OFF): use --in-process\n");

@@ -148,7 +148,7 @@ void apply_profile(const DdsConfig& cfg, fdds::DomainParticipantQos& qos) {
   qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = {1, 0};
 }
 
-void common_endpoint_qos(Qos q, fdds::ReliabilityQosPolicy& rel, fdds::DurabilityQosPolicy& dur,
+void common_endpoint_qos(Qos q, bool reader, fdds::ReliabilityQosPolicy& rel, fdds::DurabilityQosPolicy& dur,
                          fdds::HistoryQosPolicy& hist, fdds::ResourceLimitsQosPolicy& res) {
   rel.kind = fdds::RELIABLE_RELIABILITY_QOS;
   rel.max_blocking_time = {1, 0};
@@ -162,8 +162,19 @@ void common_endpoint_qos(Qos q, fdds::ReliabilityQosPolicy& rel, fdds::Durabilit
       res.allocated_samples = 64;
       break;
     case Qos::kLatest:
-      hist.kind = fdds::KEEP_LAST_HISTORY_QOS;
-      hist.depth = 32;
+      // The writer never waits for a slow reader; the reader keeps every sample until it
+      // is taken, so a flood from one writer cannot displace another's and every
+      // rejected sample is counted (docs/interface.md#qos).
+      if (reader) {
+        hist.kind = fdds::KEEP_ALL_HISTORY_QOS;
+        res.max_samples = 4096;
+        res.max_instances = 1;
+        res.max_samples_per_instance = 4096;
+        res.allocated_samples = 64;
+      } else {
+        hist.kind = fdds::KEEP_LAST_HISTORY_QOS;
+        hist.depth = 32;
+      }
       break;
     case Qos::kCommand:
       dur.kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
@@ -285,7 +296,7 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, const TopicInfo& info
     throw std::logic_error(std::string("role ") + role_name(id_.role) + " does not write " + info.name +
                            " (writers: " + info.writers.str() + "; services/dds/include/hil/dds/topology.hpp)");
   fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
-  common_endpoint_qos(q, wq.reliability(), wq.durability(), wq.history(), wq.resource_limits());
+  common_endpoint_qos(q, false, wq.reliability(), wq.durability(), wq.history(), wq.resource_limits());
   wq.data_sharing().off();
   wq.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
   // The default 3 s heartbeat repairs a lost sample on a fast stream far too late.
@@ -304,7 +315,7 @@ fdds::DataReader* Participant::make_reader(fdds::Topic* t, const TopicInfo& info
     throw std::logic_error(std::string("role ") + role_name(id_.role) + " does not read " + info.name +
                            " (readers: " + info.readers.str() + "; services/dds/include/hil/dds/topology.hpp)");
   fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
-  common_endpoint_qos(q, rq.reliability(), rq.durability(), rq.history(), rq.resource_limits());
+  common_endpoint_qos(q, true, rq.reliability(), rq.durability(), rq.history(), rq.resource_limits());
   rq.data_sharing().off();
   auto* r = subscriber_->create_datareader(t, rq, l, fdds::StatusMask::subscription_matched());
   if (!r) throw std::runtime_error("cannot create DDS reader on " + t->get_name());

@@ -59,7 +59,7 @@ const char* qos_name(Qos q) {
 const char* qos_description(Qos q) {
   switch (q) {
     case Qos::kStream: return "reliable, keep-all, volatile";
-    case Qos::kLatest: return "reliable, keep-last 32, volatile";
+    case Qos::kLatest: return "reliable, volatile, writer keep-last 32, reader keep-all";
     case Qos::kCommand: return "reliable, keep-last 1, transient-local";
     case Qos::kHeartbeat: return "reliable, keep-last 32, volatile";
   }

@@ -144,8 +144,9 @@ std::vector<std::string> health_problems(const BenchHealth& h, const HealthExpec
   for (std::size_t j = h.safe.size(); j < e.safe.size(); ++j)
     p.push_back("expected SAFE episode " + std::to_string(j + 1) + " (starting within [" + fixed(e.safe[j].from_min_s, 2) +
                 ", " + fixed(e.safe[j].from_max_s, 2) + "] s) did not happen");
-  // The bookkeeping of a SAFE episode (await_rearm) and a rejected command's flag follow from the rest.
-  const std::uint32_t bookkeeping = kFaultAwaitRearm | kFaultCommandRejected;
+  // The bookkeeping of a SAFE episode (await_rearm), a rejected command's flag and arming
+  // (before the first command; not a fault) follow from the rest.
+  const std::uint32_t bookkeeping = kFaultAwaitRearm | kFaultCommandRejected | kFaultArming;
   const std::uint32_t unexpected = h.fault_bits & ~e.faults & ~bookkeeping;
   const std::uint32_t missing = e.faults & ~h.fault_bits;
   if (unexpected) p.push_back("unexpected faults: " + fault_bit_names(unexpected));

@@ -209,6 +209,10 @@ struct GatewayParams {
   WheelParams wheels;
   /// 0.1 s. No accepted command for longer than this -> SAFE (yaml: gateway.watchdog_s).
   double watchdog_s = 0.1;
+  /// 30 s. Arming: from the first contact until the first accepted command the gateway
+  /// is arming, not SAFE (the controller may still be starting); no command within this
+  /// time is a watchdog SAFE (run.start_timeout_s, the peers' start allowance).
+  double arming_timeout_s = 30.0;
   /// holdoff. How SAFE is left once its cause is gone (yaml: gateway.resume).
   ResumePolicy resume = ResumePolicy::kHoldoff;
   /// 0.2 s. holdoff: valid commands must have been accepted this long (yaml: gateway.resume_holdoff_s).

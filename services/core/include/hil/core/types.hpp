@@ -67,14 +67,16 @@ enum FaultBit : std::uint32_t {
   kFaultAwaitRearm = 1u << 9,      ///< SAFE cause cleared; waiting for the hold-off or a re-arm
   kFaultGimbalTorqueLimit = 1u << 10,  ///< torque-driven gimbals: a drive is at its torque limit
   kFaultPositionJump = 1u << 11,   ///< a drive's position jumped while unseen (restart, bus loss); SAFE until an EmergencyStop release
+  kFaultArming = 1u << 12,         ///< not a fault: no command accepted yet; the drives hold their initial setpoints (bounded by the arming time)
 };
-constexpr int kFaultBitCount = 12;
+constexpr int kFaultBitCount = 13;
 
 /// The bit's short name (the IDL constant FAULT_X as "x"): "watchdog", "estop", ...
 inline const char* fault_bit_name(std::uint32_t bit) {
   static const char* const names[kFaultBitCount] = {
       "watchdog", "command_rejected", "stepper_limit", "gimbal_rate_limit", "backend",         "estop",
-      "drive_error", "stepper_slip", "encoder_frozen", "await_rearm",   "gimbal_torque_limit", "position_jump"};
+      "drive_error", "stepper_slip", "encoder_frozen", "await_rearm",   "gimbal_torque_limit", "position_jump",
+      "arming"};
   for (int i = 0; i < kFaultBitCount; ++i)
     if (bit == (1u << i)) return names[i];
   return "?";

@@ -64,8 +64,9 @@ constexpr Roles operator|(Role a, Role b) { return Roles(a) | Roles(b); }
 enum class Qos {
   /// Lockstep streams: reliable, keep-all, volatile, fast heartbeat. Nothing lost.
   kStream,
-  /// Realtime streams: reliable, keep-last 32, volatile. A reader takes every sample
-  /// (none displaces another unseen) and acts on the newest.
+  /// Realtime streams: reliable, volatile; writer keep-last 32 (never blocks on a slow
+  /// reader), reader keep-all up to 4096 (a flood from one writer cannot displace
+  /// another's sample). A reader takes every sample and acts on the newest.
   kLatest,
   /// Operator commands (targets, e-stop): reliable, transient-local keep-last 1, so a
   /// process that starts late still gets the last one.

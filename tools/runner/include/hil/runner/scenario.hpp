@@ -24,6 +24,9 @@ struct Scenario {
   gateway::GatewayParams gateway;
   PaperCheck expect;  ///< the paper's figures this run should reproduce (may be empty)
   HealthExpectation health;  ///< expect.health: the episodes a fault-injection run must show
+  /// Cross-process findings that do not refuse the file (a gateway that clamps what the
+  /// controller may command), one line each, for hil run to print.
+  std::vector<std::string> warnings;
 };
 
 /// Loads and checks a scenario; throws hil::config::ConfigError listing every problem.
