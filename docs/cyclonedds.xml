@@ -18,10 +18,11 @@
     </General>
     <Discovery>
       <!-- Take a free participant index, so unicast discovery works both ways: Fast DDS
-           probes participant indices 0..31 on 127.0.0.1 (maxInitialPeersRange 32), and
-           this side probes 0..31 too instead of Cyclone's default 0..9. -->
+           probes participant indices 0..119 on 127.0.0.1 (maxInitialPeersRange 120,
+           docs/fastdds.md#max-initial-peers), and this side probes 0..119 too instead of
+           Cyclone's default 0..9. 119 is also the largest index Cyclone accepts. -->
       <ParticipantIndex>auto</ParticipantIndex>
-      <MaxAutoParticipantIndex>31</MaxAutoParticipantIndex>
+      <MaxAutoParticipantIndex>119</MaxAutoParticipantIndex>
       <Peers>
         <Peer address="127.0.0.1"/>
       </Peers>

@@ -4,7 +4,7 @@ foreach(suite core config run lockstep plant controller physics gateway runner p
   add_subdirectory(${suite})
 endforeach()
 if(HIL_WITH_DDS)
-  foreach(suite convert dds integration)
+  foreach(suite convert dds integration deploy)
     add_subdirectory(${suite})
   endforeach()
 endif()

@@ -2,6 +2,7 @@
 add_library(hil_dds
   src/participant.cpp
   src/directory.cpp
+  src/mismatch.cpp
   src/topology.cpp
   src/service.cpp
   src/health.cpp

@@ -5,3 +5,10 @@ hil_test(test_dds
   LIBS hil::dds hil::convert
   PROPERTIES TIMEOUT 60)
 target_compile_definitions(test_dds PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Discovery modes, the Fast DDS environment, the handshake's mismatch explanations
+# (discovery servers on 127.0.0.1, ports 17100..17199).
+hil_test(test_discovery
+  SOURCES test_discovery.cpp
+  LIBS hil::dds hil::config
+  PROPERTIES TIMEOUT 90)

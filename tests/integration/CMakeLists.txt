@@ -35,3 +35,9 @@ hil_test(test_gateway_safety SOURCES test_gateway_safety.cpp LIBS hil::runner hi
   PROPERTIES TIMEOUT 120 LABELS integration RUN_SERIAL TRUE)
 target_compile_definitions(test_gateway_safety PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_safety hil hil-plant hil-controller hil-gateway hil-drive-sim)
+
+# Deployment: partition mismatch named, hil run --external and --peer.
+hil_test(test_deploy SOURCES test_deploy.cpp LIBS hil::runner hil::dds yaml-cpp
+  PROPERTIES TIMEOUT 180 LABELS integration)
+target_compile_definitions(test_deploy PRIVATE ${HIL_IT_DEFS})
+add_dependencies(test_deploy hil hil-plant hil-controller hil-gateway)

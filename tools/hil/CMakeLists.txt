@@ -1,6 +1,6 @@
 # `hil`: the operator's command line. Without DDS it runs scenarios in process and analyses them.
 if(HIL_WITH_DDS)
-  set(HIL_RUN_BACKEND distributed.cpp)
+  set(HIL_RUN_BACKEND distributed.cpp discovery_server_command.cpp)
 else()
   set(HIL_RUN_BACKEND no_dds.cpp)
 endif()

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <map>
 #include <random>
+#include <thread>
 
 namespace hil::tools {
 
@@ -26,6 +27,25 @@ using runner::Child;
 using runner::Row;
 
 bool distributed_available() { return true; }
+
+std::string check_peers(const DistributedOptions& o) {
+  std::vector<std::string> seen = {"recorder"};
+  for (const auto& e : o.external) {
+    if (e != "plant" && e != "controller" && e != "gateway")
+      return "--external: expected plant, controller or gateway, found '" + e + "'";
+    if (std::find(seen.begin(), seen.end(), e) != seen.end()) return "--external: '" + e + "' given twice";
+    seen.push_back(e);
+  }
+  for (const auto& p : o.extra_peers) {
+    const auto role = dds::role_of(p);
+    if (!role || (*role != dds::Role::kMonitor && *role != dds::Role::kRecorder))
+      return "--peer: expected a passive process name (monitor, monitor-NAME, recorder-NAME), found '" + p + "'";
+    if (std::find(seen.begin(), seen.end(), p) != seen.end())
+      return "--peer: '" + p + "' is already a process of the run";
+    seen.push_back(p);
+  }
+  return "";
+}
 
 namespace {
 
@@ -201,6 +221,42 @@ void progress(const Rows& rows, double duration_s, steady_clock::time_point t0, 
                wall > 0 ? static_cast<double>(rows.written()) / wall : 0.0, rows.safe() ? "yes" : "no");
 }
 
+/// How an external process ended, from its heartbeat: "" while it runs (or was never
+/// heard), else "external plant finished", "external plant failed: REASON", "external
+/// plant fell silent for 3.2 s".
+std::string external_ended(dds::PeerTable& table, const std::string& name, double silence_limit_s) {
+  table.poll();
+  hil::Heartbeat hb;
+  if (!table.get(name, hb)) return "";
+  const auto state = static_cast<dds::ProcessState>(hb.state());
+  if (state == dds::ProcessState::kFinished) return "external " + name + " finished";
+  if (state == dds::ProcessState::kFailed) return "external " + name + " failed: " + hb.message().to_string();
+  const double silent = table.silence_s(name);
+  if (silent > silence_limit_s) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.1f", silent);
+    return "external " + name + " fell silent for " + b + " s";
+  }
+  return "";
+}
+
+/// The start failed while peers started elsewhere were expected: which never came.
+std::string missing_peers(const DistributedOptions& o, const std::vector<std::string>& peers, dds::Service& svc,
+                          double timeout_s, const dds::DdsConfig& cfg) {
+  std::string never;
+  for (const auto& p : peers) {
+    const bool outside = std::find(o.external.begin(), o.external.end(), p) != o.external.end() ||
+                         std::find(o.extra_peers.begin(), o.extra_peers.end(), p) != o.extra_peers.end();
+    hil::Heartbeat hb;
+    if (outside && !svc.peer_table().get(p, hb)) never += (never.empty() ? "" : ", ") + p;
+  }
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", timeout_s);
+  if (never.empty()) return "";
+  return never + " (started elsewhere) never joined within " + b + " s on domain " + std::to_string(cfg.domain_id) +
+         ", partition " + cfg.partition + ": ";
+}
+
 }  // namespace
 
 DistributedResult run_distributed(const runner::Scenario& sc, const DistributedOptions& o, runner::Record& rec,
@@ -209,12 +265,18 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
   dds::DdsConfig dcfg = sc.dds;
   if (o.domain >= 0) dcfg.domain_id = o.domain;
   // A run of its own: two users on one domain never mix their samples.
-  dcfg.partition = o.partition.empty() ? sc.dds.partition + "." + run_id() : o.partition;
+  // A process started elsewhere must know the partition: then it is the scenario's as it is.
+  const bool shared = !o.external.empty() || !o.extra_peers.empty();
+  dcfg.partition = !o.partition.empty() ? o.partition : shared ? sc.dds.partition : sc.dds.partition + "." + run_id();
   res.partition = dcfg.partition;
   res.domain = dcfg.domain_id;
   const ClockMode clock = o.clock.empty() ? sc.run.clock : o.clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
   const bool lockstep = clock == ClockMode::kLockstep;
-  const std::vector<std::string> peers = {"plant", "controller", "gateway", "recorder"};
+  std::vector<std::string> peers = {"plant", "controller", "gateway", "recorder"};
+  peers.insert(peers.end(), o.extra_peers.begin(), o.extra_peers.end());
+  auto external = [&o](const std::string& role) {
+    return std::find(o.external.begin(), o.external.end(), role) != o.external.end();
+  };
 
   dds::Participant part(dcfg, {"recorder", dds::Role::kRecorder}, clock);
   // The recorder keeps everything, whatever the writers' history; it reads every stream
@@ -230,7 +292,9 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
   std::string peer_list;
   for (const auto& p : peers) peer_list += (peer_list.empty() ? "" : ",") + p;
   std::vector<std::vector<std::string>> cmds;
-  for (const char* exe : {"hil-plant", "hil-controller", "hil-gateway"}) {
+  for (const char* role : {"plant", "controller", "gateway"}) {
+    if (external(role)) continue;
+    const std::string exe = std::string("hil-") + role;
     cmds.push_back({o.bin_dir + "/" + exe, "--config", sc.file, "--peers", peer_list, "--partition", dcfg.partition});
     if (!o.clock.empty()) cmds.back().insert(cmds.back().end(), {"--clock", o.clock});
   }
@@ -252,6 +316,18 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
   std::fprintf(stderr, "hil run: started");
   for (const auto& c : children) std::fprintf(stderr, " %s (pid %d)", c.name.c_str(), c.pid);
   std::fprintf(stderr, " on domain %d, partition %s\n", dcfg.domain_id, dcfg.partition.c_str());
+  for (const auto& e : o.external)
+    std::fprintf(stderr,
+                 "hil run: waiting for the external %s (start it with: HIL_DOMAIN_ID=%d hil-%s --config FILE --peers %s "
+                 "--partition %s)\n",
+                 e.c_str(), dcfg.domain_id, e.c_str(), peer_list.c_str(), dcfg.partition.c_str());
+  for (const auto& p : o.extra_peers)
+    std::fprintf(stderr, "hil run: waiting for %s to join the start handshake (name %s, partition %s)\n", p.c_str(),
+                 p.c_str(), dcfg.partition.c_str());
+  // Peers that are not children: hil run itself gives up on them after the start timeout.
+  const double own_start_timeout_s = sc.run.start_timeout_s + 2.0;
+  std::string waiting_for;
+  bool started = false;  // a plant state came: the run is under way
 
   Rows rows(lockstep, rec, sink);
   bool ready = false, progress_shown = false;
@@ -270,13 +346,28 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
     if (relay.pump() && progress_shown) progress(rows, sc.run.duration_s, t0, false);
     if (!ready) {
       std::string clash;
-      ready = svc.handshake_round(false, &clash).empty();
+      waiting_for = svc.handshake_round(false, &clash);
+      ready = waiting_for.empty();
       if (!clash.empty()) return finish(cli::kProcessFailed, "refusing to start: " + clash);
+    }
+    if (!started && duration<double>(steady_clock::now() - t0).count() > own_start_timeout_s) {
+      std::string clash;
+      const std::string missing = svc.handshake_round(true, &clash);
+      return finish(cli::kProcessFailed, missing_peers(o, peers, svc, sc.run.start_timeout_s, dcfg) +
+                                             (missing.empty() ? "the plant never started" : missing));
+    }
+    if (ready) {
+      // An external process's end or failure is only known from its heartbeat.
+      for (const auto& e : o.external) {
+        const std::string why = external_ended(svc.peer_table(), e, std::max(3.0, sc.run.step_timeout_s));
+        if (!why.empty() && why.find("finished") == std::string::npos) return finish(cli::kProcessFailed, why);
+      }
     }
     hil::PlantState ms;
     while (states->take(ms, milliseconds(2))) {
       PlantStateData s;
       std::string why;
+      started = true;
       if (convert::from_idl(ms, s, &why)) rows.state(s);
       else std::fprintf(stderr, "hil run: refused plant state %llu: %s\n", static_cast<unsigned long long>(ms.header().step()), why.c_str());
     }
@@ -320,10 +411,22 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
       }
       if (progress_shown) progress(rows, sc.run.duration_s, t0, true);
       progress_shown = false;
-      return finish(cli::kProcessFailed, diagnose(children, relay, svc.peer_table()));
+      const std::string cause = diagnose(children, relay, svc.peer_table());
+      if (!ready && shared)
+        return finish(cli::kProcessFailed, missing_peers(o, peers, svc, sc.run.start_timeout_s, dcfg) + cause);
+      return finish(cli::kProcessFailed, cause);
     }
     if (shutdown_requested()) return finish(cli::kInterrupted, "interrupted by " + signal_name(shutdown_signal()));
-    if (all_exited) break;
+    if (all_exited) {
+      // Started processes are done; the external ones end by their heartbeat.
+      bool externals_done = true;
+      for (const auto& e : o.external) {
+        const std::string why = external_ended(svc.peer_table(), e, std::max(3.0, sc.run.step_timeout_s));
+        if (why.empty()) externals_done = false;
+        else if (why.find("finished") == std::string::npos) return finish(cli::kProcessFailed, why);
+      }
+      if (externals_done || o.external.empty()) break;
+    }
   }
   if (progress_shown) progress(rows, sc.run.duration_s, t0, true);
   relay.pump();
@@ -348,6 +451,13 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
   svc.peer_table().poll();
   for (const char* p : {"plant", "controller", "gateway"}) {
     hil::Heartbeat hb;
+    if (external(p)) {  // its last heartbeat (finished) may take a moment to come
+      for (int i = 0; i < 50 && (!svc.peer_table().get(p, hb) ||
+                                 static_cast<dds::ProcessState>(hb.state()) != dds::ProcessState::kFinished); ++i) {
+        std::this_thread::sleep_for(milliseconds(10));
+        svc.peer_table().poll();
+      }
+    }
     if (!svc.peer_table().get(p, hb)) continue;
     res.timing.push_back({p, hb.overruns(), hb.missed_deadlines(), hb.set_aside(), hb.refused()});
   }

@@ -21,7 +21,16 @@ struct DistributedOptions {
   bool reverse_start = false;  ///< start gateway, controller, plant in that order
   std::string log_dir;         ///< the children's output goes to LOG_DIR/hil-NAME.log too ("" = none)
   bool progress = false;       ///< a progress line on stderr (a terminal)
+  /// Roles left to processes started elsewhere ("plant", "controller", "gateway"): not
+  /// started, waited for in the start handshake, named when they do not come.
+  std::vector<std::string> external;
+  /// Extra passive peers admitted into the start handshake ("monitor", "recorder-2"):
+  /// every writer waits for their readers before step 0; not waited for at the end.
+  std::vector<std::string> extra_peers;
 };
+
+/// What is wrong with `external` and `extra_peers` ("" when nothing).
+std::string check_peers(const DistributedOptions& o);
 
 /// How the processes ended, and what the recorder saw.
 struct DistributedResult {

@@ -1,5 +1,6 @@
 // hil: the operator's command line for the GCMG testbed. Each subcommand registers
 // itself (its options and what it runs) from its own file; adding one is a file and a line here.
+#include "discovery_server_command.hpp"
 #include "run_command.hpp"
 
 #include "hil/tools/analyze_command.hpp"
@@ -8,5 +9,6 @@ int main(int argc, char** argv) {
   hil::cli::Program hil("hil", "hil: the operator's command line for the GCMG testbed");
   hil::tools::add_run_command(hil);
   hil::tools::add_analyze_command(hil);
+  hil::tools::add_discovery_server_command(hil);
   return hil.run(argc, argv);
 }

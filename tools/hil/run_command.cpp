@@ -41,6 +41,8 @@ struct Options {
   int domain = -1;
   std::string partition;  // "" = a partition of the run's own
   std::string clock;      // overrides run.clock for every process
+  std::vector<std::string> external;     // roles started elsewhere
+  std::vector<std::string> extra_peers;  // passive peers admitted into the handshake
 };
 
 std::string timestamp() {
@@ -82,6 +84,16 @@ void add_run_command(cli::Program& hil) {
       ->type_name("lockstep|realtime");
   cmd.add_flag("--reverse-start", o->reverse_start, "start gateway, controller, plant in that order (start order is free)");
   cmd.add_flag("--no-check", o->no_check, "do not compare with the scenario's expected paper figures");
+  cmd.add_option("--external", o->external,
+                 "leave roles to processes started elsewhere (plant, controller, gateway): not started, waited for "
+                 "in the start handshake, named when missing; the partition is then the scenario's")
+      ->delimiter(',')
+      ->type_name("ROLE[,ROLE]");
+  cmd.add_option("--peer", o->extra_peers,
+                 "admit a passive peer into the start handshake (monitor, monitor-NAME, recorder-NAME): every "
+                 "writer waits for it before step 0")
+      ->delimiter(',')
+      ->type_name("NAME");
 }
 
 namespace {
@@ -100,6 +112,19 @@ int run(Options o) {
     return cli::kConfigRefused;
   }
   if (!o.clock.empty()) sc.run.clock = o.clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
+  if (o.in_process && (!o.external.empty() || !o.extra_peers.empty())) {
+    std::fprintf(stderr, "hil run: --external and --peer need the processes (not --in-process)\n");
+    return cli::kUsage;
+  }
+  {
+    DistributedOptions d;
+    d.external = o.external;
+    d.extra_peers = o.extra_peers;
+    if (const std::string why = check_peers(d); !why.empty()) {
+      std::fprintf(stderr, "hil run: %s\n", why.c_str());
+      return cli::kUsage;
+    }
+  }
   if (!o.in_process && !distributed_available()) {
     std::fprintf(stderr, "hil run: this build has no DDS (HIL_WITH_DDS=OFF): use --in-process\n");
     return cli::kUsage;
@@ -137,7 +162,8 @@ int run(Options o) {
     std::error_code ec;
     fs::create_directories(fs::path(o.out_dir) / "logs", ec);
     DistributedOptions d{o.bin_dir, o.domain, o.partition, o.clock, o.reverse_start,
-                         ec ? std::string() : (fs::path(o.out_dir) / "logs").string(), ::isatty(STDERR_FILENO) != 0};
+                         ec ? std::string() : (fs::path(o.out_dir) / "logs").string(), ::isatty(STDERR_FILENO) != 0,
+                         o.external, o.extra_peers};
     res = run_distributed(sc, d, rec, sink);
   }
   const double wall = duration<double>(steady_clock::now() - t0).count();

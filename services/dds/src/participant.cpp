@@ -1,5 +1,7 @@
 #include "hil/dds/participant.hpp"
 
+#include "hil/dds/mismatch.hpp"
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -10,12 +12,15 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastrtps/utils/IPLocator.h>
 
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <mutex>
 #include <stdexcept>
 
 namespace hil::dds {
@@ -24,6 +29,7 @@ namespace fdds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastdds::rtps;
 using eprosima::fastrtps::rtps::IPLocator;
 using eprosima::fastrtps::rtps::Locator_t;
+using eprosima::fastrtps::types::ReturnCode_t;
 
 namespace detail {
 
@@ -99,9 +105,10 @@ std::shared_ptr<rtps::UDPv4TransportDescriptor> udp(const std::vector<std::strin
   // samples/s here, 4 MiB about 63k/s (docs/fastdds.md#socket-buffers).
   d->sendBufferSize = 4 << 20;
   d->receiveBufferSize = 4 << 20;
-  // Unicast discovery probes participant ids 0..N-1 on each peer; leave room for
-  // the three services, tools and test probes on one host.
-  d->maxInitialPeersRange = 32;
+  // Unicast discovery probes participant ids 0..N-1 on each peer; 32 left the 9th and
+  // 10th of ten runs on one domain unseen. 120 is the most whose ports stay inside the
+  // domain's 250-port block (docs/fastdds.md#max-initial-peers).
+  d->maxInitialPeersRange = kMaxInitialPeersRange;
   return d;
 }
 
@@ -112,40 +119,100 @@ std::shared_ptr<rtps::SharedMemTransportDescriptor> shm() {
   return d;
 }
 
-void add_peer(fdds::DomainParticipantQos& qos, const std::string& address) {
-  Locator_t peer;
-  IPLocator::setIPv4(peer, address);
-  // Port 0: Fast DDS derives the well-known discovery ports of the domain.
-  qos.wire_protocol().builtin.initialPeersList.push_back(peer);
+Locator_t udp_locator(const std::string& address, int port) {
+  Locator_t l;
+  l.kind = LOCATOR_KIND_UDPv4;
+  IPLocator::setIPv4(l, address);
+  l.port = static_cast<std::uint32_t>(port);
+  return l;
 }
 
-/// Transport and discovery of each network profile. Builtin transports bind every
-/// interface and multicast on all of them (eth0 included), so they are never used.
+void add_peer(fdds::DomainParticipantQos& qos, const std::string& address) {
+  // Port 0: Fast DDS derives the well-known discovery ports of the domain.
+  qos.wire_protocol().builtin.initialPeersList.push_back(udp_locator(address, 0));
+}
+
+/// The discovery servers of `cfg` as Fast DDS wants them: entry i is server id i, with
+/// the GUID prefix `fastdds discovery -i i` and ROS_DISCOVERY_SERVER use.
+rtps::RemoteServerList_t remote_servers(const DdsConfig& cfg) {
+  rtps::RemoteServerList_t out;
+  for (std::size_t i = 0; i < cfg.discovery_server.size(); ++i) {
+    ServerAddress a;
+    if (const std::string why = parse_server_address(cfg.discovery_server[i], &a); !why.empty())
+      throw std::runtime_error("dds.discovery_server[" + std::to_string(i) + "]: expected " + why + ", found '" +
+                               cfg.discovery_server[i] + "'");
+    rtps::RemoteServerAttributes server;
+    rtps::get_server_client_default_guidPrefix(static_cast<int>(i), server.guidPrefix);
+    server.metatrafficUnicastLocatorList.push_back(udp_locator(a.ip, a.port));
+    out.push_back(server);
+  }
+  return out;
+}
+
+/// Transport and discovery of each network profile and discovery mode; whatever a user
+/// XML profile said about them is replaced. Builtin transports bind every interface and
+/// multicast on all of them (eth0 included), so they are never used.
 void apply_profile(const DdsConfig& cfg, fdds::DomainParticipantQos& qos) {
+  if (const auto issues = check(cfg); !issues.empty()) throw std::runtime_error(issues.front().str());
   auto& t = qos.transport();
   t.use_builtin_transports = false;
   t.user_transports.clear();
+  auto& b = qos.wire_protocol().builtin;
+  b.initialPeersList.clear();
+  b.discovery_config.m_DiscoveryServers.clear();
+  b.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE;
   const std::string& p = cfg.transport;
+  const bool network = p == "network";
   if (p == "loopback" || p == "shm" || p == "udp_loopback") {
     if (p != "udp_loopback") t.user_transports.push_back(shm());
     if (p != "shm") {
       t.user_transports.push_back(udp({"127.0.0.1"}));
-      add_peer(qos, "127.0.0.1");
+      if (cfg.discovery == "unicast") add_peer(qos, "127.0.0.1");
     }
-  } else if (p == "network") {
-    if (cfg.interfaces.empty())
-      throw std::runtime_error("dds.transport 'network' needs dds.interfaces (local addresses)");
+  } else if (network) {
     t.user_transports.push_back(shm());
     t.user_transports.push_back(udp(cfg.interfaces));
-    for (const auto& a : cfg.peers) add_peer(qos, a);
+    if (cfg.discovery == "unicast") {
+      // No multicast is sent once initial peers are given; this host's own addresses
+      // too, so processes on one host meet as well.
+      for (const auto& a : cfg.interfaces) add_peer(qos, a);
+      for (const auto& a : cfg.peers) add_peer(qos, a);
+    }
+    // multicast: no initial peers, so Fast DDS announces on the domain's multicast
+    // address (239.255.0.1, port 7400 + 250 d) through the whitelisted interfaces.
   } else {
     throw std::runtime_error("unknown dds.transport '" + p + "'");
   }
+  if (cfg.discovery == "server") {
+    b.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    b.discovery_config.m_DiscoveryServers = remote_servers(cfg);
+  }
   // Announce quickly so processes started in any order meet within a second.
-  qos.wire_protocol().builtin.discovery_config.initial_announcements.count = 5;
-  qos.wire_protocol().builtin.discovery_config.initial_announcements.period = {0, 100000000};
-  qos.wire_protocol().builtin.discovery_config.leaseDuration = {10, 0};
-  qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = {1, 0};
+  b.discovery_config.initial_announcements.count = 5;
+  b.discovery_config.initial_announcements.period = {0, 100000000};
+  b.discovery_config.leaseDuration = {10, 0};
+  b.discovery_config.leaseDuration_announcementperiod = {1, 0};
+  // A client pings its servers this often until they answer.
+  b.discovery_config.discoveryServer_client_syncperiod = {0, 250000000};
+}
+
+/// Says once per process where Fast DDS took XML profiles from besides dds.profiles,
+/// so a site file never changes a run silently (docs/fastdds.md#profile-loading).
+void note_environment_profiles(const std::string& who) {
+  static std::once_flag once;
+  std::call_once(once, [&who] {
+    if (const char* f = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); f && *f)
+      std::fprintf(stderr,
+                   "hil-%s: note: FASTRTPS_DEFAULT_PROFILES_FILE=%s: its default profiles are the base of every QoS; "
+                   "dds.* and the topology's QoS win (docs/fastdds.md#profile-loading)\n",
+                   who.c_str(), f);
+    else if (::access("DEFAULT_FASTRTPS_PROFILES.xml", R_OK) == 0)
+      std::fprintf(stderr,
+                   "hil-%s: note: ./DEFAULT_FASTRTPS_PROFILES.xml (loaded by Fast DDS from the working directory): "
+                   "its default profiles are the base of every QoS; dds.* and the topology's QoS win "
+                   "(docs/fastdds.md#profile-loading)\n",
+                   who.c_str());
+  });
 }
 
 void common_endpoint_qos(Qos q, fdds::ReliabilityQosPolicy& rel, fdds::DurabilityQosPolicy& dur,
@@ -212,8 +279,10 @@ class Participant::Listener : public fdds::DomainParticipantListener {
       d_.endpoint_gone(guid_of(info.info.guid()));
       return;
     }
+    const auto& q = info.info.m_qos;
     d_.endpoint_seen({guid_of(info.info.guid()), false, info.info.topicName().to_string(),
-                      info.info.typeName().to_string(), info.info.m_qos.m_partition.names()});
+                      info.info.typeName().to_string(), q.m_partition.names(),
+                      q.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS, static_cast<int>(q.m_durability.kind)});
   }
 
   void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
@@ -222,8 +291,10 @@ class Participant::Listener : public fdds::DomainParticipantListener {
       d_.endpoint_gone(guid_of(info.info.guid()));
       return;
     }
+    const auto& q = info.info.m_qos;
     d_.endpoint_seen({guid_of(info.info.guid()), true, info.info.topicName().to_string(),
-                      info.info.typeName().to_string(), info.info.m_qos.m_partition.names()});
+                      info.info.typeName().to_string(), q.m_partition.names(),
+                      q.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS, static_cast<int>(q.m_durability.kind)});
   }
 
  private:
@@ -232,10 +303,15 @@ class Participant::Listener : public fdds::DomainParticipantListener {
 
 Participant::Participant(const DdsConfig& cfg, const Identity& id, ClockMode clock)
     : cfg_(cfg), id_(id), clock_(clock), listener_(std::make_unique<Listener>(directory_)) {
+  if (const auto env = environment_issues(); !env.empty()) throw std::runtime_error(env.front().str());
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Profiles in FASTRTPS_DEFAULT_PROFILES_FILE are read lazily: load them first or
-  // the built-in defaults are returned (docs/fastdds.md#profile-loading).
+  // the built-in defaults are returned (docs/fastdds.md#profile-loading). dds.profiles
+  // comes after, so its default profiles win over the environment's.
   factory->load_profiles();
+  note_environment_profiles(id.name);
+  if (!cfg.profiles.empty() && factory->load_XML_profiles_file(cfg.profiles) != ReturnCode_t::RETCODE_OK)
+    throw std::runtime_error("dds.profiles: Fast DDS refused the XML profiles file '" + cfg.profiles + "'");
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name(id.name);
   auto& props = qos.properties().properties();
@@ -248,9 +324,12 @@ Participant::Participant(const DdsConfig& cfg, const Identity& id, ClockMode clo
                                              fdds::StatusMask::none());
   if (!participant_)
     throw std::runtime_error("cannot create DDS participant '" + id.name + "' on domain " +
-                             std::to_string(cfg.domain_id) + " (transport " + cfg.transport + ")");
-  fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
-  fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
+                             std::to_string(cfg.domain_id) + " (transport " + cfg.transport + ", discovery " +
+                             cfg.discovery + ")");
+  fdds::PublisherQos pq = participant_->get_default_publisher_qos();
+  fdds::SubscriberQos sq = participant_->get_default_subscriber_qos();
+  pq.partition().clear();
+  sq.partition().clear();
   pq.partition().push_back(cfg.partition.c_str());
   sq.partition().push_back(cfg.partition.c_str());
   publisher_ = participant_->create_publisher(pq);
@@ -284,7 +363,8 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, const TopicInfo& info
   if (!info.writers.has(id_.role))
     throw std::logic_error(std::string("role ") + role_name(id_.role) + " does not write " + info.name +
                            " (writers: " + info.writers.str() + "; services/dds/include/hil/dds/topology.hpp)");
-  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
+  // The publisher's default (a user XML profile's, else Fast DDS's) for what is not set here.
+  fdds::DataWriterQos wq = publisher_->get_default_datawriter_qos();
   common_endpoint_qos(q, wq.reliability(), wq.durability(), wq.history(), wq.resource_limits());
   wq.data_sharing().off();
   wq.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
@@ -294,7 +374,7 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, const TopicInfo& info
   auto* w = publisher_->create_datawriter(t, wq, l, fdds::StatusMask::publication_matched());
   if (!w) throw std::runtime_error("cannot create DDS writer on " + t->get_name());
   std::lock_guard<std::mutex> lock(mutex_);
-  endpoints_.push_back({&info, true, m, w});
+  endpoints_.push_back({&info, true, m, w, q});
   return w;
 }
 
@@ -303,13 +383,13 @@ fdds::DataReader* Participant::make_reader(fdds::Topic* t, const TopicInfo& info
   if (!info.readers.has(id_.role))
     throw std::logic_error(std::string("role ") + role_name(id_.role) + " does not read " + info.name +
                            " (readers: " + info.readers.str() + "; services/dds/include/hil/dds/topology.hpp)");
-  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
+  fdds::DataReaderQos rq = subscriber_->get_default_datareader_qos();
   common_endpoint_qos(q, rq.reliability(), rq.durability(), rq.history(), rq.resource_limits());
   rq.data_sharing().off();
   auto* r = subscriber_->create_datareader(t, rq, l, fdds::StatusMask::subscription_matched());
   if (!r) throw std::runtime_error("cannot create DDS reader on " + t->get_name());
   std::lock_guard<std::mutex> lock(mutex_);
-  endpoints_.push_back({&info, false, m, r});
+  endpoints_.push_back({&info, false, m, r, q});
   return r;
 }
 
@@ -349,11 +429,45 @@ std::vector<std::string> Participant::unmatched(const std::vector<std::string>& 
       if (!role || !other.has(*role)) continue;
       const auto it = prefix.find(peer);
       if (it != prefix.end() && e.matches->has_participant(it->second)) continue;
-      missing.push_back(std::string(e.topic->name) + (e.writer ? " writer -> " : " reader <- ") + peer +
-                        (it == prefix.end() ? " (not discovered)" : ""));
+      // Why not, from what discovery found (docs/fastdds.md#silent-mismatches).
+      const LocalEndpoint mine{e.topic->name, e.topic->type, e.writer, true, e.qos == Qos::kCommand ? 1 : 0,
+                               cfg_.partition};
+      missing.push_back(std::string(e.topic->name) + (e.writer ? " writer -> " : " reader <- ") + peer + " (" +
+                        explain_unmatched(directory_, mine, peer, id_.name) + ")");
     }
   }
   return missing;
+}
+
+DiscoveryServer::DiscoveryServer(int domain, int id, const ServerAddress& listen)
+    : listener_(std::make_unique<Participant::Listener>(directory_)) {
+  if (id < 0 || id > 255) throw std::runtime_error("discovery server id " + std::to_string(id) + ": expected 0..255");
+  if (!is_ipv4(listen.ip) || listen.ip == "0.0.0.0")
+    throw std::runtime_error("discovery server address '" + listen.ip + "': expected the IPv4 address of one interface");
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  qos.name("discovery-server-" + std::to_string(id));
+  qos.transport().use_builtin_transports = false;
+  qos.transport().user_transports.clear();
+  qos.transport().user_transports.push_back(udp({listen.ip}));
+  auto& b = qos.wire_protocol().builtin;
+  b.initialPeersList.clear();
+  b.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::SERVER;
+  b.discovery_config.m_DiscoveryServers.clear();
+  b.discovery_config.leaseDuration = {10, 0};
+  b.discovery_config.leaseDuration_announcementperiod = {1, 0};
+  b.metatrafficUnicastLocatorList.clear();
+  b.metatrafficUnicastLocatorList.push_back(udp_locator(listen.ip, listen.port));
+  rtps::get_server_client_default_guidPrefix(id, qos.wire_protocol().prefix);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos, listener_.get(),
+                                             fdds::StatusMask::none());
+  if (!participant_)
+    throw std::runtime_error("cannot start a discovery server on " + listen.ip + ":" + std::to_string(listen.port) +
+                             " (id " + std::to_string(id) + "): the address is not this host's or the port is in use");
+}
+
+DiscoveryServer::~DiscoveryServer() {
+  if (participant_) fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
 }  // namespace hil::dds

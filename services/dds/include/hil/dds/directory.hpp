@@ -49,6 +49,9 @@ struct RemoteEndpoint {
   std::string topic;
   std::string type;
   std::vector<std::string> partitions;
+  bool reliable = true;  ///< reliability: RELIABLE (else BEST_EFFORT)
+  /// durability: 0 volatile, 1 transient-local, 2 transient, 3 persistent (DDS order)
+  int durability = 0;
 };
 
 class Directory {

@@ -39,6 +39,10 @@ class Topic;
 
 namespace hil::dds {
 
+/// Unicast discovery probes participant ids 0..N-1 on each peer address; 120 is the most
+/// whose ports stay inside one domain's 250-port block (docs/fastdds.md#max-initial-peers).
+constexpr std::uint32_t kMaxInitialPeersRange = 120;
+
 /// Who a process is on the bus.
 struct Identity {
   std::string name;  ///< unique in its run: "plant", "controller", "recorder-2"
@@ -202,8 +206,10 @@ class Participant {
     bool writer;
     const MatchSet* matches;
     const void* entity;  // the Fast DDS writer or reader, to forget it when destroyed
+    Qos qos;
   };
   class Listener;
+  friend class DiscoveryServer;
 
   DdsConfig cfg_;
   Identity id_;
@@ -216,6 +222,26 @@ class Participant {
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   mutable std::mutex mutex_;
   std::vector<Endpoint> endpoints_;
+};
+
+/// A Fast DDS discovery server: a participant with the SERVER discovery protocol that
+/// listens on one UDPv4 address and port and tells its clients about each other
+/// (`hil discovery-server`). Server id i has the GUID prefix a client derives from entry i
+/// of dds.discovery_server, the same as `fastdds discovery -i i` and ROS_DISCOVERY_SERVER.
+class DiscoveryServer {
+ public:
+  /// Throws std::runtime_error naming the address when Fast DDS refuses (port in use).
+  DiscoveryServer(int domain, int id, const ServerAddress& listen);
+  ~DiscoveryServer();
+  DiscoveryServer(const DiscoveryServer&) = delete;
+  DiscoveryServer& operator=(const DiscoveryServer&) = delete;
+  /// The clients (and other servers) it knows now.
+  const Directory& directory() const { return directory_; }
+
+ private:
+  Directory directory_;
+  std::unique_ptr<Participant::Listener> listener_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
 };
 
 template <class T>

@@ -1,4 +1,4 @@
-// DDS deployment settings of one process: domain, partition, network profile.
+// DDS deployment settings of one process: domain, partition, network profile, discovery.
 #pragma once
 
 #include "hil/config/params.hpp"
@@ -18,16 +18,46 @@ struct DdsConfig {
   ///  network       UDPv4 on `interfaces` (a lab deployment opts in explicitly) + SHM
   std::string transport = "loopback";
   std::vector<std::string> interfaces;  ///< network profile: local interface addresses to use
-  std::vector<std::string> peers;       ///< network profile: unicast discovery peers (addresses)
+  /// How participants find each other (docs/fastdds.md#discovery-modes):
+  ///  unicast    SIMPLE discovery to `peers` only, no multicast (loopback profiles: 127.0.0.1)
+  ///  multicast  SIMPLE discovery by multicast on `interfaces` (transport network)
+  ///  server     a client of the Fast DDS discovery servers in `discovery_server`
+  std::string discovery = "unicast";
+  std::vector<std::string> peers;             ///< discovery unicast, transport network: peer addresses
+  std::vector<std::string> discovery_server;  ///< discovery server: "ADDRESS[:PORT]", entry i is server id i
+  /// A Fast DDS XML profiles file whose default profiles are the base of every QoS;
+  /// what this section and the topology set wins (docs/fastdds.md#profile-loading).
+  /// Relative to the YAML file it is given in; "" = none.
+  std::string profiles;
 };
 
 /// The network profiles dds.transport accepts.
 const std::vector<std::string>& transports();
+/// The discovery modes dds.discovery accepts.
+const std::vector<std::string>& discovery_modes();
+
+/// Port of a discovery server when an address gives none (Fast DDS's and ROS 2's default).
+constexpr int kDiscoveryServerPort = 11811;
+
+/// A discovery server address: "10.0.0.5:11811", "127.0.0.1" (port kDiscoveryServerPort).
+struct ServerAddress {
+  std::string ip;
+  int port = kDiscoveryServerPort;
+};
+/// Parses "A.B.C.D[:PORT]"; "" on success, else what is wrong ("expected ...").
+std::string parse_server_address(const std::string& text, ServerAddress* out);
+/// True for a dotted IPv4 address ("10.77.0.1").
+bool is_ipv4(const std::string& text);
 
 /// The `dds` keys, declared once.
 void visit(config::Visitor& v, DdsConfig& c);
-/// Every problem of `c` (declared ranges; transport network needs interfaces).
+/// Every problem of `c` (declared ranges; transport network needs interfaces; each
+/// discovery mode's keys and addresses). The environment is checked apart.
 std::vector<config::Issue> check(const DdsConfig& c);
+/// Fast DDS environment variables that would change discovery behind the
+/// configuration's back: ROS_DISCOVERY_SERVER and FASTDDS_ENVIRONMENT_FILE are refused
+/// (docs/fastdds.md#ros-discovery-server). Issues at key dds.discovery.
+std::vector<config::Issue> environment_issues();
 /// Reads the `dds` section (all keys optional). HIL_DOMAIN_ID in the environment,
 /// when set, overrides domain_id (how `hil run` and the tests give a private domain).
 DdsConfig loadDdsConfig(const hil::config::Node& root);
