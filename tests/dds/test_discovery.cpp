@@ -148,11 +148,23 @@ TEST(Mismatch, ACompatibleCandidateWinsOverAnotherBenchsOne) {
 
 TEST(Mismatch, AWriterOfAnotherName) {
   Directory d;
-  d.participant_seen(peer(1, "ctl", "a"));
+  PeerInfo ctl = peer(1, "ctl", "a");
+  ctl.role = "";  // another vendor's process, no hil.role
+  d.participant_seen(ctl);
+  // The run's other peers on the topic are no suspects.
+  d.participant_seen(peer(2, "recorder", "a"));
+  d.endpoint_seen(writer(2, "hil/actuator_command", "hil::ActuatorCommand", "a"));
   d.endpoint_seen(writer(1, "hil/actuator_command", "hil::ActuatorCommand", "a"));
   EXPECT_EQ(hil::dds::explain_unmatched(d, kCommandReader, "controller", "gateway"),
             "not discovered; a writer on hil/actuator_command in 'a' belongs to ctl (host lab2, pid 4711), not to "
             "controller");
+  // A controller under another name is named too.
+  Directory e;
+  e.participant_seen(peer(3, "controller-lab", "a"));
+  e.endpoint_seen(writer(3, "hil/actuator_command", "hil::ActuatorCommand", "a"));
+  EXPECT_EQ(hil::dds::explain_unmatched(e, kCommandReader, "controller", "gateway"),
+            "not discovered; a writer on hil/actuator_command in 'a' belongs to controller-lab (host lab2, pid 4711), "
+            "not to controller");
 }
 
 // ------------------------------------------------------------------ configuration
@@ -233,7 +245,9 @@ TEST(DiscoveryConfig, EnvironmentFileIsRefusedToo) {
 // ------------------------------------------------------------------ over DDS
 
 /// A plant writer and a controller reader with `cfg`, one sample from one to the other.
-void exchange(const hil::dds::DdsConfig& a_cfg, const hil::dds::DdsConfig& b_cfg) {
+/// `also` runs while both participants are still there.
+void exchange(const hil::dds::DdsConfig& a_cfg, const hil::dds::DdsConfig& b_cfg,
+              const std::function<void()>& also = [] {}) {
   Participant a(a_cfg, as("plant", Role::kPlant));
   Participant b(b_cfg, as("controller", Role::kController));
   auto w = a.writer<hil::PlantState>(Qos::kStream);
@@ -248,6 +262,7 @@ void exchange(const hil::dds::DdsConfig& a_cfg, const hil::dds::DdsConfig& b_cfg
   EXPECT_EQ(got.header().step(), 9u);
   // The identity still comes through: the directory knows the writer by name.
   EXPECT_TRUE(wait_until([&] { return b.directory().find(a.prefix()).has_value(); }));
+  also();
 }
 
 TEST(DiscoveryServer, ClientsMeetThroughAServerOfOurOwn) {
@@ -257,13 +272,14 @@ TEST(DiscoveryServer, ClientsMeetThroughAServerOfOurOwn) {
   auto cfg = private_cfg(domain.id());
   cfg.discovery = "server";
   cfg.discovery_server = {"127.0.0.1:" + std::to_string(port)};
-  exchange(cfg, cfg);
-  // The server knows both clients by their names.
-  EXPECT_TRUE(wait_until([&] {
-    int n = 0;
-    for (const auto& p : server.directory().participants()) n += p.name == "plant" || p.name == "controller";
-    return n == 2;
-  }));
+  exchange(cfg, cfg, [&] {
+    // The server knows both clients by their names.
+    EXPECT_TRUE(wait_until([&] {
+      int n = 0;
+      for (const auto& p : server.directory().participants()) n += p.name == "plant" || p.name == "controller";
+      return n == 2;
+    }));
+  });
 }
 
 TEST(DiscoveryServer, SecondEntryIsServerIdOne) {

@@ -412,7 +412,7 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
       if (progress_shown) progress(rows, sc.run.duration_s, t0, true);
       progress_shown = false;
       const std::string cause = diagnose(children, relay, svc.peer_table());
-      if (!ready && shared)
+      if (!started && shared)
         return finish(cli::kProcessFailed, missing_peers(o, peers, svc, sc.run.start_timeout_s, dcfg) + cause);
       return finish(cli::kProcessFailed, cause);
     }

@@ -92,14 +92,16 @@ std::string explain_unmatched(const Directory& d, const LocalEndpoint& mine, con
     if (why.empty()) why = reason;
   }
   if (!named.empty()) return why;
-  // Not discovered by name: someone else on the topic in this partition is worth naming.
+  // Not discovered by name: a process of the peer's role under another name, or one that
+  // announces no role (another vendor's), on the topic in this partition is worth naming.
+  const std::string peer_role = peer.substr(0, peer.find('-'));
   std::string foreign;
   int shown = 0;
   for (const auto& e : endpoints) {
     if (e.topic != mine.topic || e.writer == mine.writer || !has(e.partitions, mine.partition)) continue;
     const auto who = d.find(prefix_of(e.guid));
     const std::string name = who ? who->str() : "participant " + to_string(prefix_of(e.guid));
-    if (who && who->name == peer) continue;
+    if (who && (who->name == peer || (!who->role.empty() && who->role != peer_role))) continue;
     if (shown++ == 2) {
       foreign += ", ...";
       break;

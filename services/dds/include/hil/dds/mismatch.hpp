@@ -26,8 +26,9 @@ struct LocalEndpoint {
 /// `self` ("gateway"): "not discovered" when no participant of that name was seen,
 /// else the first mismatch found (partition, type, reliability, durability), "discovered,
 /// matching" when its endpoint looks compatible (the match is still on its way), or
-/// that it has no endpoint on the topic. Foreign endpoints on the topic in this
-/// partition from participants of other names are named too.
+/// that it has no endpoint on the topic. When it is not discovered, an endpoint on the
+/// topic in this partition from a process of the peer's role under another name, or from
+/// one that announces no role (another vendor's), is named too.
 std::string explain_unmatched(const Directory& d, const LocalEndpoint& mine, const std::string& peer,
                               const std::string& self);
 
