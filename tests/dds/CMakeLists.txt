@@ -12,3 +12,9 @@ hil_test(test_discovery
   SOURCES test_discovery.cpp
   LIBS hil::dds hil::config
   PROPERTIES TIMEOUT 90)
+
+# User XML profiles: loaded profiles stay for a process's life, so their own executable.
+hil_test(test_profiles
+  SOURCES test_profiles.cpp
+  LIBS hil::dds
+  PROPERTIES TIMEOUT 60)

@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 
 namespace hil::dds {
@@ -196,23 +197,22 @@ void apply_profile(const DdsConfig& cfg, fdds::DomainParticipantQos& qos) {
   b.discovery_config.discoveryServer_client_syncperiod = {0, 250000000};
 }
 
-/// Says once per process where Fast DDS took XML profiles from besides dds.profiles,
+/// Says once per source where Fast DDS took XML profiles from besides dds.profiles,
 /// so a site file never changes a run silently (docs/fastdds.md#profile-loading).
 void note_environment_profiles(const std::string& who) {
-  static std::once_flag once;
-  std::call_once(once, [&who] {
-    if (const char* f = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); f && *f)
-      std::fprintf(stderr,
-                   "hil-%s: note: FASTRTPS_DEFAULT_PROFILES_FILE=%s: its default profiles are the base of every QoS; "
-                   "dds.* and the topology's QoS win (docs/fastdds.md#profile-loading)\n",
-                   who.c_str(), f);
-    else if (::access("DEFAULT_FASTRTPS_PROFILES.xml", R_OK) == 0)
-      std::fprintf(stderr,
-                   "hil-%s: note: ./DEFAULT_FASTRTPS_PROFILES.xml (loaded by Fast DDS from the working directory): "
-                   "its default profiles are the base of every QoS; dds.* and the topology's QoS win "
-                   "(docs/fastdds.md#profile-loading)\n",
-                   who.c_str());
-  });
+  static std::mutex m;
+  static std::set<std::string> noted;
+  std::string what;
+  if (const char* f = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); f && *f)
+    what = std::string("FASTRTPS_DEFAULT_PROFILES_FILE=") + f;
+  else if (::access("DEFAULT_FASTRTPS_PROFILES.xml", R_OK) == 0)
+    what = "./DEFAULT_FASTRTPS_PROFILES.xml (loaded by Fast DDS from the working directory)";
+  std::lock_guard<std::mutex> lock(m);
+  if (what.empty() || !noted.insert(what).second) return;
+  std::fprintf(stderr,
+               "hil-%s: note: %s: its default profiles are the base of every QoS; dds.* and the topology's QoS win "
+               "(docs/fastdds.md#profile-loading)\n",
+               who.c_str(), what.c_str());
 }
 
 void common_endpoint_qos(Qos q, fdds::ReliabilityQosPolicy& rel, fdds::DurabilityQosPolicy& dur,
@@ -310,8 +310,12 @@ Participant::Participant(const DdsConfig& cfg, const Identity& id, ClockMode clo
   // comes after, so its default profiles win over the environment's.
   factory->load_profiles();
   note_environment_profiles(id.name);
-  if (!cfg.profiles.empty() && factory->load_XML_profiles_file(cfg.profiles) != ReturnCode_t::RETCODE_OK)
-    throw std::runtime_error("dds.profiles: Fast DDS refused the XML profiles file '" + cfg.profiles + "'");
+  if (!cfg.profiles.empty()) {
+    if (factory->load_XML_profiles_file(cfg.profiles) != ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("dds.profiles: Fast DDS refused the XML profiles file '" + cfg.profiles + "'");
+    // The factory's default QoS is taken from the default profile again only when reset.
+    factory->set_default_participant_qos(fdds::PARTICIPANT_QOS_DEFAULT);
+  }
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name(id.name);
   auto& props = qos.properties().properties();
