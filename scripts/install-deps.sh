@@ -2,7 +2,8 @@
 # Installs what the testbed needs from Debian's packages (idempotent, safe to rerun).
 set -euo pipefail
 pkgs=(build-essential cmake libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-      libeigen3-dev libyaml-cpp-dev libgtest-dev libmodbus-dev socat libcli11-dev nlohmann-json3-dev)
+      libeigen3-dev libyaml-cpp-dev libgtest-dev libmodbus-dev socat libcli11-dev nlohmann-json3-dev
+      iproute2)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

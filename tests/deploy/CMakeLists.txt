@@ -6,3 +6,8 @@ foreach(mode multicast server unicast)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_p1.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} ${mode})
   set_tests_properties(netns_p1_${mode} PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 LABELS integration)
 endforeach()
+
+# systemd unit templates and the container recipe parse.
+add_test(NAME deploy_units_parse
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/units_parse.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(deploy_units_parse PROPERTIES TIMEOUT 60)
