@@ -3,6 +3,7 @@
 
 #include "hil/cli/program.hpp"
 #include "hil/dds/app.hpp"
+#include "hil/gateway/backends.hpp"
 #include "hil/run/shutdown.hpp"
 
 int main(int argc, char** argv) {
@@ -15,13 +16,13 @@ int main(int argc, char** argv) {
     if (!doc) return hil::cli::kConfigRefused;
     const auto run = hil::app::run_config(*doc, args);
     const auto dds = hil::app::dds_config(*doc, args);
-    // run carries --clock: it decides whether the modbus backend steps the drives (lockstep).
+    // run carries --clock: lockstep drives move with each command, realtime ones on their own clock.
     const auto params = hil::gateway::loadGatewayParams(doc->root(), run);
     // The plant and controller check the cluster section; the gateway reads only its size.
     doc->ignore_sections({"cluster", "spacecraft", "plant", "controller", "expect"});
     if (!hil::app::finish(*doc)) return hil::cli::kConfigRefused;
 
-    hil::gateway::Gateway gateway(params);
+    auto gateway = hil::gateway::make_gateway(params);
     hil::dds::Participant participant(dds, {args.name, hil::dds::Role::kGateway}, run.clock);
     hil::gateway::GatewayService service(participant, gateway, run, args.peers);
     return service.run();

@@ -18,23 +18,38 @@ hil_test(test_realtime SOURCES test_realtime.cpp LIBS hil::runner yaml-cpp
 target_compile_definitions(test_realtime PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_realtime hil hil-plant hil-controller hil-gateway)
 
-# The gateway against hil-drive-sim over Modbus TCP on 127.0.0.1 (domains 120-139, ports 15120-15139).
-hil_test(test_gateway_modbus SOURCES test_gateway_modbus.cpp LIBS hil::runner hil::dds hil::convert hil::gateway yaml-cpp
+# The gateway against hil-drive-sim over Modbus TCP on 127.0.0.1 (ports 15120-15139; domains from the allocator).
+hil_test(test_gateway_modbus SOURCES test_gateway_modbus.cpp LIBS hil::runner hil::dds hil::convert hil::gateway_backends yaml-cpp
   PROPERTIES TIMEOUT 120 LABELS integration)
 target_compile_definitions(test_gateway_modbus PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_modbus hil hil-plant hil-controller hil-gateway hil-drive-sim)
 
-# The same over Modbus RTU on a socat pty pair (domains 132-135); skipped without socat.
-hil_test(test_gateway_modbus_rtu SOURCES test_gateway_modbus_rtu.cpp LIBS hil::runner hil::dds hil::convert hil::gateway yaml-cpp
+# The same over Modbus RTU on a socat pty pair; skipped without socat.
+hil_test(test_gateway_modbus_rtu SOURCES test_gateway_modbus_rtu.cpp LIBS hil::runner hil::dds hil::convert hil::gateway_backends yaml-cpp
   PROPERTIES TIMEOUT 120 LABELS integration)
 target_compile_definitions(test_gateway_modbus_rtu PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_modbus_rtu hil hil-plant hil-controller hil-gateway hil-drive-sim)
 
 # Gateway safety across processes: SIGKILLed controller (realtime, so alone), bad commands and e-stop at the drives.
-hil_test(test_gateway_safety SOURCES test_gateway_safety.cpp LIBS hil::runner hil::dds hil::convert hil::gateway yaml-cpp
+hil_test(test_gateway_safety SOURCES test_gateway_safety.cpp LIBS hil::runner hil::dds hil::convert hil::gateway_backends yaml-cpp
   PROPERTIES TIMEOUT 120 LABELS integration RUN_SERIAL TRUE)
 target_compile_definitions(test_gateway_safety PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_safety hil hil-plant hil-controller hil-gateway hil-drive-sim)
+
+# Faults at the drives (SIGKILLed gateway, emulator killed and restarted, wrong unit id,
+# absent emulator), with the emulator's registers read over Modbus (ports 15140-15143);
+# realtime, so alone.
+hil_test(test_gateway_faults SOURCES test_gateway_faults.cpp
+  LIBS hil::runner hil::dds hil::convert hil::gateway_backends yaml-cpp PkgConfig::MODBUS
+  PROPERTIES TIMEOUT 150 LABELS integration RUN_SERIAL TRUE)
+target_compile_definitions(test_gateway_faults PRIVATE ${HIL_IT_DEFS})
+add_dependencies(test_gateway_faults hil hil-plant hil-controller hil-gateway hil-drive-sim)
+
+# The realtime Modbus rehearsal against the lockstep sim result (port 15144); alone.
+hil_test(test_gateway_modbus_realtime SOURCES test_gateway_modbus_realtime.cpp LIBS hil::runner hil::dds hil::convert yaml-cpp
+  PROPERTIES TIMEOUT 150 LABELS integration RUN_SERIAL TRUE)
+target_compile_definitions(test_gateway_modbus_realtime PRIVATE ${HIL_IT_DEFS})
+add_dependencies(test_gateway_modbus_realtime hil hil-plant hil-controller hil-gateway hil-drive-sim)
 
 # Deployment: partition mismatch named, hil run --external and --peer.
 hil_test(test_deploy SOURCES test_deploy.cpp LIBS hil::runner hil::dds yaml-cpp
