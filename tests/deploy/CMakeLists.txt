@@ -1,6 +1,6 @@
 # Deployment across hosts, rehearsed on one machine: three network namespaces on a bridge
 # (10.77.0.0/24, created and removed by the test), the P1 loop closed with multicast
-# discovery, with a discovery server and with unicast peers. Skipped (with the reason) without root.
+# discovery, with a discovery server (hil discovery-server) and with unicast peers. Skipped (with the reason) without root.
 foreach(mode multicast server unicast)
   add_test(NAME netns_p1_${mode}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_p1.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} ${mode})

@@ -4,7 +4,8 @@
 # /dev/shm so that nothing passes through shared memory. The plant runs in the first,
 # the controller in the second, the gateway and hil run's recorder in the third, all with
 # `transport: network` on 10.77.0.0/24. The P1 loop is closed with the discovery MODE
-# given (multicast | server | unicast) and must give the same timeseries.csv as the in-process run.
+# given (multicast | server | unicast) and must give the same timeseries.csv as the
+# in-process run.
 #
 #   netns_p1.sh BIN_DIR SOURCE_DIR MODE
 #
@@ -28,7 +29,7 @@ cleanup() {
   for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null; done
   wait 2>/dev/null
   for n in "${NS[@]}" "$NS_BR"; do ip netns del "$n" 2>/dev/null; done
-  rm -rf "$WORK"
+  [ -n "${HIL_KEEP:-}" ] || rm -rf "$WORK"
 }
 trap cleanup EXIT
 
@@ -85,20 +86,22 @@ for i in 0 1 2; do
   } >>"$f"
 done
 
-# Runs a command in host i's namespace with a private /dev/shm.
+# Runs a command in host i's namespace with a private /dev/shm (ip, unshare and sh each
+# exec the next, so a background job's pid is the command's own).
 on() {
   local i=$1; shift
   ip netns exec "${NS[$i]}" unshare --mount sh -c 'mount -t tmpfs tmpfs /dev/shm && exec "$@"' sh "$@"
 }
+bg_on() { exec ip netns exec "${NS[$1]}" unshare --mount sh -c 'mount -t tmpfs tmpfs /dev/shm && shift && exec "$@"' sh "$@"; }
 
 if [ "$MODE" = server ]; then
-  on 0 "$BIN/hil" discovery-server --listen "${ADDR[0]}:11811" --domain "$DOMAIN" >"$WORK/server.log" 2>&1 &
+  bg_on 0 "$BIN/hil" discovery-server --listen "${ADDR[0]}:11811" --domain "$DOMAIN" >"$WORK/server.log" 2>&1 &
   PIDS+=($!)
 fi
 PEERS=plant,controller,gateway,recorder
-on 0 "$BIN/hil-plant" --config "$WORK/host0.yaml" --peers $PEERS --partition netns >"$WORK/plant.log" 2>&1 &
+bg_on 0 "$BIN/hil-plant" --config "$WORK/host0.yaml" --peers $PEERS --partition netns >"$WORK/plant.log" 2>&1 &
 PIDS+=($!)
-on 1 "$BIN/hil-controller" --config "$WORK/host1.yaml" --peers $PEERS --partition netns >"$WORK/controller.log" 2>&1 &
+bg_on 1 "$BIN/hil-controller" --config "$WORK/host1.yaml" --peers $PEERS --partition netns >"$WORK/controller.log" 2>&1 &
 PIDS+=($!)
 on 2 "$BIN/hil" run "$WORK/host2.yaml" --external plant,controller --partition netns --out "$WORK/net" \
   >"$WORK/run.log" 2>&1
