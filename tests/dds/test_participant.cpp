@@ -208,14 +208,20 @@ TEST(ddsParticipant, TheHandshakeChecksEachExpectedPeerByIdentityNotByCount) {
   ASSERT_TRUE(wait_until([&] { return cmd->matched() == 1 && state->matched() == 1; }));
   auto missing = gw.unmatched(run);
   ASSERT_EQ(missing.size(), 2u);
-  EXPECT_EQ(missing[0], "hil/actuator_command reader <- controller (not discovered)");
+  // The rogue controller is named as what it is: a controller under another name.
+  EXPECT_EQ(missing[0].rfind("hil/actuator_command reader <- controller (not discovered; a writer on "
+                             "hil/actuator_command in 'test' belongs to controller-rogue (host ",
+                             0),
+            0u)
+      << missing[0];
   EXPECT_EQ(missing[1], "hil/actuator_state writer -> plant (not discovered)");
   // The real peers arrive, each with only some of its endpoints.
   Participant plant(private_cfg(domain.id()), as("plant", Role::kPlant));
   Participant ctl(private_cfg(domain.id()), as("controller", Role::kController));
   auto plant_state = plant.reader<hil::ActuatorState>();
   ASSERT_TRUE(wait_until([&] { return gw.unmatched(run).size() == 1; }));
-  EXPECT_EQ(gw.unmatched(run)[0], "hil/actuator_command reader <- controller");
+  EXPECT_EQ(gw.unmatched(run)[0].rfind("hil/actuator_command reader <- controller (controller (host ", 0), 0u)
+      << gw.unmatched(run)[0];
   auto ctl_cmd = ctl.writer<hil::ActuatorCommand>();
   EXPECT_TRUE(wait_until([&] { return gw.unmatched(run).empty(); })) << gw.unmatched(run)[0];
   // With a recorder in the run, the gateway also waits for the recorder's reader (it has it).

@@ -154,6 +154,9 @@ rtps::RemoteServerList_t remote_servers(const DdsConfig& cfg) {
 /// XML profile said about them is replaced. Builtin transports bind every interface and
 /// multicast on all of them (eth0 included), so they are never used.
 void apply_profile(const DdsConfig& cfg, fdds::DomainParticipantQos& qos) {
+  const auto& known = transports();
+  if (std::find(known.begin(), known.end(), cfg.transport) == known.end())
+    throw std::runtime_error("unknown dds.transport '" + cfg.transport + "'");
   if (const auto issues = check(cfg); !issues.empty()) throw std::runtime_error(issues.front().str());
   auto& t = qos.transport();
   t.use_builtin_transports = false;
