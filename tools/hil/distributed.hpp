@@ -21,14 +21,23 @@ struct DistributedOptions {
   bool reverse_start = false;  ///< start gateway, controller, plant in that order
   std::string log_dir;         ///< the children's output goes to LOG_DIR/hil-NAME.log too ("" = none)
   bool progress = false;       ///< a progress line on stderr (a terminal)
-  /// Record every topic into this file ("" = none): `hil record` as a fourth child, a
-  /// peer of the start handshake (recorder-db), so the run waits for it.
+  /// Roles left to processes started elsewhere ("plant", "controller", "gateway"): not
+  /// started, waited for in the start handshake, named when they do not come.
+  std::vector<std::string> external;
+  /// Extra passive peers admitted into the start handshake ("monitor", "recorder-2"):
+  /// every writer waits for their readers before step 0; not waited for at the end.
+  std::vector<std::string> extra_peers;
+  /// Record every topic into this file ("" = none): `hil record` as a child, a peer of
+  /// the start handshake (recorder-db), so the run waits for it.
   std::string record_file;
   std::string hil_exe;         ///< the hil executable, for `hil record`
 };
 
 /// The name of the recorder child of `hil run --record`.
 inline constexpr const char* kRecordChild = "recorder-db";
+
+/// What is wrong with `external` and `extra_peers` ("" when nothing).
+std::string check_peers(const DistributedOptions& o);
 
 /// How the processes ended, and what the recorder saw.
 struct DistributedResult {

@@ -1,5 +1,6 @@
 // hil: the operator's command line for the GCMG testbed. Each subcommand registers
 // itself (its options and what it runs) from its own file; adding one is a file and a line here.
+#include "discovery_server_command.hpp"
 #include "run_command.hpp"
 
 #include "hil/tools/analyze_command.hpp"
@@ -14,5 +15,6 @@ int main(int argc, char** argv) {
   hil::tools::add_bus_commands(hil);  // topics, echo, hz, status, target, estop, record, play (DDS)
   hil::tools::add_export_commands(hil);  // export, info (no DDS)
   hil::tools::add_review_commands(hil);  // compare, plot, report (no DDS)
+  hil::tools::add_discovery_server_command(hil);
   return hil.run(argc, argv);
 }
