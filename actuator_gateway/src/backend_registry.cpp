@@ -7,12 +7,12 @@ namespace hil::gateway {
 BackendRegistry::BackendRegistry(std::vector<BackendInfo> backends) : all_(std::move(backends)) {
   for (std::size_t i = 0; i < all_.size(); ++i) {
     const BackendInfo& b = all_[i];
-    if (b.name.empty() || !b.load || !b.check || !b.make)
-      throw std::invalid_argument("hil::gateway::BackendRegistry: backend " + std::to_string(i) + " ('" + b.name +
-                                  "') needs a name, a loader, a check and a factory");
+    if (b.name.empty() || !b.visit || !b.check || !b.make)
+      throw std::logic_error("hil::gateway::BackendRegistry: backend " + std::to_string(i) + " ('" + b.name +
+                             "') needs a name, its section's declarations, a check and a factory");
     for (std::size_t j = 0; j < i; ++j)
       if (all_[j].name == b.name)
-        throw std::invalid_argument("hil::gateway::BackendRegistry: backend '" + b.name + "' registered twice");
+        throw std::logic_error("hil::gateway::BackendRegistry: backend '" + b.name + "' registered twice");
   }
 }
 
@@ -29,12 +29,7 @@ std::vector<std::string> BackendRegistry::names() const {
 }
 
 std::unique_ptr<DriveBackend> BackendRegistry::make(const GatewayParams& p) const {
-  const auto problems = check(p);
-  if (!problems.empty()) {
-    std::string msg = "hil::gateway: ";
-    for (std::size_t i = 0; i < problems.size(); ++i) msg += (i ? "; " : "") + problems[i].str();
-    throw std::invalid_argument(msg);
-  }
+  config::refuse("hil::gateway", check(p));
   return find(p.backend)->make(p);
 }
 

@@ -13,12 +13,7 @@ namespace hil::gateway {
 namespace {
 
 GatewayParams checked(const GatewayParams& p) {
-  const auto problems = checkGatewayParams(p);
-  if (!problems.empty()) {
-    std::string msg = "hil::gateway::Gateway: ";
-    for (std::size_t i = 0; i < problems.size(); ++i) msg += (i ? "; " : "") + problems[i].str();
-    throw std::invalid_argument(msg);
-  }
+  config::refuse("hil::gateway::Gateway", checkGatewayParams(p));
   return p;
 }
 

@@ -382,7 +382,7 @@ TEST(gatewayConstruct, RefusalsNameTheKeyAndTheNumbers) {
   {
     GatewayParams p = params();
     p.stepper.microsteps = 0;
-    expect_refused(p, "gateway.stepper.microsteps", "expected microsteps >= 1, got 0");
+    expect_refused(p, "gateway.stepper.microsteps", "expected integer in [1, 1000000], got 0");
   }
   {
     GatewayParams p = params();
@@ -408,17 +408,17 @@ TEST(gatewayConstruct, RefusalsNameTheKeyAndTheNumbers) {
   {
     GatewayParams p = params();
     p.watchdog_s = 0.0;
-    expect_refused(p, "gateway.watchdog_s", "got 0 s");
+    expect_refused(p, "gateway.watchdog_s", "expected number in [1e-06, 3600] s, got 0");
   }
   {
     GatewayParams p = params();
     p.gimbal.rate_max = -1.0;
-    expect_refused(p, "gateway.gimbal.rate_max_deg_s", "got -1 rad/s");
+    expect_refused(p, "gateway.gimbal.rate_max_deg_s", "deg/s, got -57.2957795131");  // -1 rad/s in the key's unit
   }
   {
     GatewayParams p = params();
     p.gimbal.accel_max = 0.0;
-    expect_refused(p, "gateway.gimbal.accel_max_deg_s2", "accel_max > 0");
+    expect_refused(p, "gateway.gimbal.accel_max_deg_s2", "expected number >= 1e-09 deg/s^2, got 0");
   }
   {
     GatewayParams p = params();
@@ -428,18 +428,18 @@ TEST(gatewayConstruct, RefusalsNameTheKeyAndTheNumbers) {
   {
     GatewayParams p = params();
     p.stepper.step_angle = 0.0;
-    expect_refused(p, "gateway.stepper.step_angle_deg", "step_angle > 0");
+    expect_refused(p, "gateway.stepper.step_angle_deg", "expected number in [1e-09, 360] deg, got 0");
   }
   {
     GatewayParams p = params();
     p.stepper.rate_max = kNaN;
-    expect_refused(p, "gateway.stepper.rate_max_deg_s", "rate_max > 0");
+    expect_refused(p, "gateway.stepper.rate_max_deg_s", "expected finite number in [1e-09, 1000000] deg/s, got nan");
   }
   {
     GatewayParams p = params();
     p.stepper.angle_min = 10 * kDeg;
     p.stepper.angle_max = -10 * kDeg;
-    expect_refused(p, "gateway.stepper.angle_limits_deg", "angle_min < angle_max");
+    expect_refused(p, "gateway.stepper.angle_limits_deg", "expected [min, max] with min < max, got [10, -10]");
   }
   {
     GatewayParams p = params();
@@ -461,13 +461,13 @@ TEST(gatewayConstruct, RefusalsNameTheKeyAndTheNumbers) {
   {
     GatewayParams p = params();
     p.gimbal.torque_max = 0.0;
-    expect_refused(p, "gateway.gimbal.torque_max_Nm", "expected gimbal torque_max > 0 N m, got 0 N m");
+    expect_refused(p, "gateway.gimbal.torque_max_Nm", "expected number in [1e-09, 1000000] N m, got 0");
   }
   {
     GatewayParams p = params();
     p.gimbal_drives = std::vector<hil::gateway::GimbalDriveParams>(4, p.gimbal);
     p.gimbal_drives[2].torque_max = -kInf;
-    expect_refused(p, "gateway.gimbal_drives[2].torque_max_Nm", "got -inf N m");
+    expect_refused(p, "gateway.gimbal_drives[2].torque_max_Nm", "N m, got -inf");
   }
   {
     GatewayParams p = params();

@@ -51,6 +51,9 @@ class Poke final : public hil::config::Visitor {
   void do_integer(const char* key, std::int64_t& x, Range, const char*, const Opt&) override {
     if (mine(key)) x = std::stoll(value_);
   }
+  void do_optional_integer(const char* key, std::optional<std::int64_t>& x, Range, const char*, const Opt&) override {
+    if (mine(key)) x = std::stoll(value_);
+  }
   void do_boolean(const char*, bool&, const char*) override {}
   void do_text(const char*, std::string&, const char*, const Opt&) override {}
   void do_texts(const char*, std::vector<std::string>&, const char*) override {}

@@ -6,7 +6,9 @@
 #include "text.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <stdexcept>
 
 namespace hil::config {
 
@@ -55,6 +57,12 @@ std::string unit_expected(Eigen::Index size, double tol) {
   return std::string(size == 4 ? "a unit quaternion" : "a unit vector") + " (norm 1 +- " + fmt(tol) + ")";
 }
 
+std::string hex(std::int64_t x) {
+  std::ostringstream o;
+  o << "0x" << std::uppercase << std::hex << x;
+  return o.str();
+}
+
 std::string yaml_quote(const std::string& s) {
   std::string o = "'";
   for (char c : s) o += c == '\'' ? std::string("''") : std::string(1, c);
@@ -88,9 +96,29 @@ class Reader final : public Visitor {
   void do_integer(const char* key, std::int64_t& x, Range r, const char*, const Opt& o) override {
     if (skip(key)) return;
     const Node& n = cur();
+    if (o.hex) {
+      if (!n.has(key) && required(o)) n.integer(key, r);  // "missing"
+      read_hex(key, r, x);
+      return;
+    }
     const std::size_t before = n.issue_count();
     const std::int64_t y = required(o) ? n.integer(key, r) : n.integer(key, x, r);
     if (n.has(key) && n.issue_count() == before) x = y;
+  }
+
+  void do_optional_integer(const char* key, std::optional<std::int64_t>& x, Range r, const char*,
+                           const Opt& o) override {
+    if (skip(key)) return;
+    const Node& n = cur();
+    if (!n.has(key)) return;
+    std::int64_t y = x.value_or(0);
+    if (o.hex) {
+      if (read_hex(key, r, y)) x = y;
+      return;
+    }
+    const std::size_t before = n.issue_count();
+    y = n.integer(key, r);
+    if (n.issue_count() == before) x = y;
   }
 
   void do_boolean(const char* key, bool& x, const char*) override {
@@ -203,7 +231,7 @@ class Reader final : public Visitor {
                const std::function<void(std::size_t)>& element) override {
     if (skip(key)) return;
     const Node& n = cur();
-    if (sz.min == 0 && !n.has(key)) {
+    if ((sz.min == 0 || sz.empty_ok) && !n.has(key)) {
       n.ignore(key);
       return;
     }
@@ -250,6 +278,33 @@ class Reader final : public Visitor {
 
  private:
   const Node& cur() const { return nodes_.back(); }
+
+  // An integer written in decimal or 0x hex (a register address); true when read.
+  bool read_hex(const char* key, Range r, std::int64_t& x) {
+    const Node& n = cur();
+    if (!n.has(key)) return false;
+    const std::size_t before = n.issue_count();
+    const std::string s = n.text(key, "");
+    if (n.issue_count() != before) return false;
+    const std::string expected = range_desc("integer", r, "") + " (decimal or 0x hex)";
+    long long v = 0;
+    std::size_t used = 0;
+    try {
+      v = std::stoll(s, &used, 0);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (s.empty() || used != s.size()) {
+      n.fail(key, expected, "'" + s + "'");
+      return false;
+    }
+    if (!r.contains(static_cast<double>(v))) {
+      n.fail(key, expected, s);
+      return false;
+    }
+    x = v;
+    return true;
+  }
 
   bool required(const Opt& o) const { return o.required && in_one_of_ == 0; }
 
@@ -300,7 +355,8 @@ class Checker final : public Visitor {
   std::vector<Issue> issues;
 
  protected:
-  void do_number(const char* key, double& x, Range r, const Unit& u, const char*, const Opt&) override {
+  void do_number(const char* key, double& x, Range r, const Unit& u, const char*, const Opt& o) override {
+    if (o.inf_ideal && x == std::numeric_limits<double>::infinity() && r.contains(x)) return;
     number(key, x, r, u);
   }
 
@@ -310,6 +366,11 @@ class Checker final : public Visitor {
 
   void do_integer(const char* key, std::int64_t& x, Range r, const char*, const Opt&) override {
     if (!r.contains(static_cast<double>(x))) fail(key, range_desc("integer", r, ""), std::to_string(x));
+  }
+
+  void do_optional_integer(const char* key, std::optional<std::int64_t>& x, Range r, const char* meaning,
+                           const Opt& o) override {
+    if (x) do_integer(key, *x, r, meaning, o);
   }
 
   void do_boolean(const char*, bool&, const char*) override {}
@@ -373,7 +434,7 @@ class Checker final : public Visitor {
                const std::function<void(std::size_t)>& element) override {
     const std::string p = join(path_.back(), key);
     // No entries inside an optional section: the section is absent (no expect: no figures).
-    const bool absent = count == 0 && (sz.min == 0 || optional_ > 0);
+    const bool absent = count == 0 && (sz.min == 0 || sz.empty_ok || optional_ > 0);
     if (!absent && (count < sz.min || count > sz.max))
       fail(key, size_desc(sz.min, sz.max, "mapping"), plural(count, "mapping"));
     for (std::size_t i = 0; i < count; ++i) {
@@ -439,10 +500,22 @@ class Describer final : public Visitor {
     if (std::isfinite(r.min) && std::isfinite(r.max)) range = "[" + whole(r.min) + ", " + whole(r.max) + "]";
     else if (!r.str().empty()) range = r.str();
     Row& w = add(key, Row::Kind::kInteger, meaning, Unit(), range, o);
-    w.value_yaml = std::to_string(x);
+    w.value_yaml = o.hex && x >= 0 ? hex(x) : std::to_string(x);
     w.raw = {static_cast<double>(x)};
     w.bounds = r;
     if (w.shown_default.empty()) w.shown_default = w.value_yaml;
+  }
+
+  void do_optional_integer(const char* key, std::optional<std::int64_t>& x, Range r, const char* meaning,
+                           const Opt& o) override {
+    std::int64_t y = x.value_or(0);
+    do_integer(key, y, r, meaning, o);
+    Row& w = rows.back();
+    if (!x) {
+      w.value_yaml.clear();
+      w.raw.clear();
+      if (!o.shown) w.shown_default = "none";
+    }
   }
 
   void do_boolean(const char* key, bool& x, const char* meaning) override {
@@ -544,10 +617,10 @@ class Describer final : public Visitor {
   void do_list(const char* key, const char* meaning, Size n, std::size_t& count, const std::function<void(std::size_t)>&,
                const std::function<void(std::size_t)>& element) override {
     const std::string range = size_text(n, "mapping");
-    Row& w = add(key, Row::Kind::kList, meaning, Unit(), range, Opt{});
-    w.required = n.min > 0;
+    Row& w = add(key, Row::Kind::kList, meaning, Unit(), n.empty_ok ? "none or " + range : range, Opt{});
+    w.required = n.min > 0 && !n.empty_ok;
     w.size = n;
-    w.shown_default = n.min > 0 ? "required" : "none";
+    w.shown_default = w.required ? "required" : "none";
     path_.push_back(join(path_.back(), key) + "[]");
     element(count);  // the prototype entry
     path_.pop_back();

@@ -218,8 +218,9 @@ int main(int argc, char** argv) {
     // The drives are served over Modbus whatever gateway.backend says: the modbus checks apply.
     auto as_modbus = params;
     as_modbus.backend = hil::gateway::modbus::kName;
-    const auto problems = hil::gateway::checkGatewayParams(as_modbus, hil::gateway::backends());
-    if (!problems.empty()) throw std::invalid_argument(problems.front().str());
+    auto problems = hil::gateway::checkGatewayParams(as_modbus, hil::gateway::backends());
+    for (auto& i : problems) i.file = doc.file();  // the file's values: refused as the file's
+    if (!problems.empty()) throw hil::config::ConfigError(problems);
   } catch (const std::exception& e) {
     std::cerr << "hil-drive-sim: " << e.what() << std::endl;
     return hil::cli::kConfigRefused;

@@ -10,8 +10,6 @@ namespace hil::gateway::modbus {
 
 namespace {
 
-using config::Node;
-using config::Range;
 using detail::kDeg;
 
 std::string num(double v) {
@@ -21,62 +19,63 @@ std::string num(double v) {
   return o.str();
 }
 
-// An address as decimal or 0x hex (CiA 402 objects are written in hex).
-int read_address(const Node& n, const std::string& key, int def) {
-  if (!n.has(key)) return def;
-  const std::string s = n.text(key, "");
-  try {
-    std::size_t used = 0;
-    const long v = std::stol(s, &used, 0);
-    if (used == s.size() && v >= -1 && v <= 0xFFFF) return static_cast<int>(v);
-  } catch (const std::exception&) {
-  }
-  n.fail(key, "a register address in [0, 65535] (decimal or 0x hex), or -1 for none", "'" + s + "'");
-  return def;
+inline constexpr config::Named<cia402::AbortConnection> kAbortTable[] = {
+    {cia402::AbortConnection::kFault, "fault"},
+    {cia402::AbortConnection::kDisableVoltage, "disable_voltage"},
+    {cia402::AbortConnection::kQuickStop, "quick_stop"}};
+constexpr config::Names<cia402::AbortConnection> kAbortConnections{kAbortTable};
+inline constexpr config::Named<WordOrder> kWordOrderTable[] = {{WordOrder::kHighFirst, "high_first"},
+                                                               {WordOrder::kLowFirst, "low_first"}};
+constexpr config::Names<WordOrder> kWordOrders{kWordOrderTable};
+
+// A register address: decimal or 0x hex (CiA 402 objects are written in hex), -1 = none.
+void address(config::Visitor& v, const char* key, int& a, const char* meaning) {
+  v.integer(key, a, {-1, 0xFFFF}, meaning, config::Opt::hex_or_decimal());
 }
 
-RegisterObject read_object(const Node& layout, const std::string& key, const RegisterObject& d) {
-  const Node o = layout.optional_child(key);
-  RegisterObject r = d;
-  r.address = read_address(o, "address", d.address);
-  r.words = static_cast<int>(o.integer("words", d.words, Range{1, 2}));
-  r.is_signed = o.boolean("signed", d.is_signed);
-  return r;
-}
-
-void load(const Node& gw, GatewayParams& p) {
-  const ModbusParams md;
-  ModbusParams& mp = modbus_params(p);
-  const auto m = gw.optional_child("modbus");
-  mp.transport = m.choice("transport", md.transport, {"tcp", "rtu"});
-  mp.host = m.text("host", md.host);
-  mp.port = static_cast<int>(m.integer("port", md.port, Range{1, 65535}));
-  mp.device = m.text("device", md.device);
-  mp.baud = static_cast<int>(m.integer("baud", md.baud, Range{300, 4e6}));
-  mp.parity = m.choice("parity", md.parity, {"N", "E", "O"});
-  mp.data_bits = static_cast<int>(m.integer("data_bits", md.data_bits, Range{5, 8}));
-  mp.stop_bits = static_cast<int>(m.integer("stop_bits", md.stop_bits, Range{1, 2}));
-  mp.timeout_s = m.number("timeout_s", md.timeout_s, Range{1e-4, 60.0}, "s");
-  mp.sync_unit_id = static_cast<int>(m.integer("sync_unit_id", md.sync_unit_id, Range{1, 247}));
-  mp.sync_address = read_address(m, "sync_address", md.sync_address);
-  if (m.has("drive_watchdog_s")) mp.drive_watchdog_s = m.number("drive_watchdog_s", 0.1, Range{0.0, 65.535}, "s");
-  const std::string abort = m.choice("abort_connection", "fault", {"fault", "disable_voltage", "quick_stop"});
-  mp.abort_connection = abort == "disable_voltage" ? cia402::AbortConnection::kDisableVoltage
-                        : abort == "quick_stop"    ? cia402::AbortConnection::kQuickStop
-                                                   : cia402::AbortConnection::kFault;
-  const auto l = m.optional_child("layout");
-  RegisterLayout& lay = mp.layout;
-  lay.word_order = l.choice("word_order", "high_first", {"high_first", "low_first"}) == "low_first"
-                       ? WordOrder::kLowFirst
-                       : WordOrder::kHighFirst;
-  const RegisterLayout ld;
-  for (const auto& o : objects(ld))
-    find(lay, o.object) = read_object(l, o.name(), *o.reg);
+void visit(config::Visitor& v, GatewayParams& p) {
+  ModbusParams& m = modbus_params(p);
+  v.choice("transport", m.transport, {"tcp", "rtu"}, "tcp: Modbus TCP to host:port; rtu: a serial line");
+  v.text("host", m.host, "TCP: address of the drives' Modbus server (a lab sets its bench's)");
+  v.integer("port", m.port, {1, 65535}, "TCP port");
+  v.text("device", m.device, "RTU: serial device");
+  v.integer("baud", m.baud, {300, 4e6}, "RTU: baud rate");
+  v.choice("parity", m.parity, {"N", "E", "O"}, "RTU: parity");
+  v.integer("data_bits", m.data_bits, {5, 8}, "RTU: data bits");
+  v.integer("stop_bits", m.stop_bits, {1, 2}, "RTU: stop bits");
+  v.number("timeout_s", m.timeout_s, {1e-4, 60.0}, "s", "response timeout of one request; a timeout is a fault, never silent");
+  v.integer("sync_unit_id", m.sync_unit_id, {1, 247},
+            "lockstep: unit id of the emulator's cycle registers (hil-drive-sim)");
+  address(v, "sync_address", m.sync_address,
+          "lockstep: address of the cycle registers [dt_us hi, lo, cycle hi, lo]; writing them steps every emulated drive");
+  v.number("drive_watchdog_s", m.drive_watchdog_s, {0.0, 65.535}, "s",
+           "the drives' own communication watchdog, written at enable (layout.comm_timeout, ms): none = 10 gateway "
+           "periods; 0 = off; at least two gateway periods");
+  v.choice("abort_connection", m.abort_connection, kAbortConnections,
+           "the drives' reaction to a silent gateway (0x6007), written with the watchdog");
+  v.optional_section("layout", "where the drives keep each CiA 402 object as holding registers", [&] {
+    v.choice("word_order", m.layout.word_order, kWordOrders,
+             "high_first: the high word of a 32-bit object at the lower address; low_first the other way");
+    for (const auto& o : objects(RegisterLayout{})) {
+      RegisterObject& r = find(m.layout, o.object);
+      const std::string what = std::string(o.name()) + " (CiA 402 " + cia402::to_string(o.object) + ")";
+      const std::string where = "first holding register of " + what + "; -1 = the drive has none";
+      const std::string words = "registers of " + what + ": 1 (16 bit) or 2 (32 bit)";
+      const std::string sign = "whether " + what + " is signed";
+      v.optional_section(o.name(), what.c_str(), [&] {
+        address(v, "address", r.address, where.c_str());
+        v.integer("words", r.words, {1, 2}, words.c_str());
+        v.boolean("signed", r.is_signed, sign.c_str());
+      });
+    }
+  });
 }
 
 // What a drive on a register bus needs of a shared mapping (gateway.gimbal*, gateway.wheels).
-void check_map(const DriveMapParams& m, const std::string& key, std::vector<ParamProblem>& out) {
-  auto bad = [&](const std::string& k, const std::string& e, const std::string& f) { out.push_back({key + "." + k, e, f}); };
+void check_map(const DriveMapParams& m, const std::string& key, std::vector<config::Issue>& out) {
+  auto bad = [&](const std::string& k, const std::string& e, const std::string& f) {
+    out.push_back({"", key + "." + k, e, f});
+  };
   // Registers hold integers: the drive needs a resolution and an encoder.
   if (m.command_lsb <= 0.0) bad("command_lsb", "command_lsb > 0 with backend modbus", num(m.command_lsb));
   if (m.feedback_lsb <= 0.0) bad("feedback_lsb", "feedback_lsb > 0 with backend modbus", num(m.feedback_lsb));
@@ -85,9 +84,9 @@ void check_map(const DriveMapParams& m, const std::string& key, std::vector<Para
   if (m.unit_id < 1 || m.unit_id > 247) bad("unit_id", "unit_id in [1, 247]", std::to_string(m.unit_id));
 }
 
-void check(const GatewayParams& p, std::vector<ParamProblem>& out) {
+void check(const GatewayParams& p, std::vector<config::Issue>& out) {
   auto bad = [&](const std::string& key, const std::string& expected, const std::string& found) {
-    out.push_back({key, expected, found});
+    out.push_back({"", key, expected, found});
   };
   const ModbusParams& m = modbus_params(p);
   const bool per_drive = !p.gimbal_drives.empty();
@@ -116,10 +115,6 @@ void check(const GatewayParams& p, std::vector<ParamProblem>& out) {
   if (p.gimbal_mode == GimbalMode::kTorque)
     bad("gateway.gimbal.mode", "rate with backend modbus (torque mode is implemented for the sim backend only)",
         "torque");
-  if (m.transport != "tcp" && m.transport != "rtu") bad("gateway.modbus.transport", "tcp or rtu", "'" + m.transport + "'");
-  if (m.port < 1 || m.port > 65535) bad("gateway.modbus.port", "a port in [1, 65535]", std::to_string(m.port));
-  if (!std::isfinite(m.timeout_s) || m.timeout_s <= 0.0)
-    bad("gateway.modbus.timeout_s", "timeout_s > 0 s", num(m.timeout_s) + " s");
   for (const auto& e : check_layout(m.layout)) bad("gateway.modbus.layout", "a consistent register layout", e);
   // The drive watchdog must outlast the gap between two writes to a drive (one gateway
   // period, and a lockstep cycle), or it stops healthy drives; it is written in whole ms.
@@ -143,7 +138,8 @@ double drive_watchdog(const ModbusParams& m, const GatewayParams& p) {
 }
 
 BackendInfo backend() {
-  return {kName, load, check, make};
+  return {kName, "the Modbus field bus to CiA 402 drives (or hil-drive-sim) and their register layout", visit, check,
+          make};
 }
 
 }  // namespace hil::gateway::modbus

@@ -157,39 +157,46 @@ namespace sim {
 
 namespace {
 
-using config::Range;
+using config::Visitor;
 
-void load(const config::Node& gw, GatewayParams& p) {
-  const auto f = gw.optional_child("sim").optional_child("faults");
-  const SimFaults fd;
-  SimFaults& o = sim_params(p).faults;
-  o.silent_from_s = f.number("silent_from_s", fd.silent_from_s, Range{-1.0, 1e9}, "s");
-  o.silent_drive = static_cast<int>(f.integer("silent_drive", fd.silent_drive + 1, Range{1, kMaxCmgs})) - 1;
-  o.slip_from_s = f.number("slip_from_s", fd.slip_from_s, Range{-1.0, 1e9}, "s");
-  o.slip_every = static_cast<int>(f.integer("slip_every", fd.slip_every, Range{1, 1e6}));
-  o.freeze_from_s = f.number("freeze_from_s", fd.freeze_from_s, Range{-1.0, 1e9}, "s");
-  o.frozen_drive = static_cast<int>(f.integer("frozen_drive", fd.frozen_drive + 1, Range{1, kMaxCmgs})) - 1;
-  o.error_from_s = f.number("error_from_s", fd.error_from_s, Range{-1.0, 1e9}, "s");
-  o.error_drive = static_cast<int>(f.integer("error_drive", fd.error_drive + 1, Range{1, kMaxCmgs})) - 1;
-  o.error_code = static_cast<int>(f.integer("error_code", fd.error_code, Range{1, 65535}));
+// A gimbal drive, 1-based in the file and 0-based inside.
+void drive_key(Visitor& v, const char* key, int& drive, const char* meaning) {
+  int one_based = drive + 1;
+  v.integer(key, one_based, {1, static_cast<double>(kMaxCmgs)}, meaning);
+  drive = one_based - 1;
 }
 
-void check(const GatewayParams& p, std::vector<ParamProblem>& out) {
+void visit(Visitor& v, GatewayParams& p) {
+  SimFaults& f = sim_params(p).faults;
+  v.optional_section("faults", "injected drive faults at simulated time t_s (also in hil-drive-sim's drives)", [&] {
+    v.number("silent_from_s", f.silent_from_s, {-1.0, 1e9}, "s", "from then on gimbal drive silent_drive does not answer; -1 = never");
+    drive_key(v, "silent_drive", f.silent_drive, "the gimbal drive that falls silent");
+    v.number("slip_from_s", f.slip_from_s, {-1.0, 1e9}, "s", "from then on the stepper loses one microstep in every slip_every; -1 = never");
+    v.integer("slip_every", f.slip_every, {1, 1e6}, "one microstep lost in this many");
+    v.number("freeze_from_s", f.freeze_from_s, {-1.0, 1e9}, "s", "from then on the encoder of frozen_drive holds its value; -1 = never");
+    drive_key(v, "frozen_drive", f.frozen_drive, "the gimbal drive whose encoder freezes");
+    v.number("error_from_s", f.error_from_s, {-1.0, 1e9}, "s", "then gimbal drive error_drive latches error_code until a fault reset; -1 = never");
+    drive_key(v, "error_drive", f.error_drive, "the gimbal drive that faults");
+    v.integer("error_code", f.error_code, {1, 65535}, "the CiA 402 error code it latches (0x7500: communication error)");
+  });
+}
+
+void check(const GatewayParams& p, std::vector<config::Issue>& out) {
   // A fault on a drive that does not exist would never happen: a test that cannot fail.
   const SimFaults& f = sim_params(p).faults;
   const std::pair<const char*, int> drives[] = {
       {"silent_drive", f.silent_drive}, {"frozen_drive", f.frozen_drive}, {"error_drive", f.error_drive}};
   for (const auto& [key, d] : drives)
     if (d < 0 || d >= p.count)
-      out.push_back({std::string("gateway.sim.faults.") + key,
+      out.push_back({"", std::string("gateway.sim.faults.") + key,
                      "a gimbal drive in [1, " + std::to_string(p.count) + "] (cluster.count)", std::to_string(d + 1)});
-  if (f.slip_every < 1) out.push_back({"gateway.sim.faults.slip_every", "slip_every >= 1", std::to_string(f.slip_every)});
 }
 
 }  // namespace
 
 BackendInfo backend() {
-  return {kName, load, check, [](const GatewayParams& p) { return std::make_unique<SimDriveBackend>(p); }};
+  return {kName, "the drives as software models, with injected faults for tests", visit, check,
+          [](const GatewayParams& p) { return std::make_unique<SimDriveBackend>(p); }};
 }
 
 }  // namespace sim

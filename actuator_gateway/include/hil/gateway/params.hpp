@@ -14,11 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "hil/config/params.hpp"
 #include "hil/run/run_config.hpp"
-
-namespace hil::config {
-class Node;
-}
 
 namespace hil::gateway {
 
@@ -34,6 +31,13 @@ enum class VelocityUnit {
   kRpm,      ///< "rpm"
   kCountsS,  ///< "counts_s": encoder counts per second (needs encoder_counts_per_rev > 0)
 };
+
+inline constexpr config::Named<VelocityUnit> kVelocityUnitTable[] = {{VelocityUnit::kRadS, "rad_s"},
+                                                                      {VelocityUnit::kDegS, "deg_s"},
+                                                                      {VelocityUnit::kRpm, "rpm"},
+                                                                      {VelocityUnit::kCountsS, "counts_s"}};
+/// YAML names of command_unit and feedback_unit.
+inline constexpr config::Names<VelocityUnit> kVelocityUnits{kVelocityUnitTable};
 
 /// How one drive is mounted and what its registers mean (gimbal or wheel drive).
 struct DriveMapParams {
@@ -64,6 +68,11 @@ enum class GimbalMode {
   kRate,    ///< "rate" (default): rate servos execute gimbal_rate_cmd
   kTorque,  ///< "torque": torque amplifiers execute gimbal_torque_cmd; the plant holds the gimbal dynamics
 };
+
+inline constexpr config::Named<GimbalMode> kGimbalModeTable[] = {{GimbalMode::kRate, "rate"},
+                                                                  {GimbalMode::kTorque, "torque"}};
+/// YAML names of gateway.gimbal.mode.
+inline constexpr config::Names<GimbalMode> kGimbalModes{kGimbalModeTable};
 
 /// One SGCMG gimbal drive: a rate servo, or a torque amplifier in torque mode
 /// (yaml: gateway.gimbal, per drive gateway.gimbal_drives[i]).
@@ -158,6 +167,15 @@ enum class ResumePolicy {
   kRearm,    ///< "rearm": only on an EmergencyStop release (engaged = false)
 };
 
+inline constexpr config::Named<OverLimitPolicy> kOverLimitTable[] = {{OverLimitPolicy::kReject, "reject"},
+                                                                     {OverLimitPolicy::kClamp, "clamp"}};
+/// YAML names of gateway.over_limit.
+inline constexpr config::Names<OverLimitPolicy> kOverLimitPolicies{kOverLimitTable};
+inline constexpr config::Named<ResumePolicy> kResumeTable[] = {{ResumePolicy::kHoldoff, "holdoff"},
+                                                               {ResumePolicy::kRearm, "rearm"}};
+/// YAML names of gateway.resume.
+inline constexpr config::Names<ResumePolicy> kResumePolicies{kResumeTable};
+
 /// Each drive backend's own parameters (its section of `gateway`, e.g. gateway.modbus),
 /// by backend name: a backend's loader stores its struct here and its check and factory
 /// read it back (backend_registry.hpp), so the shared parameters know no backend.
@@ -238,31 +256,32 @@ struct GatewayParams {
   GimbalDriveParams drive(int i) const;
 };
 
-/// One refused parameter: the YAML key it comes from, what was expected, what was found.
-struct ParamProblem {
-  std::string key;       ///< e.g. "gateway.stepper.microsteps"
-  std::string expected;  ///< e.g. "microsteps >= 1"
-  std::string found;     ///< e.g. "0"
-  /// "expected EXPECTED, got FOUND (KEY)"
-  std::string str() const;
-};
-
 class BackendRegistry;
 
-/// Every problem of the parameters all backends share (empty when a Gateway can be built
-/// from them with a backend of its caller's). Never throws.
-std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p);
-/// The same, plus gateway.backend against the registry and that backend's own checks
-/// (empty when the gateway and its backend can be built). Never throws.
-std::vector<ParamProblem> checkGatewayParams(const GatewayParams& p, const BackendRegistry& backends);
+/// Declares every key the gateway reads of section `gateway` (key, default, range, unit,
+/// meaning; params.hpp of hil::config): the shared keys, then, with a registry, the
+/// backend's name among its names and every backend's own section (gateway.NAME, declared
+/// by the backend). Without one (the Gateway core, which knows no backend) the backend
+/// keys are left out. hil::gateway::visit(v, p) (backends.hpp) declares with every
+/// backend of the build: the README's gateway tables come from it.
+void visit(config::Visitor& v, GatewayParams& p, const BackendRegistry* backends);
+
+/// Every problem of the parameters all backends share: the declarations and the rules
+/// across keys (file empty, the YAML key, expected, found; empty when a Gateway can be
+/// built from them with a backend of its caller's). Never throws.
+std::vector<config::Issue> checkGatewayParams(const GatewayParams& p);
+/// The same, plus gateway.backend against the registry, every backend's section and the
+/// selected backend's own rules (empty when the gateway and its backend can be built).
+/// Never throws.
+std::vector<config::Issue> checkGatewayParams(const GatewayParams& p, const BackendRegistry& backends);
 
 /// Reads cluster.count, cluster.wheel_speed_rad_s, section `initial` (gimbal_deg,
-/// stepper_deg), run.clock (lockstep) and section `gateway`: the shared keys here, each
-/// backend's section by its loader (every registered backend's, so one file may carry
-/// them all and switch with gateway.backend alone). README "Actuator gateway and drives"
-/// lists every key. Problems, checkGatewayParams(p, backends)' included, are recorded on
-/// the document (Node::fail); nothing is thrown. Other keys of `cluster` and `run` belong
-/// to other components and are not read here. hil::gateway::loadGatewayParams(root, run)
+/// stepper_deg), run.clock (lockstep) and section `gateway` by its declarations (every
+/// registered backend's section too, so one file may carry them all and switch with
+/// gateway.backend alone). The README's gateway tables list every key. Problems,
+/// checkGatewayParams(p, backends)' included, are recorded on the document (file, key,
+/// expected, found); nothing is thrown. Other keys of `cluster` and `run` belong to
+/// other components and are not read here. hil::gateway::loadGatewayParams(root, run)
 /// (backends.hpp) calls this with every backend of the build.
 GatewayParams loadGatewayParams(const hil::config::Node& root, const RunConfig& run,
                                 const BackendRegistry& backends);

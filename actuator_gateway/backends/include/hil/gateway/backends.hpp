@@ -10,20 +10,20 @@
 
 #include <memory>
 
-namespace hil::config {
-class Node;
-}
-
 namespace hil::gateway {
 
 /// The registry of every backend of this build ("sim", "modbus", in that order).
 const BackendRegistry& backends();
 
+/// The gateway's declarations with every backend of this build: visit(v, p, &backends()).
+/// The README's gateway tables and the generated key tests walk it.
+void visit(config::Visitor& v, GatewayParams& p);
+
 /// loadGatewayParams(root, run, backends()).
 GatewayParams loadGatewayParams(const config::Node& root, const RunConfig& run);
 
-/// backends().make(p): the backend p.backend names. Throws std::invalid_argument naming
-/// every problem ("expected one of sim | modbus, got 'profibus' (gateway.backend)").
+/// backends().make(p): the backend p.backend names. Throws config::ConfigError (an
+/// std::invalid_argument) naming every problem ("expected one of sim | modbus, got 'profibus' (gateway.backend)").
 std::unique_ptr<DriveBackend> make_backend(const GatewayParams& p);
 
 /// A Gateway on make_backend(p). Throws as make_backend and the Gateway do.

@@ -121,9 +121,13 @@ struct Opt {
   bool required = false;       ///< the file must give the key (the code default is for code)
   const char* shown = nullptr; ///< the default in words for the tables ("N zeros", "dt_s")
   double unit_norm = 0.0;      ///< vectors: norm 1 within this; a file's value is normalised
+  bool hex = false;            ///< integers: a file may write 0x hex too (register addresses)
+  bool inf_ideal = false;      ///< numbers: +inf (ideal) accepted from code; a file gives finite ones
   static Opt req() { return Opt{true, nullptr, 0.0}; }
   static Opt shown_as(const char* s) { return Opt{false, s, 0.0}; }
   static Opt unit_vector(double tol) { return Opt{false, nullptr, tol}; }
+  static Opt hex_or_decimal() { return Opt{false, nullptr, 0.0, true}; }
+  static Opt infinite_is_ideal() { return Opt{false, nullptr, 0.0, false, true}; }
 };
 
 /// One declared key, as the tables and the tests see it.
@@ -168,6 +172,14 @@ class Visitor {
     std::int64_t y = static_cast<std::int64_t>(x);
     do_integer(key, y, r, meaning, o);
     x = static_cast<T>(y);
+  }
+  /// An integer that may be absent (std::nullopt: none given, e.g. "the drive's own index").
+  template <class T, class = std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>>>
+  void integer(const char* key, std::optional<T>& x, Range r, const char* meaning, const Opt& o = {}) {
+    std::optional<std::int64_t> y;
+    if (x) y = static_cast<std::int64_t>(*x);
+    do_optional_integer(key, y, r, meaning, o);
+    x = y ? std::optional<T>(static_cast<T>(*y)) : std::nullopt;
   }
   void boolean(const char* key, bool& x, const char* meaning) { do_boolean(key, x, meaning); }
   void text(const char* key, std::string& x, const char* meaning, const Opt& o = {}) {
@@ -234,7 +246,8 @@ class Visitor {
                         bool* present = nullptr) {
     do_section(key, meaning, false, present, body);
   }
-  /// A sequence of mappings, one struct each (n.min > 0: the file must have it).
+  /// A sequence of mappings, one struct each (n.min > 0: the file must have it, unless
+  /// n.or_empty(): absent, or n.min to n.max entries).
   template <class T>
   void list(const char* key, std::vector<T>& items, Size n, const char* meaning,
             const std::function<void(T&)>& element) {
@@ -263,6 +276,8 @@ class Visitor {
   virtual void do_optional_number(const char* key, std::optional<double>& x, Range r, const Unit& u,
                                   const char* meaning) = 0;
   virtual void do_integer(const char* key, std::int64_t& x, Range r, const char* meaning, const Opt& o) = 0;
+  virtual void do_optional_integer(const char* key, std::optional<std::int64_t>& x, Range r, const char* meaning,
+                                   const Opt& o) = 0;
   virtual void do_boolean(const char* key, bool& x, const char* meaning) = 0;
   virtual void do_text(const char* key, std::string& x, const char* meaning, const Opt& o) = 0;
   virtual void do_texts(const char* key, std::vector<std::string>& x, const char* meaning) = 0;
@@ -305,6 +320,12 @@ std::vector<Issue> check(void (*visit)(Visitor&, P&), const P& p, const std::str
 template <class P>
 std::vector<Row> describe(void (*visit)(Visitor&, P&), const P& p, const std::string& prefix = "");
 
+/// The same for declarations that need more than the struct (the gateway's, which take
+/// the backend registry): `visit` declares on the visitor it is given.
+void read(const Node& node, const std::function<void(Visitor&)>& visit);
+std::vector<Issue> check(const std::function<void(Visitor&)>& visit, const std::string& prefix = "");
+std::vector<Row> describe(const std::function<void(Visitor&)>& visit, const std::string& prefix = "");
+
 /// Records `issues` (from a check function, keys from the root) on the document of the
 /// root node `root`, with its file; an issue at a key the reader already refused (at,
 /// above or below it) is left out.
@@ -322,6 +343,14 @@ void run_reader(const Node& node, const std::function<void(Visitor&)>& visit);
 std::vector<Issue> run_checker(const std::string& prefix, const std::function<void(Visitor&)>& visit);
 std::vector<Row> run_describer(const std::string& prefix, const std::function<void(Visitor&)>& visit);
 }  // namespace detail
+
+inline void read(const Node& node, const std::function<void(Visitor&)>& visit) { detail::run_reader(node, visit); }
+inline std::vector<Issue> check(const std::function<void(Visitor&)>& visit, const std::string& prefix) {
+  return detail::run_checker(prefix, visit);
+}
+inline std::vector<Row> describe(const std::function<void(Visitor&)>& visit, const std::string& prefix) {
+  return detail::run_describer(prefix, visit);
+}
 
 template <class P>
 void read(const Node& node, void (*visit)(Visitor&, P&), P& p) {
