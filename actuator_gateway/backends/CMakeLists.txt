@@ -1,6 +1,6 @@
 # The gateway's drive backends. THE REGISTRATION LINE: a backend NAME is its folder
 # backends/NAME with a target hil_gateway_NAME that defines
-# hil::gateway::NAME::backend() (its name, section loader, checks and factory), plus its
+# hil::gateway::NAME::backend() (its name, its section's declarations, checks and factory), plus its
 # name in this list. The order is the order of gateway.backend's "one of ..." message.
 set(HIL_GATEWAY_BACKENDS sim modbus)
 

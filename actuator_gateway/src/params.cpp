@@ -215,7 +215,8 @@ void visit(Visitor& v, GatewayParams& p, const BackendRegistry* backends) {
     v.optional_section("gimbal", "every gimbal drive, unless gimbal_drives says otherwise", [&] {
       // One mode for the whole cluster, so not a per-drive key.
       v.choice("mode", p.gimbal_mode, kGimbalModes,
-               "rate: the drives execute gimbal_rate_cmd; torque: gimbal_torque_cmd (sim backend only)");
+               "rate: the drives execute gimbal_rate_cmd; torque: gimbal_torque_cmd (sim backend only); one mode "
+               "for the cluster");
       visit_gimbal(v, p.gimbal, false);
     });
     std::size_t count = p.gimbal_drives.size();

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -266,4 +268,105 @@ TEST(params, DescribesEveryKeyForTheTables) {
             std::string::npos)
       << md;
   EXPECT_NE(md.find("(exactly one of `xy \\| polar`)"), std::string::npos) << md;
+}
+
+namespace {
+
+// The kinds the gateway's declarations brought: an integer that may be absent, an
+// integer in decimal or 0x hex, +inf as "ideal" from code, a list absent or of N entries.
+struct Drive {
+  std::optional<int> cmg;  // none: the drive's own index
+  int unit_id = 1;
+};
+
+struct Bus {
+  int address = 0x6040;
+  double accel = 100.0;
+  std::vector<Drive> drives;
+};
+
+void visit_bus(Visitor& v, Bus& b) {
+  v.section("bus", "a toy bus", [&] {
+    v.integer("address", b.address, {-1, 0xFFFF}, "a register address", Opt::hex_or_decimal());
+    v.number("accel", b.accel, {1e-9, std::numeric_limits<double>::infinity()}, "-", "a limit",
+             Opt::infinite_is_ideal());
+    v.list<Drive>("drives", b.drives, Size::named(3, "N").or_empty(), "one per drive", [&](Drive& d) {
+      v.integer("cmg", d.cmg, {1, 16}, "the CMG it moves", Opt::shown_as("drive i"));
+      v.integer("unit_id", d.unit_id, {0, 247}, "its address");
+    });
+  });
+}
+
+Bus load_bus(const std::string& yaml, std::vector<Issue>& issues) {
+  const auto doc = Document::parse(yaml, "bus.yaml");
+  Bus b;
+  hil::config::read(doc.root(), visit_bus, b);
+  issues = doc.issues();
+  return b;
+}
+
+}  // namespace
+
+TEST(params, HexIntegersOptionalIntegersAndListsOfNOrNone) {
+  std::vector<Issue> issues;
+  Bus b = load_bus("bus: {}\n", issues);
+  EXPECT_TRUE(issues.empty()) << strs(issues).front();
+  EXPECT_EQ(b.address, 0x6040);
+  EXPECT_TRUE(b.drives.empty());  // absent: no entries, no refusal
+  b = load_bus("bus: {address: 0x2000, drives: [{cmg: 2}, {unit_id: 7}, {}]}\n", issues);
+  EXPECT_TRUE(issues.empty()) << strs(issues).front();
+  EXPECT_EQ(b.address, 0x2000);
+  ASSERT_EQ(b.drives.size(), 3u);
+  EXPECT_EQ(b.drives[0].cmg, 2);
+  EXPECT_FALSE(b.drives[1].cmg);
+  EXPECT_EQ(b.drives[1].unit_id, 7);
+  b = load_bus("bus: {address: 8194}\n", issues);
+  EXPECT_EQ(b.address, 8194);
+  // Refused with the numbers as written.
+  load_bus("bus: {address: 0x1FFFF, drives: [{cmg: 17}, {}], accel: .inf}\n", issues);
+  EXPECT_EQ(strs(issues), (std::vector<std::string>{
+                              "bus.yaml: bus.address: expected integer in [-1, 65535] (decimal or 0x hex), found 0x1FFFF",
+                              "bus.yaml: bus.accel: expected finite number >= 1e-09, found .inf",
+                              "bus.yaml: bus.drives: expected 3 mappings, found 2 mappings",
+                              "bus.yaml: bus.drives[0].cmg: expected integer in [1, 16], found 17",
+                          }));
+  load_bus("bus: {address: twelve}\n", issues);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].found, "'twelve'");
+}
+
+TEST(params, InfinityIsIdealFromCodeAndAbsentOptionalIntegersAreNotChecked) {
+  Bus b;
+  b.accel = std::numeric_limits<double>::infinity();
+  b.drives.resize(3);
+  EXPECT_TRUE(hil::config::check(visit_bus, b).empty());
+  b.accel = -std::numeric_limits<double>::infinity();
+  b.drives[1].cmg = 0;
+  b.address = 70000;
+  EXPECT_EQ(strs(hil::config::check(visit_bus, b)),
+            (std::vector<std::string>{"expected integer in [-1, 65535], got 70000 (bus.address)",
+                                      "expected finite number >= 1e-09, got -inf (bus.accel)",
+                                      "expected integer in [1, 16], got 0 (bus.drives[1].cmg)"}));
+  b.drives.resize(2);
+  b.drives[1].cmg.reset();
+  b.address = 0x6040;
+  b.accel = 1.0;
+  EXPECT_EQ(strs(hil::config::check(visit_bus, b)),
+            (std::vector<std::string>{"expected 3 mappings, got 2 mappings (bus.drives)"}));
+}
+
+TEST(params, TheTablesShowHexDefaultsAndNoneForAbsentOptionalIntegers) {
+  const auto rows = hil::config::describe(visit_bus, Bus{});
+  const auto at = [&](const std::string& path) {
+    for (const auto& r : rows)
+      if (r.path == path) return r;
+    ADD_FAILURE() << "no row " << path;
+    return Row{};
+  };
+  EXPECT_EQ(at("bus.address").shown_default, "0x6040");
+  EXPECT_EQ(at("bus.address").range, "[-1, 65535], decimal or 0x hex");
+  EXPECT_EQ(at("bus.drives").shown_default, "none");
+  EXPECT_EQ(at("bus.drives").range, "none or N mappings");
+  EXPECT_EQ(at("bus.drives[].cmg").shown_default, "drive i");
+  EXPECT_EQ(at("bus.drives[].unit_id").shown_default, "1");
 }

@@ -385,3 +385,105 @@ TEST(gatewayParamsLoad, DriveWatchdogKeys) {
     EXPECT_NE(i.expected.find(c.expected), std::string::npos) << i.str();
   }
 }
+
+// The defaults of a file without the optional keys are the declarations' (the struct's).
+TEST(gatewayParamsDeclared, AbsentKeysGiveTheStructDefaults) {
+  const auto doc = Document::parse(R"(
+cluster: {count: 4, wheel_speed_rad_s: 1047.2}
+initial: {gimbal_deg: [0, 0, 0, 0]}
+gateway: {}
+)",
+                                   "defaults.yaml");
+  const GatewayParams p = loadGatewayParams(doc.root(), kLockstep);
+  for (const auto& i : doc.issues()) ADD_FAILURE() << i.str();
+  const GatewayParams d;
+  EXPECT_EQ(p.backend, "sim");
+  EXPECT_EQ(p.watchdog_s, d.watchdog_s);
+  EXPECT_EQ(p.resume_holdoff_s, d.resume_holdoff_s);
+  EXPECT_EQ(p.position_jump, d.position_jump);  // bit for bit: never divided and multiplied back
+  EXPECT_EQ(p.gimbal.rate_max, d.gimbal.rate_max);
+  EXPECT_EQ(p.gimbal.accel_max, d.gimbal.accel_max);
+  EXPECT_EQ(p.gimbal.freeze_check, d.gimbal.freeze_check);
+  EXPECT_EQ(p.stepper.step_angle, d.stepper.step_angle);
+  EXPECT_EQ(p.stepper.angle_min, d.stepper.angle_min);
+  EXPECT_EQ(p.stepper.microsteps, d.stepper.microsteps);
+  EXPECT_EQ(p.wheels.map.unit_id, 11);
+  EXPECT_EQ(p.wheels.map.command_unit, hil::gateway::VelocityUnit::kRpm);
+  EXPECT_TRUE(p.gimbal_drives.empty());
+  EXPECT_EQ(p.drive(2).map.cmg, 2);  // drive i moves CMG i
+  EXPECT_EQ(p.drive(2).map.unit_id, 3);
+  const auto& m = hil::gateway::modbus_params(p);
+  EXPECT_EQ(m.layout.target_velocity.address, 0x60FF);
+  EXPECT_EQ(m.sync_address, 0x7000);
+  EXPECT_FALSE(m.drive_watchdog_s);
+  EXPECT_EQ(hil::gateway::sim_params(p).faults.error_code, 0x7500);
+  EXPECT_EQ(hil::gateway::sim_params(p).faults.silent_drive, 0);
+}
+
+// A value outside its declared range is refused with the file, the key, the range and
+// the number as written; a file can give addresses and error codes in hex.
+TEST(gatewayParamsDeclared, RangesAreRefusedWithTheNumbers) {
+  struct Case {
+    const char* from;
+    const char* to;
+    const char* issue;
+  };
+  const Case cases[] = {
+      {"  watchdog_s: 0.1\n", "  watchdog_s: 5000\n",
+       "bad.yaml: gateway.watchdog_s: expected number in [1e-06, 3600] s, found 5000"},
+      {"    microsteps: 256\n", "    microsteps: 2000000\n",
+       "bad.yaml: gateway.stepper.microsteps: expected integer in [1, 1000000], found 2000000"},
+      {"    rate_max_deg_s: 60.0\n    accel", "    rate_max_deg_s: 2e6\n    accel",
+       "bad.yaml: gateway.gimbal.rate_max_deg_s: expected number in [1e-09, 1000000] deg/s, found 2e6"},
+      {"  watchdog_s: 0.1\n", "  watchdog_s: 0.1\n  gimbal_drives: [{cmg: 17}, {}, {}, {}]\n",
+       "bad.yaml: gateway.gimbal_drives[0].cmg: expected integer in [1, 16], found 17"},
+      {"  watchdog_s: 0.1\n", "  watchdog_s: 0.1\n  position_jump_deg: 400\n",
+       "bad.yaml: gateway.position_jump_deg: expected number in [1e-06, 360] deg, found 400"},
+      {"  watchdog_s: 0.1\n", "  watchdog_s: 0.1\n  modbus: {sync_address: 0x10000}\n",
+       "bad.yaml: gateway.modbus.sync_address: expected integer in [-1, 65535] (decimal or 0x hex), found 0x10000"},
+      {"  watchdog_s: 0.1\n", "  watchdog_s: 0.1\n  modbus: {port: 0}\n",
+       "bad.yaml: gateway.modbus.port: expected integer in [1, 65535], found 0"},
+      {"  watchdog_s: 0.1\n", "  watchdog_s: 0.1\n  sim: {faults: {slip_every: 0}}\n",
+       "bad.yaml: gateway.sim.faults.slip_every: expected integer in [1, 1000000], found 0"},
+      {"  watchdog_s: 0.1\n", "  watchdog_s: 0.1\n  gimbal: {cmg: 1}\n",
+       "bad.yaml: gateway.gimbal.cmg: expected a known key, found unknown key"},
+  };
+  for (const auto& c : cases) {
+    const auto doc = Document::parse(replaced(kMinimal, c.from, c.to), "bad.yaml");
+    loadGatewayParams(doc.root(), kLockstep);
+    std::vector<std::string> all;
+    for (const auto& i : doc.issues()) all.push_back(i.str());
+    EXPECT_NE(std::find(all.begin(), all.end(), c.issue), all.end())
+        << c.to << "\n  wanted " << c.issue << "\n  got " << (all.empty() ? "none" : all.front());
+  }
+  const auto doc = Document::parse(
+      kMinimal + std::string("  sim: {faults: {error_code: 0x8130}}\n  modbus: {layout: {mode: {address: 0x2060}}}\n"),
+      "hex.yaml");
+  const GatewayParams p = loadGatewayParams(doc.root(), kLockstep);
+  for (const auto& i : doc.issues()) ADD_FAILURE() << i.str();
+  EXPECT_EQ(hil::gateway::sim_params(p).faults.error_code, 0x8130);
+  EXPECT_EQ(hil::gateway::modbus_params(p).layout.mode.address, 0x2060);
+}
+
+// Built in code, the same declarations refuse with the key and the number in the key's unit.
+TEST(gatewayParamsDeclared, CodeBuiltParamsAreCheckedByTheSameDeclarations) {
+  GatewayParams p;
+  p.watchdog_s = 5000.0;
+  p.position_jump = 400.0 * kDeg;
+  hil::gateway::modbus_params(p).port = 0;
+  std::vector<std::string> all;
+  for (const auto& i : hil::gateway::checkGatewayParams(p, hil::gateway::backends())) all.push_back(i.str());
+  EXPECT_EQ(all, (std::vector<std::string>{"expected number in [1e-06, 3600] s, got 5000 (gateway.watchdog_s)",
+                                           "expected number in [1e-06, 360] deg, got 400 (gateway.position_jump_deg)",
+                                           "expected integer in [1, 65535], got 0 (gateway.modbus.port)"}));
+  // Without a registry (the Gateway core) the backend sections are not its to check.
+  EXPECT_EQ(hil::gateway::checkGatewayParams(p).size(), 2u);
+  try {
+    hil::gateway::make_gateway(p);
+    ADD_FAILURE() << "accepted";
+  } catch (const hil::config::ConfigError& e) {
+    EXPECT_EQ(e.issues().size(), 3u);
+    EXPECT_EQ(std::string(e.what()).rfind("hil::gateway: 3 problems: expected number in [1e-06, 3600] s", 0), 0u)
+        << e.what();
+  }
+}

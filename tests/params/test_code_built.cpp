@@ -3,6 +3,7 @@
 // number: generated from the declarations, like the file tests beside it.
 #include "hil/controller/controller.hpp"
 #include "hil/core/cluster.hpp"
+#include "hil/gateway/backends.hpp"
 #include "hil/plant/plant.hpp"
 #include "hil/run/dds_config.hpp"
 #include "hil/run/run_config.hpp"
@@ -167,6 +168,8 @@ TEST(CodeBuilt, DefaultsAreAccepted) {
   EXPECT_TRUE(hil::check(hil::RunConfig{}).empty());
   EXPECT_TRUE(hil::dds::check(hil::dds::DdsConfig{}).empty());
   EXPECT_TRUE(hil::runner::check(hil::runner::PaperCheck{}).empty());
+  EXPECT_TRUE(hil::gateway::checkGatewayParams(hil::gateway::GatewayParams{}, hil::gateway::backends()).empty());
+  EXPECT_NO_THROW(hil::gateway::make_gateway(hil::gateway::GatewayParams{}));
 }
 
 TEST(CodeBuilt, ClusterConstructorRefusesEveryNumberOutOfRange) {
@@ -185,6 +188,13 @@ TEST(CodeBuilt, ControllerConstructorRefusesEveryNumberOutOfRange) {
   every_number_is_refused<hil::controller::ControllerParams>(
       hil::controller::visit, {},
       [](const hil::controller::ControllerParams& p) { return refused_by([&] { hil::controller::make_controller(p); }); });
+}
+
+TEST(CodeBuilt, GatewayRefusesEveryNumberOutOfRange) {
+  // The gateway with its backend: every shared key and every backend's section.
+  every_number_is_refused<hil::gateway::GatewayParams>(
+      hil::gateway::visit, {},
+      [](const hil::gateway::GatewayParams& p) { return refused_by([&] { hil::gateway::make_gateway(p); }); });
 }
 
 TEST(CodeBuilt, RunDdsAndExpectChecksRefuseEveryNumberOutOfRange) {

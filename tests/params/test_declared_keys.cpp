@@ -22,13 +22,15 @@ using hil::config::Issue;
 using hil::config::Row;
 using hil::params::DeclarationSet;
 
-// The smallest scenario every loader accepts: only the required keys.
+// The smallest scenario every loader accepts: only the required keys (the gateway
+// requires the cluster's size and wheel speed).
 const char* kBase = R"(
 run: {dt_s: 0.01, duration_s: 1}
-cluster: {}
+cluster: {count: 4, wheel_speed_rad_s: 1047.2}
 spacecraft: {}
 initial: {gimbal_deg: [0, 0, 0, 0]}
 controller: {}
+gateway: {}
 )";
 
 // Required keys whose code default is no valid file value.
@@ -79,7 +81,8 @@ std::string sample(const Row& r) {
   if (auto it = kSample.find(r.path); it != kSample.end()) return it->second;
   if (!r.value_yaml.empty() && r.value_yaml != "[]") return r.value_yaml;
   if (r.kind == Row::Kind::kChoice) return r.choices.front();
-  if (r.kind == Row::Kind::kNumber) return std::isfinite(r.bounds.min) ? num(r.bounds.min) : "0";
+  if (r.kind == Row::Kind::kNumber || r.kind == Row::Kind::kInteger)
+    return std::isfinite(r.bounds.min) ? num(r.bounds.min) : "0";
   if (r.kind == Row::Kind::kVector) {
     std::string s = "[";
     for (std::size_t i = 0; i < r.size.min; ++i) s += i ? ", 0" : "0";
@@ -335,5 +338,5 @@ TEST_P(DeclaredKeys, EveryKeyHasAMeaningAndARangeOrChoices) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Sections, DeclaredKeys,
-                         ::testing::Values("run", "dds", "cluster", "plant", "controller", "expect"),
+                         ::testing::Values("run", "dds", "cluster", "plant", "controller", "expect", "gateway"),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });

@@ -499,6 +499,7 @@ class Describer final : public Visitor {
     std::string range = "any";
     if (std::isfinite(r.min) && std::isfinite(r.max)) range = "[" + whole(r.min) + ", " + whole(r.max) + "]";
     else if (!r.str().empty()) range = r.str();
+    if (o.hex) range += ", decimal or 0x hex";
     Row& w = add(key, Row::Kind::kInteger, meaning, Unit(), range, o);
     w.value_yaml = o.hex && x >= 0 ? hex(x) : std::to_string(x);
     w.raw = {static_cast<double>(x)};

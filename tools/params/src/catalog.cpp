@@ -2,6 +2,7 @@
 
 #include "hil/controller/params.hpp"
 #include "hil/core/cluster.hpp"
+#include "hil/gateway/backends.hpp"
 #include "hil/plant/plant.hpp"
 #include "hil/run/dds_config.hpp"
 #include "hil/run/run_config.hpp"
@@ -16,6 +17,17 @@ namespace {
 template <class P>
 std::vector<config::Row> rows(void (*visit)(config::Visitor&, P&), const P& p) {
   return config::describe(visit, p);
+}
+
+// The gateway's tables: its section, then one per backend (gateway.sim, gateway.modbus).
+std::vector<std::string> gateway_sections() {
+  std::vector<std::string> out = {"gateway"};
+  for (const auto& name : gateway::backends().names()) out.push_back("gateway." + name);
+  return out;
+}
+
+bool under(const std::string& path, const std::string& section) {
+  return path.compare(0, section.size() + 1, section + ".") == 0;
 }
 
 }  // namespace
@@ -38,6 +50,10 @@ const std::vector<DeclarationSet>& declaration_sets() {
        }},
       {"expect", {"expect"}, [] { return rows(runner::visit, runner::PaperCheck{}); },
        [](const config::Node& root) { return rows(runner::visit, runner::loadPaperCheck(root)); }},
+      {"gateway", gateway_sections(), [] { return rows(gateway::visit, gateway::GatewayParams{}); },
+       [](const config::Node& root) {
+         return rows(gateway::visit, gateway::loadGatewayParams(root, loadRunConfig(root)));
+       }},
   };
   return sets;
 }
@@ -51,9 +67,16 @@ std::vector<std::string> table_sections() {
 std::string readme_block(const std::string& section) {
   std::vector<config::Row> all;
   std::set<std::string> seen;  // a key two structs declare (spacecraft.inertia_kgm2) is listed once
+  // A section with tables of its own inside (gateway.sim in gateway) leaves their keys to them.
+  std::vector<std::string> inner;
+  for (const auto& t : table_sections())
+    if (under(t, section)) inner.push_back(t);
   for (const auto& s : declaration_sets())
-    for (const auto& r : s.defaults())
-      if (seen.insert(r.path).second) all.push_back(r);
+    for (const auto& r : s.defaults()) {
+      bool elsewhere = false;
+      for (const auto& t : inner) elsewhere = elsewhere || under(r.path, t);
+      if (!elsewhere && seen.insert(r.path).second) all.push_back(r);
+    }
   return "<!-- keys:" + section + " -->\n" + config::markdown_table(all, section) + "<!-- /keys:" + section + " -->";
 }
 

@@ -1,5 +1,7 @@
 #include "hil/gateway/modbus/transport.hpp"
 
+#include "hil/config/config.hpp"
+
 #include <modbus/modbus.h>
 
 #include <algorithm>
@@ -19,9 +21,14 @@ ModbusTransport::ModbusTransport(const ModbusParams& m) : m_(m) {
     ctx_ = modbus_new_rtu(m.device.c_str(), m.baud, m.parity.empty() ? 'N' : m.parity[0], m.data_bits, m.stop_bits);
   else
     ctx_ = modbus_new_tcp(m.host.c_str(), m.port);
-  if (!ctx_)
-    throw std::invalid_argument("hil::gateway::modbus: libmodbus refused " + where() + ": " + modbus_strerror(errno) +
-                                " (gateway.modbus)");
+  if (!ctx_) {
+    // A configuration problem like any other: the key, what libmodbus takes, what it was given.
+    const bool rtu = m.transport == "rtu";
+    config::refuse("hil::gateway::modbus",
+                   {config::Issue{"", rtu ? "gateway.modbus.device" : "gateway.modbus.host",
+                                  rtu ? "a serial device libmodbus opens" : "an address libmodbus accepts",
+                                  "'" + (rtu ? m.device : m.host) + "' (" + modbus_strerror(errno) + ")"}});
+  }
   const double t = m.timeout_s;
   modbus_set_response_timeout(ctx_, static_cast<std::uint32_t>(t), static_cast<std::uint32_t>((t - std::floor(t)) * 1e6));
 }

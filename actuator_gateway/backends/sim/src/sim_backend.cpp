@@ -177,7 +177,8 @@ void visit(Visitor& v, GatewayParams& p) {
     drive_key(v, "frozen_drive", f.frozen_drive, "the gimbal drive whose encoder freezes");
     v.number("error_from_s", f.error_from_s, {-1.0, 1e9}, "s", "then gimbal drive error_drive latches error_code until a fault reset; -1 = never");
     drive_key(v, "error_drive", f.error_drive, "the gimbal drive that faults");
-    v.integer("error_code", f.error_code, {1, 65535}, "the CiA 402 error code it latches (0x7500: communication error)");
+    v.integer("error_code", f.error_code, {1, 65535}, "the CiA 402 error code it latches (0x7500: communication error)",
+              config::Opt::hex_or_decimal());
   });
 }
 

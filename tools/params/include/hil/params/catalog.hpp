@@ -20,8 +20,8 @@ struct DeclarationSet {
   std::function<std::vector<config::Row>(const config::Node& root)> load;
 };
 
-/// run, dds, cluster, plant (spacecraft, initial, plant), controller, expect. The
-/// gateway's section is not declared yet (its keys are the README's hand-written table).
+/// run, dds, cluster, plant (spacecraft, initial, plant), controller, expect, gateway
+/// (gateway and one table per backend of the build: gateway.sim, gateway.modbus).
 const std::vector<DeclarationSet>& declaration_sets();
 
 /// The generated sections of the README, in order.
