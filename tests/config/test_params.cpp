@@ -327,7 +327,7 @@ TEST(params, HexIntegersOptionalIntegersAndListsOfNOrNone) {
   EXPECT_EQ(strs(issues), (std::vector<std::string>{
                               "bus.yaml: bus.address: expected integer in [-1, 65535] (decimal or 0x hex), found 0x1FFFF",
                               "bus.yaml: bus.accel: expected finite number >= 1e-09, found .inf",
-                              "bus.yaml: bus.drives: expected 3 mappings, found 2 mappings",
+                              "bus.yaml: bus.drives: expected 3 mappings, found 2",
                               "bus.yaml: bus.drives[0].cmg: expected integer in [1, 16], found 17",
                           }));
   load_bus("bus: {address: twelve}\n", issues);

@@ -1,4 +1,6 @@
-// Actuator gateway parameters, datasheet style: default, unit, meaning.
+// Actuator gateway parameters, datasheet style: default, unit, meaning. Each key is
+// declared once, in visit() (src/params.cpp): its YAML key, range, unit and meaning, from
+// which the loader, checkGatewayParams and the README's gateway tables follow.
 //
 // SI units and radians inside; the YAML keys that carry degrees say so
 // (rate_max_deg_s) and loadGatewayParams converts them. "Drive units" are what a
@@ -177,8 +179,8 @@ inline constexpr config::Named<ResumePolicy> kResumeTable[] = {{ResumePolicy::kH
 inline constexpr config::Names<ResumePolicy> kResumePolicies{kResumeTable};
 
 /// Each drive backend's own parameters (its section of `gateway`, e.g. gateway.modbus),
-/// by backend name: a backend's loader stores its struct here and its check and factory
-/// read it back (backend_registry.hpp), so the shared parameters know no backend.
+/// by backend name: a backend's declarations fill its struct here and its check and
+/// factory read it back (backend_registry.hpp), so the shared parameters know no backend.
 /// Copyable like the rest of GatewayParams.
 class BackendParams {
  public:
