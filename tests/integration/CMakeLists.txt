@@ -56,3 +56,11 @@ hil_test(test_deploy SOURCES test_deploy.cpp LIBS hil::runner hil::dds yaml-cpp
   PROPERTIES TIMEOUT 180 LABELS integration)
 target_compile_definitions(test_deploy PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_deploy hil hil-plant hil-controller hil-gateway)
+
+# Fault injection through hil run: each process killed or stopped, in lockstep and realtime;
+# a full output disk (a tmpfs, root only); two runs on one partition; 8 concurrent runs on one
+# domain. Alone (realtime, and 24 processes).
+hil_test(test_fault_injection SOURCES test_fault_injection.cpp LIBS hil::runner hil::dds yaml-cpp
+  PROPERTIES TIMEOUT 300 LABELS integration RUN_SERIAL TRUE)
+target_compile_definitions(test_fault_injection PRIVATE ${HIL_IT_DEFS})
+add_dependencies(test_fault_injection hil hil-plant hil-controller hil-gateway)

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -178,6 +179,56 @@ std::string signal_name(int sig) {
   return n ? std::string("SIG") + n : "signal " + std::to_string(sig);
 }
 
+/// True while `pid` is stopped (SIGSTOP, a debugger): /proc/PID/stat state T or t.
+bool is_stopped(pid_t pid) {
+  std::FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/stat").c_str(), "r");
+  if (!f) return false;
+  char buf[512] = {};
+  const std::size_t n = std::fread(buf, 1, sizeof buf - 1, f);
+  std::fclose(f);
+  // "PID (COMM) S ...": the state follows the last ')' (COMM may hold spaces and parens).
+  const char* close = std::strrchr(buf, ')');
+  if (!close || close + 2 >= buf + n) return false;
+  return close[2] == 'T' || close[2] == 't';
+}
+
+/// Realtime: a child whose heartbeat stays away longer than kStallS while the run goes on
+/// (stopped, hung, starved) is a stall; the bench ran without it, so the run cannot pass.
+/// Lockstep needs no watch: a silent peer stops the run at its step timeout.
+class StallWatch {
+ public:
+  static constexpr double kStallS = 1.5;  // three heartbeat periods
+  void poll(const std::vector<Child>& children, dds::PeerTable& table, double sim_t) {
+    for (const auto& c : children) {
+      if (c.exited) continue;
+      const std::string role = role_of_child(c);
+      const double silent = table.silence_s(role);
+      if (!std::isfinite(silent)) continue;  // not heard yet: the start handshake's business
+      auto it = open_.find(role);
+      if (silent > kStallS) {
+        if (it == open_.end()) it = open_.emplace(role, runner::Stall{c.name + " (pid " + std::to_string(c.pid) + ")", sim_t, 0, false}).first;
+        it->second.silent_s = std::max(it->second.silent_s, silent);
+      } else if (it != open_.end()) {
+        done_.push_back(it->second);
+        open_.erase(it);
+      }
+    }
+  }
+  /// Every stall, the ones still open marked to the end.
+  std::vector<runner::Stall> finish() {
+    for (auto& [role, s] : open_) {
+      s.to_end = true;
+      done_.push_back(s);
+    }
+    open_.clear();
+    return done_;
+  }
+
+ private:
+  std::map<std::string, runner::Stall> open_;
+  std::vector<runner::Stall> done_;
+};
+
 /// Which child caused the run to fail, in one line: one killed from outside, then one that
 /// stopped answering (alive, heartbeat silent), then one whose reason blames nobody else,
 /// then the first that failed.
@@ -187,6 +238,12 @@ std::string diagnose(std::vector<Child>& children, const runner::Relay& relay, d
     if (c.exited && c.status > 128 && c.status != 128 + SIGTERM)
       return c.name + " (pid " + std::to_string(c.pid) + ") was killed by " + signal_name(c.status - 128) +
              (failure_line(relay, c).empty() ? std::string() : "; it last said: " + failure_line(relay, c));
+  for (auto& c : children)
+    if (!runner::poll(c) && is_stopped(c.pid)) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%.1f", table.silence_s(role_of_child(c)));
+      return c.name + " (pid " + std::to_string(c.pid) + ") stopped responding: the process is stopped (SIGSTOP or a debugger), no heartbeat for " + b + " s";
+    }
   for (auto& c : children)
     if (!runner::poll(c) && table.silence_s(role_of_child(c)) > 1.5) {
       char b[64];
@@ -339,6 +396,7 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
   bool started = false;  // a plant state came: the run is under way
 
   Rows rows(lockstep, rec, sink);
+  StallWatch stalls;
   bool ready = false, progress_shown = false;
   const auto t0 = steady_clock::now();
   auto next_progress = t0 + milliseconds(250);
@@ -349,6 +407,7 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
     rows.flush_all();
     res.code = code;
     res.reason = reason;
+    res.stalls = stalls.finish();
     return res;
   };
   for (;;) {
@@ -397,6 +456,10 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
     while (commands->take(mcmd)) {
     }
     svc.health().set_step(rows.written());
+    if (!lockstep && started) {
+      svc.peer_table().poll();
+      stalls.poll(children, svc.peer_table(), rows.sim_time_s());
+    }
     if (o.progress && steady_clock::now() > next_progress) {
       progress(rows, sc.run.duration_s, t0, false);
       progress_shown = true;
@@ -473,6 +536,7 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
     res.timing.push_back({p, hb.overruns(), hb.missed_deadlines(), hb.set_aside(), hb.refused()});
   }
   res.lost = rows.lost(&res.lost_detail);
+  res.stalls = stalls.finish();
   if (!rows.final_seen()) {
     res.code = cli::kProcessFailed;
     res.reason = "the plant finished without a final sample";

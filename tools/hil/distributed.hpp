@@ -48,6 +48,7 @@ struct DistributedResult {
   std::uint64_t lost = 0;   ///< samples the recorder should have had and has not
   std::string lost_detail;  ///< which
   std::vector<runner::ProcessTiming> timing;  ///< each process, from its last heartbeat
+  std::vector<runner::Stall> stalls;          ///< realtime: children that fell silent while the run went on
 };
 
 /// True when this build can run processes over DDS.

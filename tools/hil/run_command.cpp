@@ -200,6 +200,7 @@ int run(Options o) {
   health.lost = res.lost;
   health.lost_detail = res.lost_detail;
   health.timing = res.timing;
+  health.stalls = res.stalls;
   const bool have_rows = !rec.rows.empty();
   const runner::Summary sum = runner::summarize(rec, target, sc.run.dt_s);
   if (have_rows) std::cout << runner::format_table(sum, sc.run.name, mode);

@@ -115,8 +115,17 @@ HealthExpectation loadHealthExpectation(const config::Node& root) {
   return e;
 }
 
+namespace {
+std::string stall_text(const Stall& s) {
+  return s.process + " stalled: no heartbeat for " + fixed(s.silent_s, 1) + " s from t = " + fixed(s.from_s, 2) + " s" +
+         (s.to_end ? " to the end" : "");
+}
+}  // namespace
+
 std::vector<std::string> health_problems(const BenchHealth& h, const HealthExpectation& e) {
   std::vector<std::string> p;
+  // A stalled realtime process is never expected: the run went on without it.
+  for (const auto& s : h.stalls) p.push_back(stall_text(s));
   // What happened that nobody expected.
   if (!e.declared) {
     for (const auto& s : h.safe) p.push_back("the gateway was SAFE " + when(s) + ": " + s.reason);
@@ -183,6 +192,7 @@ std::string format_health(const BenchHealth& h) {
   line("faults", faults);
   line("commands", std::to_string(h.accepted) + " accepted, rejected: " + rejected_text(h.rejected));
   line("samples lost", h.lost ? h.lost_detail : "none");
+  for (const auto& s : h.stalls) line("stall", stall_text(s));
   for (const auto& t : h.timing) {
     std::string v = "overruns " + std::to_string(t.overruns) + ", missed deadlines " + std::to_string(t.missed_deadlines);
     if (t.set_aside || t.refused)

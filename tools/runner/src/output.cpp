@@ -39,6 +39,10 @@ nlohmann::ordered_json health_json(const BenchHealth& h) {
   j["actuator_states"] = h.actuator_states;
   j["lost_samples"] = h.lost;
   j["lost_detail"] = h.lost_detail;
+  auto stalls = nlohmann::ordered_json::array();
+  for (const auto& s : h.stalls)
+    stalls.push_back({{"process", s.process}, {"from_s", s.from_s}, {"silent_s", s.silent_s}, {"to_end", s.to_end}});
+  j["stalls"] = stalls;
   auto timing = nlohmann::ordered_json::array();
   for (const auto& t : h.timing)
     timing.push_back({{"process", t.process},

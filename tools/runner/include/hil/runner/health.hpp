@@ -35,6 +35,15 @@ struct ProcessTiming {
   std::uint64_t refused = 0;
 };
 
+/// A realtime process that fell silent while the run went on (stopped, hung, starved):
+/// its heartbeat was missing for longer than the stall limit.
+struct Stall {
+  std::string process;   ///< "hil-gateway (pid 4711)"
+  double from_s = 0;     ///< simulation time when it fell silent
+  double silent_s = 0;   ///< longest heartbeat silence, wall-clock s
+  bool to_end = false;   ///< still silent at the end of the run
+};
+
 struct BenchHealth {
   std::vector<SafeEpisode> safe;             ///< every SAFE episode, in order
   std::uint32_t fault_bits = 0;              ///< every fault bit seen during the run
@@ -45,6 +54,7 @@ struct BenchHealth {
   std::uint64_t lost = 0;                    ///< samples the run should have had and has not
   std::string lost_detail;                   ///< "12 controller statuses, 3 actuator states (steps 40..42)"
   std::vector<ProcessTiming> timing;         ///< per process, from its last heartbeat
+  std::vector<Stall> stalls;                 ///< realtime: processes that fell silent during the run
   std::uint64_t rejected_total() const;
 };
 
