@@ -679,8 +679,14 @@ TEST(HilRunRecord, InterruptedRunKeepsWhatRanInTheFolderAndTheRecording) {
   ASSERT_TRUE(a) << why;
   const auto b = review::load_run(dir / "run.db", &why);
   ASSERT_TRUE(b) << why;
-  const auto cmp = review::compare(*a, *b, review::Tolerances{});
-  for (const auto& d : cmp.signals) EXPECT_EQ(d.max_abs, 0.0) << d.name;
+  // The last step before the signal may be in one and not yet complete in the other: compare
+  // up to 0.1 s before the end both cover.
+  const auto both = review::compare(*a, *b, review::Tolerances{});
+  review::Window w;
+  w.to_s = both.to_s - 0.1;
+  const auto cmp = review::compare(*a, *b, review::Tolerances{}, {}, w);
+  ASSERT_GT(cmp.aligned, 250u);
+  for (const auto& d : cmp.signals) EXPECT_EQ(d.max_abs, 0.0) << d.name << " at " << d.max_at_s << " s";
 }
 
 }  // namespace

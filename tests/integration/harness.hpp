@@ -9,7 +9,10 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cerrno>
 #include <chrono>
+#include <regex>
+#include <signal.h>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -96,6 +99,28 @@ inline Result run(const TempDir& dir, const std::vector<std::string>& argv, doub
                   const std::string& tag = "cmd") {
   auto c = start(dir, argv, tag);
   return wait(dir, c, tag, timeout_s);
+}
+
+/// The pids `hil run`'s stderr names ("started hil-plant (pid 12) ...").
+inline std::vector<pid_t> started_pids(const std::string& err) {
+  std::vector<pid_t> pids;
+  const std::regex re("\\(pid ([0-9]+)\\)");
+  for (std::sregex_iterator it(err.begin(), err.end(), re), end; it != end; ++it)
+    pids.push_back(static_cast<pid_t>(std::stol((*it)[1])));
+  return pids;
+}
+
+inline bool alive(pid_t pid) { return ::kill(pid, 0) == 0 || errno != ESRCH; }
+
+/// The children `hil run` started (plant, controller, gateway, in that order), once its
+/// stderr (`TAG.err`) names them; empty after 10 s.
+inline std::vector<pid_t> wait_for_children(const TempDir& dir, const std::string& tag) {
+  for (int i = 0; i < 1000; ++i) {
+    auto pids = started_pids(read_file(dir / (tag + ".err")));
+    if (pids.size() >= 3) return {pids.begin(), pids.begin() + 3};
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return {};
 }
 
 /// summary.json is JSON, which yaml-cpp reads as YAML.

@@ -11,25 +11,8 @@ namespace {
 
 const std::string kScenario = source("scenarios/gcmg_roll90.yaml");
 
-std::vector<pid_t> started_pids(const std::string& err) {
-  std::vector<pid_t> pids;
-  const std::regex re("\\(pid ([0-9]+)\\)");
-  for (std::sregex_iterator it(err.begin(), err.end(), re), end; it != end; ++it)
-    pids.push_back(static_cast<pid_t>(std::stol((*it)[1])));
-  return pids;
-}
 
-bool alive(pid_t pid) { return ::kill(pid, 0) == 0 || errno != ESRCH; }
 
-/// Waits until `hil run`'s stderr names its children.
-std::vector<pid_t> wait_for_children(const TempDir& dir, const std::string& tag) {
-  for (int i = 0; i < 500; ++i) {
-    auto pids = started_pids(read_file(dir / (tag + ".err")));
-    if (pids.size() == 3) return pids;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return {};
-}
 
 TEST(Lockstep, ThreeProcessesReproduceP1AndEqualTheInProcessRun) {
   TempDir dir;
