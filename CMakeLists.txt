@@ -74,6 +74,6 @@ endif()
 # cmake --install: executables, libraries, headers, IDL, scenarios and find_package(hil).
 include(cmake/HilInstall.cmake)
 hil_install(
-  LIBRARIES hil_core hil_config hil_cli hil_run hil_lockstep hil_plant hil_controller hil_gateway hil_cia402 hil_gateway_sim hil_gateway_modbus hil_gateway_backends hil_runner hil_idl hil_dds
+  LIBRARIES hil_core hil_config hil_cli hil_run hil_lockstep hil_plant hil_controller hil_gateway hil_cia402 hil_gateway_sim hil_gateway_modbus hil_gateway_backends hil_runner hil_security hil_idl hil_dds
     hil_convert
   EXECUTABLES hil hil-plant hil-controller hil-gateway hil-drive-sim hil-bench)
