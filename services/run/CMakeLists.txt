@@ -8,5 +8,5 @@ add_library(hil_run
 )
 add_library(hil::run ALIAS hil_run)
 target_include_directories(hil_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_run PUBLIC hil::config)
+target_link_libraries(hil_run PUBLIC hil::config PRIVATE hil::security)
 hil_warnings(hil_run)

@@ -185,8 +185,8 @@ std::string refusal(const std::string& yaml) {
 TEST(DiscoveryConfig, ModesAndTheirKeys) {
   EXPECT_EQ(refusal("dds: {discovery: unicast}\n"), "");
   EXPECT_EQ(refusal("dds: {discovery: server, discovery_server: ['127.0.0.1:11811', '127.0.0.2']}\n"), "");
-  EXPECT_EQ(refusal("dds: {transport: network, interfaces: [10.77.0.1], discovery: multicast}\n"), "");
-  EXPECT_EQ(refusal("dds: {transport: network, interfaces: [10.77.0.1], peers: [10.77.0.2]}\n"), "");
+  EXPECT_EQ(refusal("dds: {transport: network, interfaces: [10.77.0.1], discovery: multicast, security: off}\n"), "");
+  EXPECT_EQ(refusal("dds: {transport: network, interfaces: [10.77.0.1], peers: [10.77.0.2], security: off}\n"), "");
   const std::string m = refusal("dds: {discovery: multicast}\n");
   EXPECT_NE(m.find("t.yaml: dds.discovery: expected multicast with transport network only"), std::string::npos) << m;
   const std::string s = refusal("dds: {discovery: server}\n");

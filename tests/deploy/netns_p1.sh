@@ -5,7 +5,7 @@
 # the controller in the second, the gateway and hil run's recorder in the third, all with
 # `transport: network` on 10.77.0.0/24. The P1 loop is closed with the discovery MODE
 # given (multicast | server | unicast) and must give the same timeseries.csv as the
-# in-process run.
+# in-process run; with multicast the bench is secured by DDS-Security.
 #
 #   netns_p1.sh BIN_DIR SOURCE_DIR MODE
 #
@@ -63,6 +63,16 @@ for d in $(seq 100 199); do
 done
 [ -n "$DOMAIN" ] || { say "FAILED: no free test domain"; exit 1; }
 
+# Multicast discovery runs secured (a lab keystore made here, each host the identity of
+# its process: a network is where DDS-Security matters); unicast and the discovery
+# server run with `security: off` written out, as a lab without a keystore must.
+if [ "$MODE" = multicast ]; then
+  "$BIN/hil" security init "$WORK/keys" >"$WORK/keys.log" 2>&1 || { say "FAILED: hil security init"; cat "$WORK/keys.log"; exit 1; }
+  for r in plant controller gateway recorder; do
+    "$BIN/hil" security add "$WORK/keys" $r $r >>"$WORK/keys.log" 2>&1 || { say "FAILED: hil security add $r"; cat "$WORK/keys.log"; exit 1; }
+  done
+fi
+
 # One scenario file per host: the P1 scenario with its dds section for that host.
 for i in 0 1 2; do
   f="$WORK/host$i.yaml"
@@ -73,6 +83,7 @@ for i in 0 1 2; do
     echo "  partition: netns"
     echo "  transport: network"
     echo "  interfaces: [${ADDR[$i]}]"
+    if [ "$MODE" = multicast ]; then echo "  security: {keystore: $WORK/keys}"; else echo "  security: off"; fi
     if [ "$MODE" = server ]; then
       echo "  discovery: server"
       echo "  discovery_server: [\"${ADDR[0]}:11811\"]"
@@ -131,4 +142,5 @@ done
 if [ "$MODE" = server ]; then
   grep -q "+ plant" "$WORK/server.log" || fail "the discovery server never saw the plant"
 fi
-say "ok: $rows rows over 3 namespaces ($MODE discovery) equal to the in-process run, byte for byte"
+sec=$([ "$MODE" = multicast ] && echo ", DDS-Security on" || echo ", security off")
+say "ok: $rows rows over 3 namespaces ($MODE discovery$sec) equal to the in-process run, byte for byte"

@@ -58,7 +58,7 @@ TEST_F(ddsSection, DdsDefaultsWithoutSection) {
 TEST_F(ddsSection, DdsSectionIsRead) {
   const auto doc = Document::parse(
       "dds:\n  domain_id: 7\n  partition: rigB\n  transport: network\n"
-      "  interfaces: [127.0.0.1]\n  peers: [127.0.0.1]\n",
+      "  interfaces: [127.0.0.1]\n  peers: [127.0.0.1]\n  security: off\n",
       "dds.yaml");
   const auto c = hil::dds::loadDdsConfig(doc.root());
   EXPECT_EQ(c.domain_id, 7);
@@ -108,6 +108,53 @@ TEST_F(ddsSection, DdsNetworkWithoutInterfacesIsRefused) {
   const auto i = issue_at(doc, "dds.interfaces");
   ASSERT_TRUE(i) << all_issues(doc);
   EXPECT_EQ(i->found, "none");
+}
+
+TEST_F(ddsSection, NetworkWithoutSecurityIsRefused) {
+  const auto doc = Document::parse("dds:\n  transport: network\n  interfaces: [10.0.0.1]\n  peers: [10.0.0.2]\n", "net.yaml");
+  hil::dds::loadDdsConfig(doc.root());
+  const auto i = issue_at(doc, "dds.security");
+  ASSERT_TRUE(i) << all_issues(doc);
+  EXPECT_EQ(i->found, "none");
+  EXPECT_NE(i->expected.find("'dds.security: off' written out"), std::string::npos) << i->expected;
+}
+
+TEST_F(ddsSection, SecurityOffIsAWordSaidAtEveryStart) {
+  const auto doc = Document::parse("dds:\n  transport: network\n  interfaces: [10.0.0.1]\n  peers: [10.0.0.2]\n"
+                                   "  security: off\n", "net.yaml");
+  const auto c = hil::dds::loadDdsConfig(doc.root());
+  EXPECT_NO_THROW(doc.finish()) << all_issues(doc);
+  EXPECT_TRUE(c.security.off);
+  EXPECT_FALSE(c.security.given);
+  EXPECT_NE(hil::dds::security_warning(c, "plant").find("hil-plant: warning: dds.security: off on transport network"),
+            std::string::npos);
+  // Loopback without a dds.security key is as it was: no warning.
+  const auto plain = Document::parse("dds: {transport: loopback}\n");
+  EXPECT_EQ(hil::dds::security_warning(hil::dds::loadDdsConfig(plain.root()), "plant"), "");
+  // Any other word is refused with what is accepted.
+  const auto bad = Document::parse("dds:\n  security: none\n", "bad.yaml");
+  hil::dds::loadDdsConfig(bad.root());
+  const auto i = issue_at(bad, "dds.security");
+  ASSERT_TRUE(i) << all_issues(bad);
+  EXPECT_EQ(i->found, "'none'");
+}
+
+TEST_F(ddsSection, SecurityMappingIsReadWithTheKeystoreBesideTheFile) {
+  const auto doc = Document::parse("dds:\n  security: {keystore: keys, identity: controller}\n", "/lab/bench3/controller.yaml");
+  const auto c = hil::dds::loadDdsConfig(doc.root());
+  EXPECT_TRUE(c.security.given);
+  EXPECT_EQ(c.security.keystore, "/lab/bench3/keys");
+  EXPECT_EQ(c.security.identity, "controller");
+  // The files are checked for the identity: this keystore does not exist.
+  const auto issues = hil::dds::security_issues(c.security, "controller");
+  ASSERT_FALSE(issues.empty());
+  EXPECT_EQ(issues.front().key, "dds.security");
+  EXPECT_NE(issues.front().found.find("/lab/bench3/keys/"), std::string::npos) << issues.front().found;
+  // A mapping without a keystore, and unknown keys in it, are refused.
+  const auto none = Document::parse("dds:\n  security: {identity: plant, keys: x}\n", "n.yaml");
+  hil::dds::loadDdsConfig(none.root());
+  EXPECT_TRUE(issue_at(none, "dds.security.keystore")) << all_issues(none);
+  EXPECT_THROW(none.finish(), hil::config::ConfigError);
 }
 
 TEST_F(ddsSection, HilDomainIdOverridesTheFile) {

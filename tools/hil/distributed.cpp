@@ -336,6 +336,24 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
     return std::find(o.external.begin(), o.external.end(), role) != o.external.end();
   };
   if (!o.record_file.empty()) peers.push_back(kRecordChild);
+  if (dcfg.security.given) {
+    // Each process of the run is the identity of its name; refused here, before anything starts.
+    if (!dcfg.security.identity.empty()) {
+      res.code = cli::kConfigRefused;
+      res.reason = sc.file + ": dds.security.identity: expected none in a scenario hil run starts (each process is "
+                   "the identity of its name), found '" + dcfg.security.identity + "'";
+      return res;
+    }
+    for (const char* who : {"plant", "controller", "gateway", "recorder"}) {
+      if (external(who)) continue;
+      if (const auto issues = dds::security_issues(dcfg.security, who); !issues.empty()) {
+        res.code = cli::kConfigRefused;
+        res.reason = sc.file + ": " + issues.front().key + ": expected " + issues.front().expected + ", found " +
+                     issues.front().found;
+        return res;
+      }
+    }
+  }
 
   dds::Participant part(dcfg, {"recorder", dds::Role::kRecorder}, clock);
   // The recorder keeps everything, whatever the writers' history; it reads every stream
@@ -385,8 +403,12 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
   for (const auto& e : o.external)
     std::fprintf(stderr,
                  "hil run: waiting for the external %s (start it with: HIL_DOMAIN_ID=%d hil-%s --config FILE --peers %s "
-                 "--partition %s)\n",
-                 e.c_str(), dcfg.domain_id, e.c_str(), peer_list.c_str(), dcfg.partition.c_str());
+                 "--partition %s%s)\n",
+                 e.c_str(), dcfg.domain_id, e.c_str(), peer_list.c_str(), dcfg.partition.c_str(),
+                 dcfg.security.given ? (", FILE with dds.security: {keystore: DIR, identity: " + e +
+                                        "} and its identity from hil security add DIR " + e + " " + e)
+                                           .c_str()
+                                     : "");
   for (const auto& p : o.extra_peers)
     std::fprintf(stderr, "hil run: waiting for %s to join the start handshake (name %s, partition %s)\n", p.c_str(),
                  p.c_str(), dcfg.partition.c_str());

@@ -2,6 +2,7 @@
 // itself (its options and what it runs) from its own file; adding one is a file and a line here.
 #include "discovery_server_command.hpp"
 #include "run_command.hpp"
+#include "security_command.hpp"
 
 #include "hil/tools/analyze_command.hpp"
 #include "hil/tools/bus_commands.hpp"
@@ -16,5 +17,6 @@ int main(int argc, char** argv) {
   hil::tools::add_export_commands(hil);  // export, info (no DDS)
   hil::tools::add_review_commands(hil);  // compare, plot, report (no DDS)
   hil::tools::add_discovery_server_command(hil);
+  hil::tools::add_security_command(hil);  // DDS-Security keystore (DDS)
   return hil.run(argc, argv);
 }

@@ -1,6 +1,7 @@
 // A build without DDS (HIL_WITH_DDS=OFF) runs scenarios in process only.
 #include "discovery_server_command.hpp"
 #include "distributed.hpp"
+#include "security_command.hpp"
 
 #include <cstdio>
 
@@ -23,6 +24,13 @@ DistributedResult run_distributed(const runner::Scenario&, const DistributedOpti
 void add_discovery_server_command(cli::Program& hil) {
   hil.command("discovery-server", "a Fast DDS discovery server (needs a build with DDS)", [] {
     std::fprintf(stderr, "hil discovery-server: this build has no DDS (HIL_WITH_DDS=OFF)\n");
+    return cli::kUsage;
+  });
+}
+
+void add_security_command(cli::Program& hil) {
+  hil.command("security", "the lab's DDS-Security keystore (needs a build with DDS)", [] {
+    std::fprintf(stderr, "hil security: this build has no DDS (HIL_WITH_DDS=OFF)\n");
     return cli::kUsage;
   });
 }

@@ -561,6 +561,11 @@ bool Node::has(const std::string& key) const { return find(node_.get(), key).has
 
 bool Node::present() const { return node_ != nullptr; }
 
+bool Node::is_scalar(const std::string& key) const {
+  const auto v = find(node_.get(), key);
+  return v && v->IsScalar();
+}
+
 double Node::number(const std::string& key, Range r, const std::string& unit) const {
   const Ctx c{*doc_, node_.get(), path_, quiet_};
   return read_number(c, key, nullptr, r, unit);

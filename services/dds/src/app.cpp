@@ -60,6 +60,10 @@ RunConfig run_config(const hil::config::Document& doc, const Args& args) {
 dds::DdsConfig dds_config(const hil::config::Document& doc, const Args& args) {
   dds::DdsConfig d = dds::loadDdsConfig(doc.root());
   if (!args.partition.empty()) d.partition = args.partition;
+  // One file serves the three processes of a run: each is the identity of its own name
+  // unless the file names one. Checked now, before any sample flows.
+  if (d.security.given && d.security.identity.empty()) d.security.identity = args.name;
+  config::record(doc.root(), dds::security_issues(d.security, d.security.identity));
   return d;
 }
 

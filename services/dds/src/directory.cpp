@@ -58,6 +58,13 @@ std::string Directory::name_of(const Guid& endpoint) const {
   return it == peers_.end() ? std::string() : it->second.name;
 }
 
+std::string Directory::identity_of(const Guid& endpoint, std::string* role) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = peers_.find(prefix_of(endpoint));
+  if (role) *role = it == peers_.end() ? std::string() : it->second.identity_role;
+  return it == peers_.end() ? std::string() : it->second.identity;
+}
+
 std::vector<PeerInfo> Directory::participants() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<PeerInfo> out;

@@ -1,6 +1,7 @@
 #include "hil/dds/participant.hpp"
 
 #include "hil/dds/mismatch.hpp"
+#include "hil/security/keystore.hpp"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -200,6 +201,40 @@ void apply_profile(const DdsConfig& cfg, fdds::DomainParticipantQos& qos) {
   b.discovery_config.discoveryServer_client_syncperiod = {0, 250000000};
 }
 
+/// The DDS-Security plugins with the identity's files (docs/security.md): PKI-DH
+/// authentication, Permissions access control, AES-GCM-GMAC cryptography, all built
+/// into Debian's Fast DDS. The files were checked when the configuration was loaded.
+void add_security(fdds::DomainParticipantQos& qos, const SecurityConfig& s, const std::string& identity) {
+  const security::Paths k{s.keystore};
+  auto& props = qos.properties().properties();
+  // Fast DDS reads "file://" + the path (an absolute path gives "file:///...").
+  auto file = [](const std::string& path) { return "file://" + path; };
+  props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file(k.identity_ca_cert()));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(k.cert(identity)));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file(k.key(identity)));
+  props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file(k.permissions_ca_cert()));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file(k.governance_p7s()));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(k.permissions_p7s(identity)));
+  props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
+/// CN and OU of a certificate subject as an identity token carries it, in either the
+/// RFC 2253 form ("CN=a,OU=b,O=c") or OpenSSL's one-line form ("/O=c/OU=b/CN=a").
+void parse_subject(const std::string& subject, std::string& cn, std::string& ou) {
+  std::size_t i = 0;
+  while (i < subject.size()) {
+    std::size_t j = subject.find_first_of(",/", i);
+    if (j == std::string::npos) j = subject.size();
+    std::string part = subject.substr(i, j - i);
+    while (!part.empty() && part.front() == ' ') part.erase(part.begin());
+    if (part.rfind("CN=", 0) == 0) cn = part.substr(3);
+    else if (part.rfind("OU=", 0) == 0) ou = part.substr(3);
+    i = j + 1;
+  }
+}
+
 /// Says once per source where Fast DDS took XML profiles from besides dds.profiles,
 /// so a site file never changes a run silently (docs/fastdds.md#profile-loading).
 void note_environment_profiles(const std::string& who) {
@@ -284,6 +319,8 @@ class Participant::Listener : public fdds::DomainParticipantListener {
       else if (k == kPropPartition) p.partition = prop.second();
       else if (k == kPropRun) p.run = prop.second();
     }
+    for (const auto& prop : info.info.identity_token_.properties())
+      if (prop.name() == "dds.cert.sn") parse_subject(prop.value(), p.identity, p.identity_role);
     d_.participant_seen(p);
   }
 
@@ -338,12 +375,22 @@ Participant::Participant(const DdsConfig& cfg, const Identity& id, ClockMode clo
   props.emplace_back(kPropPid, std::to_string(::getpid()), true);
   props.emplace_back(kPropPartition, cfg.partition, true);
   apply_profile(cfg, qos);
+  // A service is the identity of its name (app::dds_config); a tool that names none is
+  // the identity of its role ("operator", "monitor").
+  const std::string identity = cfg.security.identity.empty() ? role_name(id.role) : cfg.security.identity;
+  if (cfg.security.given) add_security(qos, cfg.security, identity);
+  if (const std::string w = security_warning(cfg, id.name); !w.empty()) std::fprintf(stderr, "%s\n", w.c_str());
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(cfg.domain_id), qos, listener_.get(),
                                              fdds::StatusMask::none());
   if (!participant_)
     throw std::runtime_error("cannot create DDS participant '" + id.name + "' on domain " +
                              std::to_string(cfg.domain_id) + " (transport " + cfg.transport + ", discovery " +
-                             cfg.discovery + ")");
+                             cfg.discovery +
+                             (cfg.security.given ? ", DDS-Security refused identity '" + identity + "' of keystore " +
+                                                       cfg.security.keystore + "; hil security check " +
+                                                       cfg.security.keystore + " " + identity + " says why"
+                                                 : std::string()) +
+                             ")");
   fdds::PublisherQos pq = participant_->get_default_publisher_qos();
   fdds::SubscriberQos sq = participant_->get_default_subscriber_qos();
   pq.partition().clear();

@@ -17,6 +17,8 @@ constexpr Qos kStream = Qos::kStream;
 constexpr Qos kLatest = Qos::kLatest;
 constexpr Qos kCommand = Qos::kCommand;
 constexpr Qos kHeartbeat = Qos::kHeartbeat;
+constexpr Guard kState = Guard::kState;
+constexpr Guard kCommandGuard = Guard::kCommand;
 
 }  // namespace
 
@@ -66,21 +68,30 @@ const char* qos_description(Qos q) {
   return "?";
 }
 
+const char* guard_description(Guard g) {
+  switch (g) {
+    case Guard::kState: return "access control";
+    case Guard::kCommand: return "access control, payload signed or encrypted";
+  }
+  return "?";
+}
+
 std::string topology_markdown() {
   std::string s =
-      "| topic | type | writers | readers | QoS lockstep | QoS realtime | start handshake | meaning |\n"
-      "|---|---|---|---|---|---|---|---|\n";
+      "| topic | type | writers | readers | QoS lockstep | QoS realtime | start handshake | DDS-Security | meaning |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
   auto qos = [](Qos q) { return std::string(qos_name(q)) + " (" + qos_description(q) + ")"; };
   for (const auto& t : topics())
     s += std::string("| `") + t.name + "` | `" + t.type + "` | " + t.writers.str() +
          " | " + t.readers.str() + " | " +
-         qos(t.lockstep) + " | " + qos(t.realtime) + " | " + (t.handshake ? "yes" : "no") + " | " + t.meaning + " |\n";
+         qos(t.lockstep) + " | " + qos(t.realtime) + " | " + (t.handshake ? "yes" : "no") + " | " +
+         guard_description(t.guard) + " | " + t.meaning + " |\n";
   return s;
 }
 
 const std::vector<TopicInfo>& topics() {
-#define HIL_TOPIC_ROW(Type, name, lockstep, realtime, writers, readers, handshake, meaning) \
-  TopicInfo{"hil::" #Type, name, lockstep, realtime, Roles(writers), Roles(readers), handshake, meaning},
+#define HIL_TOPIC_ROW(Type, name, lockstep, realtime, writers, readers, handshake, guard, meaning) \
+  TopicInfo{"hil::" #Type, name, lockstep, realtime, Roles(writers), Roles(readers), handshake, guard, meaning},
   static const std::vector<TopicInfo> table = {HIL_TOPICS(HIL_TOPIC_ROW)};
 #undef HIL_TOPIC_ROW
   return table;

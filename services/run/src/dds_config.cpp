@@ -2,6 +2,7 @@
 #include "hil/run/partition.hpp"
 
 #include "hil/config/config.hpp"
+#include "hil/security/keystore.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -69,6 +70,16 @@ void visit(config::Visitor& v, DdsConfig& c) {
     v.text("profiles", c.profiles,
            "a Fast DDS XML profiles file (relative to this YAML file): the base of every QoS; these keys win",
            config::Opt::shown_as("none"));
+    // `dds.security: off` (a word) is read by loadDdsConfig; the mapping is declared here.
+    if (!c.security.off)
+      v.optional_section(
+          "security", "DDS-Security (docs/security.md); or the word `off`, required with transport network",
+          [&] {
+            v.text("keystore", c.security.keystore, "the lab keystore folder made by `hil security init` (relative to this YAML file)");
+            v.text("identity", c.security.identity, "this process's identity in the keystore (`hil security add`)",
+                   config::Opt::shown_as("the process name"));
+          },
+          &c.security.given);
   });
 }
 
@@ -120,6 +131,13 @@ std::vector<config::Issue> check(const DdsConfig& c) {
       out.push_back({"", key, "a 127.x.x.x address with transport '" + c.transport + "' (use transport network to reach other hosts)",
                      "'" + c.discovery_server[i] + "'"});
   }
+  if (c.transport == "network" && !c.security.given && !c.security.off)
+    out.push_back({"", "dds.security",
+                   "a keystore with transport network (dds.security: {keystore: DIR}), or 'dds.security: off' "
+                   "written out (any host on the network could then command the drives)",
+                   "none"});
+  if (c.security.given && c.security.keystore.empty())
+    out.push_back({"", "dds.security.keystore", "the lab keystore folder (hil security init DIR)", "none"});
   if (const std::string why = partition_problem(c.partition); !why.empty())
     out.push_back({"", "dds.partition", why.substr(0, why.find(", found")), "'" + c.partition + "'"});
   return out;
@@ -140,8 +158,29 @@ std::vector<config::Issue> environment_issues() {
   return out;
 }
 
+std::vector<config::Issue> security_issues(const SecurityConfig& c, const std::string& identity) {
+  std::vector<config::Issue> out;
+  if (!c.given || c.keystore.empty()) return out;
+  for (const auto& p : security::check_identity(c.keystore, identity))
+    out.push_back({"", "dds.security", "a usable identity '" + identity + "' in keystore " + c.keystore, p.str()});
+  return out;
+}
+
+std::string security_warning(const DdsConfig& c, const std::string& process) {
+  if (!c.security.off) return "";
+  return "hil-" + process + ": warning: dds.security: off on transport " + c.transport +
+         ": any process " + (c.transport == "network" ? "on the network" : "on this host") +
+         " that joins domain " + std::to_string(c.domain_id) + " can command the drives (docs/security.md)";
+}
+
 DdsConfig loadDdsConfig(const hil::config::Node& root) {
   DdsConfig c;
+  const config::Node dds = root.optional_child("dds");
+  if (dds.present() && dds.is_scalar("security")) {
+    const std::string word = dds.text("security");
+    if (word == "off") c.security.off = true;
+    else dds.fail("security", "'off' or a mapping {keystore: DIR, identity: NAME}", "'" + word + "'");
+  }
   config::read(root, visit, c);
   config::record(root, check(c));
   config::record(root, environment_issues());
@@ -153,6 +192,12 @@ DdsConfig loadDdsConfig(const hil::config::Node& root) {
     if (!fs::is_regular_file(p, ec) || !std::ifstream(p))
       root.fail("dds.profiles", "a readable Fast DDS XML profiles file", "'" + p.string() + "' (not found or unreadable)");
     c.profiles = p.string();
+  }
+  if (c.security.given && !c.security.keystore.empty()) {
+    namespace fs = std::filesystem;
+    fs::path p(c.security.keystore);
+    if (p.is_relative()) p = fs::path(root.file()).parent_path() / p;
+    c.security.keystore = p.lexically_normal().string();
   }
   if (const char* env_id = std::getenv("HIL_DOMAIN_ID")) {
     char* end = nullptr;

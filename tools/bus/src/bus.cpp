@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -19,9 +20,14 @@ void add_bus_options(CLI::App& cmd, BusOptions& o) {
       ->check(cli::integer_in(0, 232))
       ->type_name("N");
   cmd.add_option("--partition", o.partition, "DDS partition (default: --config's, else bench0)")->type_name("NAME");
+  cmd.add_option("--keystore", o.keystore, "DDS-Security: the lab keystore (default: --config's dds.security)")
+      ->check(CLI::ExistingDirectory)
+      ->type_name("DIR");
+  cmd.add_option("--identity", o.identity, "DDS-Security: the identity in the keystore (default: the command's role)")
+      ->type_name("NAME");
 }
 
-Settings load_settings(const BusOptions& o) {
+Settings load_settings(const BusOptions& o, const char* role) {
   Settings s;
   if (!o.config.empty()) {
     const auto doc = config::Document::load(o.config);
@@ -44,6 +50,22 @@ Settings load_settings(const BusOptions& o) {
   }
   if (o.domain >= 0) s.dds.domain_id = o.domain;
   if (!o.partition.empty()) s.dds.partition = o.partition;
+  if (!o.keystore.empty()) {
+    s.dds.security.given = true;
+    s.dds.security.off = false;
+    s.dds.security.keystore = std::filesystem::absolute(o.keystore).lexically_normal().string();
+  }
+  if (!o.identity.empty()) s.dds.security.identity = o.identity;
+  if (s.dds.security.given) {
+    // A scenario names no identity: each tool is the identity of its role.
+    if (s.dds.security.identity.empty()) s.dds.security.identity = role;
+    if (s.dds.security.identity.empty())
+      throw config::ConfigError({{"", "--identity", "the identity to join with (this command takes another process's role)", "none"}});
+    if (auto issues = dds::security_issues(s.dds.security, s.dds.security.identity); !issues.empty())
+      throw config::ConfigError(issues);
+  } else if (!o.identity.empty()) {
+    throw config::ConfigError({{"", "--identity", "a keystore (--keystore DIR or the file's dds.security)", "none"}});
+  }
   return s;
 }
 

@@ -22,6 +22,8 @@ struct BusOptions {
   std::string config;     ///< a scenario (or per-process) file: its dds (and run) sections
   int domain = -1;        ///< -1: the file's, else HIL_DOMAIN_ID, else 42
   std::string partition;  ///< "": the file's, else bench0
+  std::string keystore;   ///< DDS-Security: the lab keystore ("": the file's dds.security, else none)
+  std::string identity;   ///< DDS-Security: the identity ("": the file's, else the command's role)
 };
 void add_bus_options(CLI::App& cmd, BusOptions& o);
 
@@ -35,7 +37,9 @@ struct Settings {
 };
 /// Reads --config's dds and run sections (other sections are other processes' business)
 /// and applies --domain and --partition. Throws config::ConfigError naming file and key.
-Settings load_settings(const BusOptions& o);
+/// The settings of a bus command whose participant has role `role` ("operator",
+/// "monitor", "recorder"; "" when it takes the role of a process, as hil play does).
+Settings load_settings(const BusOptions& o, const char* role);
 
 /// "domain 42, partition bench0"
 std::string where(const dds::DdsConfig& c);

@@ -58,7 +58,7 @@ int echo(const EchoOptions& o) {
   if (o.fields.empty())
     for (std::size_t i = 0; i < schema.columns.size(); ++i) columns.push_back(i);
 
-  const Settings s = load_settings(o.bus);
+  const Settings s = load_settings(o.bus, "monitor");
   install_shutdown_handlers();
   Presence me(s.dds, own_name("monitor"), dds::Role::kMonitor);
   // A monitor never slows a run: keep-last for the streams (a reliable keep-all reader

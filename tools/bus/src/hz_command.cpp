@@ -79,7 +79,7 @@ int hz(const HzOptions& o) {
     std::fprintf(stderr, "hil hz: %s\n", why.c_str());
     return cli::kUsage;
   }
-  const Settings s = load_settings(o.bus);
+  const Settings s = load_settings(o.bus, "monitor");
   install_shutdown_handlers();
   Presence me(s.dds, own_name("monitor"), dds::Role::kMonitor);
   auto reader = make_reader(me.participant(), *topic, topic->qos(ClockMode::kRealtime));

@@ -128,7 +128,7 @@ int target(const TargetOptions& o) {
       return cli::kUsage;
     }
   }
-  const Settings s = load_settings(o.bus);
+  const Settings s = load_settings(o.bus, "operator");
   Presence me(s.dds, name, dds::Role::kOperator);
   auto w = me.participant().writer<hil::AttitudeTarget>();
   me.start_heartbeat();
@@ -165,7 +165,7 @@ int estop(const EstopOptions& o) {
     std::fprintf(stderr, "hil estop: --reason: expected 1..96 characters, found %zu\n", o.reason.size());
     return cli::kUsage;
   }
-  const Settings s = load_settings(o.bus);
+  const Settings s = load_settings(o.bus, "operator");
   Presence me(s.dds, name, dds::Role::kOperator);
   auto w = me.participant().writer<hil::EmergencyStop>();
   dds::PeerTable heartbeats(me.participant());

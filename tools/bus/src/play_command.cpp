@@ -489,7 +489,7 @@ int play(const PlayOptions& o) {
     std::fprintf(stderr, "hil play: nothing to play in %s\n", o.file.c_str());
     return cli::kUsage;
   }
-  const Settings s = load_settings(o.bus);
+  const Settings s = load_settings(o.bus, "");
   install_shutdown_handlers();
   if (!r->damage().empty()) std::fprintf(stderr, "hil play: %s: %s\n", o.file.c_str(), r->damage().c_str());
   return o.as.empty() ? play_free(o, *r, played, s) : play_lockstep(o, *r, played, s);

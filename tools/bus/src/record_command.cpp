@@ -241,7 +241,7 @@ int record(const RecordOptions& o) {
       return cli::kUsage;
     }
 
-  Settings s = load_settings(o.bus);
+  Settings s = load_settings(o.bus, "recorder");
   if (!o.clock.empty()) {
     s.run.clock = o.clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
     s.has_run = true;

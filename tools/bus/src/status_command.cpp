@@ -153,7 +153,7 @@ void print_table(std::vector<Line> lines, const dds::DdsConfig& c, bool clear) {
 }
 
 int status(const StatusOptions& o) {
-  const Settings s = load_settings(o.bus);
+  const Settings s = load_settings(o.bus, "monitor");
   install_shutdown_handlers();
   const std::string self = own_name("monitor");
   Presence me(s.dds, self, dds::Role::kMonitor);

@@ -23,7 +23,7 @@ struct TopicsOptions {
 };
 
 int topics(const TopicsOptions& o) {
-  const Settings s = load_settings(o.bus);
+  const Settings s = load_settings(o.bus, "monitor");
   // A participant without endpoints of its own: discovery reports this process's own
   // endpoints too, and they are no part of the bus being listed.
   Presence me(s.dds, own_name("monitor"), dds::Role::kMonitor);

@@ -110,6 +110,9 @@ class Node {
   bool has(const std::string& key) const;
   /// True if this node exists in the file.
   bool present() const;
+  /// True if the key exists and holds a scalar (marks nothing as read): for a key that
+  /// is either a word or a mapping (`dds.security: off` or `{keystore: ...}`).
+  bool is_scalar(const std::string& key) const;
 
   // --- scalars. `unit` is only used in messages ("number in [0, 1] s").
   double number(const std::string& key, Range r = {}, const std::string& unit = "") const;  // required

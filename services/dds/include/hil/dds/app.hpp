@@ -31,7 +31,8 @@ std::optional<int> parse(int argc, const char* const* argv, const std::string& d
 std::optional<hil::config::Document> load(const std::string& file);
 /// The `run` section with the command line's --clock applied.
 RunConfig run_config(const hil::config::Document& doc, const Args& args);
-/// The `dds` section with the command line's --partition applied.
+/// The `dds` section with the command line's --partition applied; with dds.security the
+/// identity defaults to --name and its keystore files are checked (issues on the document).
 dds::DdsConfig dds_config(const hil::config::Document& doc, const Args& args);
 /// Finishes a document (unknown keys); on refusal prints every issue and returns false
 /// (exit hil::cli::kConfigRefused).

@@ -38,6 +38,11 @@ struct PeerInfo {
   std::uint32_t pid = 0;  ///< hil.pid
   std::string partition;  ///< hil.partition: the partition its endpoints use
   std::string run;        ///< hil.run: the run id it belongs to ("" when started by hand)
+  /// DDS-Security: the CN and OU (role) of the certificate it authenticated with, from
+  /// its identity token; "" without security. Fast DDS reports a secured participant only
+  /// once authenticated, and access control vouches for what its endpoints may do.
+  std::string identity;
+  std::string identity_role;
   /// "plant (host lab2, pid 4711)"
   std::string str() const;
 };
@@ -66,6 +71,9 @@ class Directory {
   std::optional<PeerInfo> find(const GuidPrefix& prefix) const;
   /// The process name behind an endpoint GUID ("" when unknown).
   std::string name_of(const Guid& endpoint) const;
+  /// The authenticated identity (certificate CN) behind an endpoint GUID ("" when
+  /// unknown or without security), and its role (OU) in *role when given.
+  std::string identity_of(const Guid& endpoint, std::string* role = nullptr) const;
   /// Every participant present now.
   std::vector<PeerInfo> participants() const;
   /// Every remote endpoint present now.

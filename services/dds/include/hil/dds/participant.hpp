@@ -66,6 +66,10 @@ class MatchSet {
 struct Origin {
   Guid writer{};           ///< the writer's GUID
   std::string process;     ///< the writing process's name from discovery ("" if unknown)
+  /// With DDS-Security: the writer's authenticated identity (certificate CN) and its
+  /// role (OU); "" without security.
+  std::string identity;
+  std::string identity_role;
   std::int64_t received_ns = 0;  ///< reception time (CLOCK_REALTIME), ns
 };
 
@@ -173,6 +177,8 @@ class Participant {
   Role role() const { return id_.role; }
   ClockMode clock() const { return clock_; }
   const DdsConfig& config() const { return cfg_; }
+  /// True when this participant runs with DDS-Security (dds.security given).
+  bool secured() const { return cfg_.security.given; }
   const Directory& directory() const { return directory_; }
   /// This participant's own GUID prefix (how its peers' directories know it).
   GuidPrefix prefix() const;
@@ -270,6 +276,7 @@ bool Reader<T>::take(T& out, std::chrono::nanoseconds timeout, Origin* from) {
       if (from) {
         from->writer = detail::guid_of(info.publication_handle);
         from->process = p_.directory().name_of(from->writer);
+        from->identity = p_.directory().identity_of(from->writer, &from->identity_role);
         from->received_ns = detail::ns_of(info.reception_timestamp);
       }
       return true;

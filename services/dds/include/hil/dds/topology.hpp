@@ -78,6 +78,15 @@ const char* qos_name(Qos q);
 /// "reliable, keep-all, volatile": what a profile sets, for docs and tools.
 const char* qos_description(Qos q);
 
+/// What DDS-Security guards on a topic (docs/security.md). Every topic has read and
+/// write access control: only the roles of its row may read or write it.
+enum class Guard {
+  kState,    ///< access control; payloads in the clear (state, diagnostics, heartbeats)
+  kCommand,  ///< access control and payloads signed or encrypted (what moves hardware)
+};
+/// "access control" | "access control, payload signed or encrypted"
+const char* guard_description(Guard g);
+
 /// One row of the table.
 struct TopicInfo {
   const char* type;     ///< IDL type, e.g. "hil::PlantState"
@@ -89,27 +98,29 @@ struct TopicInfo {
   /// Part of the start handshake: before step 0 a process's endpoint on this topic must
   /// be matched with every peer of the run whose role is on the other side.
   bool handshake;
+  Guard guard;          ///< what DDS-Security guards (the lab governance follows it)
   const char* meaning;  ///< one line for docs and `hil topics`
 
   Qos qos(ClockMode m) const { return m == ClockMode::kLockstep ? lockstep : realtime; }
 };
 
 // The table. Columns: IDL type, topic name, QoS lockstep, QoS realtime, writer roles,
-// reader roles, start handshake, meaning.
-#define HIL_TOPICS(X)                                                                                     \
-  X(PlantState, "hil/plant_state", kStream, kLatest, kPlant,                                              \
-    kController | kRecorder | kMonitor, true, "state of step k: truth and sensor readings")                \
-  X(ActuatorCommand, "hil/actuator_command", kStream, kLatest, kController,                               \
-    kGateway | kPlant | kRecorder | kMonitor, true, "controller's answer to step k: gimbal, stepper, wheel") \
-  X(ActuatorState, "hil/actuator_state", kStream, kLatest, kGateway, kPlant | kRecorder | kMonitor, true,   \
-    "what the drives achieved over step k, faults, rejects, SAFE")                                        \
-  X(ControllerStatus, "hil/controller_status", kStream, kLatest, kController, kRecorder | kMonitor, true,   \
-    "steering diagnostics of step k")                                                                    \
-  X(AttitudeTarget, "hil/attitude_target", kCommand, kCommand, kOperator,                                 \
-    kController | kRecorder | kMonitor, false, "desired attitude from a sim time on")                      \
-  X(EmergencyStop, "hil/emergency_stop", kCommand, kCommand, kOperator, kGateway | kRecorder | kMonitor,    \
-    false, "engage or release the emergency stop")                                                       \
-  X(Heartbeat, "hil/heartbeat", kHeartbeat, kHeartbeat, Roles::all(), Roles::all(), false,                 \
+// reader roles, start handshake, DDS-Security guard, meaning.
+#define HIL_TOPICS(X)                                                                                       \
+  X(PlantState, "hil/plant_state", kStream, kLatest, kPlant,                                                \
+    kController | kRecorder | kMonitor, true, kState, "state of step k: truth and sensor readings")          \
+  X(ActuatorCommand, "hil/actuator_command", kStream, kLatest, kController,                                 \
+    kGateway | kPlant | kRecorder | kMonitor, true, kCommandGuard,                                          \
+    "controller's answer to step k: gimbal, stepper, wheel")                                                \
+  X(ActuatorState, "hil/actuator_state", kStream, kLatest, kGateway, kPlant | kRecorder | kMonitor, true,     \
+    kState, "what the drives achieved over step k, faults, rejects, SAFE")                                  \
+  X(ControllerStatus, "hil/controller_status", kStream, kLatest, kController, kRecorder | kMonitor, true,     \
+    kState, "steering diagnostics of step k")                                                              \
+  X(AttitudeTarget, "hil/attitude_target", kCommand, kCommand, kOperator,                                   \
+    kController | kRecorder | kMonitor, false, kCommandGuard, "desired attitude from a sim time on")         \
+  X(EmergencyStop, "hil/emergency_stop", kCommand, kCommand, kOperator, kGateway | kRecorder | kMonitor,      \
+    false, kCommandGuard, "engage or release the emergency stop")                                          \
+  X(Heartbeat, "hil/heartbeat", kHeartbeat, kHeartbeat, Roles::all(), Roles::all(), false, kState,           \
     "liveliness, state and health of every process, 2 Hz")
 
 /// Every topic, in table order.

@@ -8,6 +8,16 @@
 
 namespace hil::dds {
 
+/// DDS-Security of one process (docs/security.md): the lab keystore and the identity in
+/// it. Absent: no security, refused with transport network unless written out as
+/// `dds.security: off`.
+struct SecurityConfig {
+  bool given = false;    ///< a `dds.security` mapping was given: authentication, access control, crypto on
+  bool off = false;      ///< `dds.security: off` written in the file (a warning at every start)
+  std::string keystore;  ///< the lab keystore folder (`hil security init`), relative to the YAML file
+  std::string identity;  ///< the identity in the keystore; "" = the process name (--name)
+};
+
 struct DdsConfig {
   int domain_id = 42;                 ///< DDS domain, 0..232; tests use private ids
   std::string partition = "bench0";   ///< one partition per bench keeps two rigs apart
@@ -29,6 +39,7 @@ struct DdsConfig {
   /// what this section and the topology set wins (docs/fastdds.md#profile-loading).
   /// Relative to the YAML file it is given in; "" = none.
   std::string profiles;
+  SecurityConfig security;  ///< DDS-Security (docs/security.md)
 };
 
 /// The network profiles dds.transport accepts.
@@ -58,6 +69,12 @@ std::vector<config::Issue> check(const DdsConfig& c);
 /// configuration's back: ROS_DISCOVERY_SERVER and FASTDDS_ENVIRONMENT_FILE are refused
 /// (docs/fastdds.md#ros-discovery-server). Issues at key dds.discovery.
 std::vector<config::Issue> environment_issues();
+/// Every problem of identity `identity` in the keystore of `c` (missing, expired,
+/// not-yet-valid or tampered files, another CA, a private key readable by others), each
+/// at key dds.security naming the file and the reason; none when security is not given.
+std::vector<config::Issue> security_issues(const SecurityConfig& c, const std::string& identity);
+/// The line every process prints at start with `dds.security: off` (empty otherwise).
+std::string security_warning(const DdsConfig& c, const std::string& process);
 /// Reads the `dds` section (all keys optional). HIL_DOMAIN_ID in the environment,
 /// when set, overrides domain_id (how `hil run` and the tests give a private domain).
 DdsConfig loadDdsConfig(const hil::config::Node& root);
