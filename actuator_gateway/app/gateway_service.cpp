@@ -40,8 +40,9 @@ std::string health_text(const ActuatorStateData& s) {
 }  // namespace
 
 // Commands and e-stops from the topics into the core; what the drives did back out.
-// A command's source is the identity of the process that wrote it (discovery), not
-// the header's string; one not written by the run's controller never reaches submit().
+// A command's source is the identity of the process that wrote it (discovery; with
+// DDS-Security its authenticated certificate), not the header's string; one not written
+// by the run's controller never reaches submit().
 class GatewayService::Io {
  public:
   Io(Gateway& gw, Endpoints& ep, dds::Service& svc) : gw_(gw), ep_(ep), svc_(svc) {}
@@ -50,7 +51,8 @@ class GatewayService::Io {
     hil::EmergencyStop e;
     dds::Origin from;
     while (ep_.estop->take(e, nanoseconds(0), &from)) {
-      const std::string who = from.process.empty() ? e.header().source().to_string() : from.process;
+      const std::string who = !from.identity.empty() ? from.identity
+                              : from.process.empty() ? e.header().source().to_string() : from.process;
       gw_.emergency_stop(e.engaged(), e.reason().to_string() + (who.empty() ? "" : " (" + who + ")"), now_s);
     }
   }
@@ -65,8 +67,11 @@ class GatewayService::Io {
       dds::Origin from;
       if (!ep_.command->take(m, duration_cast<nanoseconds>(wait), &from)) return false;
       out = convert::from_idl(m);
-      out.source = from.process;
-      if (!svc_.is_peer(from.process, Role::kController)) {
+      // With DDS-Security the source is the certificate the writer authenticated with
+      // (access control admits only controller identities as writers of this topic).
+      const bool secured = svc_.participant().secured();
+      out.source = secured ? from.identity : from.process;
+      if (!svc_.is_peer(from.process, Role::kController) || (secured && from.identity_role != "controller")) {
         gw_.refuse(RejectReason::kUnexpectedSource);
         continue;
       }
