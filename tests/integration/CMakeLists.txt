@@ -64,3 +64,16 @@ hil_test(test_fault_injection SOURCES test_fault_injection.cpp LIBS hil::runner 
   PROPERTIES TIMEOUT 300 LABELS integration RUN_SERIAL TRUE)
 target_compile_definitions(test_fault_injection PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_fault_injection hil hil-plant hil-controller hil-gateway)
+
+# DDS-Security across processes: a keystore made with hil security, a secured run equal to
+# the unsecured one, intruders and wrong roles at the drives (Modbus ports 15150-15151),
+# bad keystores refused with their file and reason, operator tools with an identity.
+hil_test(test_security SOURCES test_security.cpp
+  LIBS hil::runner hil::dds hil::convert hil::gateway_backends hil::security yaml-cpp
+  PROPERTIES TIMEOUT 180 LABELS integration)
+target_compile_definitions(test_security PRIVATE ${HIL_IT_DEFS})
+# The intruder: a participant without an identity, in a process of its own.
+add_executable(hil-test-intruder intruder.cpp)
+target_link_libraries(hil-test-intruder PRIVATE hil::dds hil::convert)
+hil_warnings(hil-test-intruder)
+add_dependencies(test_security hil hil-plant hil-controller hil-gateway hil-drive-sim hil-test-intruder)

@@ -324,6 +324,12 @@ class Participant::Listener : public fdds::DomainParticipantListener {
     d_.participant_seen(p);
   }
 
+  void onParticipantAuthentication(fdds::DomainParticipant*,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+    d_.participant_authenticated(prefix_of(info.guid.guidPrefix), info.status == S::AUTHORIZED_PARTICIPANT);
+  }
+
   void on_subscriber_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
     using S = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
     if (info.status == S::REMOVED_READER) {
@@ -379,6 +385,7 @@ Participant::Participant(const DdsConfig& cfg, const Identity& id, ClockMode clo
   // the identity of its role ("operator", "monitor").
   const std::string identity = cfg.security.identity.empty() ? role_name(id.role) : cfg.security.identity;
   if (cfg.security.given) add_security(qos, cfg.security, identity);
+  directory_.set_secured(cfg.security.given);
   if (const std::string w = security_warning(cfg, id.name); !w.empty()) std::fprintf(stderr, "%s\n", w.c_str());
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(cfg.domain_id), qos, listener_.get(),
                                              fdds::StatusMask::none());
@@ -437,7 +444,7 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, const TopicInfo& info
   wq.reliable_writer_qos().times.heartbeatPeriod = {0, 20000000};
   wq.reliable_writer_qos().times.nackResponseDelay = {0, 0};
   auto* w = publisher_->create_datawriter(t, wq, l, fdds::StatusMask::publication_matched());
-  if (!w) throw std::runtime_error("cannot create DDS writer on " + t->get_name());
+  if (!w) throw std::runtime_error("cannot create DDS writer on " + t->get_name() + refused_by_access_control());
   std::lock_guard<std::mutex> lock(mutex_);
   endpoints_.push_back({&info, true, m, w, q});
   return w;
@@ -452,10 +459,17 @@ fdds::DataReader* Participant::make_reader(fdds::Topic* t, const TopicInfo& info
   common_endpoint_qos(q, true, rq.reliability(), rq.durability(), rq.history(), rq.resource_limits());
   rq.data_sharing().off();
   auto* r = subscriber_->create_datareader(t, rq, l, fdds::StatusMask::subscription_matched());
-  if (!r) throw std::runtime_error("cannot create DDS reader on " + t->get_name());
+  if (!r) throw std::runtime_error("cannot create DDS reader on " + t->get_name() + refused_by_access_control());
   std::lock_guard<std::mutex> lock(mutex_);
   endpoints_.push_back({&info, false, m, r, q});
   return r;
+}
+
+std::string Participant::refused_by_access_control() const {
+  if (!cfg_.security.given) return "";
+  const std::string identity = cfg_.security.identity.empty() ? role_name(id_.role) : cfg_.security.identity;
+  return ": refused by DDS-Security access control (identity '" + identity + "' of keystore " + cfg_.security.keystore +
+         " has no grant for it; docs/security.md#roles)";
 }
 
 void Participant::destroy(fdds::DataWriter* w) {

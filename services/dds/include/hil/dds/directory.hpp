@@ -13,6 +13,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,10 @@ class Directory {
   void participant_gone(const GuidPrefix& prefix);
   void endpoint_seen(const RemoteEndpoint& e);
   void endpoint_gone(const Guid& guid);
+  /// DDS-Security: Fast DDS reports a participant when it is discovered, before the
+  /// handshake; a secured directory shows only those that authenticated since.
+  void set_secured(bool secured);
+  void participant_authenticated(const GuidPrefix& prefix, bool ok);
 
   /// The participant with this prefix, if it was discovered and is still there.
   std::optional<PeerInfo> find(const GuidPrefix& prefix) const;
@@ -80,7 +85,11 @@ class Directory {
   std::vector<RemoteEndpoint> endpoints() const;
 
  private:
+  bool visible(const GuidPrefix& prefix) const;  // under mutex_
+
   mutable std::mutex mutex_;
+  bool secured_ = false;
+  std::set<GuidPrefix> authenticated_;
   std::map<GuidPrefix, PeerInfo> peers_;
   std::map<Guid, RemoteEndpoint> endpoints_;
 };

@@ -207,6 +207,9 @@ class Participant {
   eprosima::fastdds::dds::DataReader* make_reader(eprosima::fastdds::dds::Topic* t, const TopicInfo& info, Qos q,
                                                    eprosima::fastdds::dds::DataReaderListener* l, const MatchSet* m);
 
+  /// ": refused by DDS-Security access control (identity ...)" when secured, else "".
+  std::string refused_by_access_control() const;
+
   struct Endpoint {
     const TopicInfo* topic;
     bool writer;
