@@ -19,5 +19,12 @@ if(HIL_BUILD_BENCHMARKS)
     target_link_libraries(hil-bench-recorder PRIVATE hil::fields hil::recording hil::runner hil::cli)
     target_compile_definitions(hil-bench-recorder PRIVATE HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenarios")
     hil_warnings(hil-bench-recorder)
+    # DDS-Security: round trip and lockstep step cost off / signed / encrypted.
+    add_executable(hil-bench-security
+      bench_security.cpp
+    )
+    target_link_libraries(hil-bench-security PRIVATE hil::dds hil::convert hil::runner hil::cli)
+    target_compile_definitions(hil-bench-security PRIVATE HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenarios")
+    hil_warnings(hil-bench-security)
   endif()
 endif()

@@ -7,8 +7,9 @@ add_library(hil_dds
   src/service.cpp
   src/health.cpp
   src/app.cpp
+  src/lab_security.cpp
 )
 add_library(hil::dds ALIAS hil_dds)
 target_include_directories(hil_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_dds PUBLIC hil::idl hil::run hil::config hil::core fastrtps fastcdr PRIVATE hil::cli hil::security)
+target_link_libraries(hil_dds PUBLIC hil::idl hil::run hil::config hil::core fastrtps fastcdr PRIVATE hil::cli PUBLIC hil::security)
 hil_warnings(hil_dds)

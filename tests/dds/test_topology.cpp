@@ -1,9 +1,11 @@
 // The topology table: every topic once, with a writer and its readers, typed endpoints
 // that find their row, roles parsed from process names.
+#include "hil/dds/lab_security.hpp"
 #include "hil/dds/topology.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -94,3 +96,38 @@ TEST(ddsTopology, DocumentsShowTheTableAsDeclared) {
 }
 
 }  // namespace
+
+// The lab's grants are the table's rows: only the controller writes the drives' commands,
+// only an operator the e-stop and targets, a recorder or monitor nothing but its heartbeat.
+TEST(ddsLabSecurity, GrantsFollowTheTable) {
+  using hil::dds::lab_grant;
+  using hil::dds::Role;
+  auto writes = [](Role r, const std::string& topic) {
+    const auto g = lab_grant(r);
+    return std::find(g.publish.begin(), g.publish.end(), topic) != g.publish.end();
+  };
+  for (int i = 0; i < hil::dds::kRoleCount; ++i) {
+    const Role r = static_cast<Role>(i);
+    EXPECT_EQ(writes(r, "hil/actuator_command"), r == Role::kController) << hil::dds::role_name(r);
+    EXPECT_EQ(writes(r, "hil/emergency_stop"), r == Role::kOperator) << hil::dds::role_name(r);
+    EXPECT_EQ(writes(r, "hil/attitude_target"), r == Role::kOperator) << hil::dds::role_name(r);
+    EXPECT_EQ(writes(r, "hil/actuator_state"), r == Role::kGateway) << hil::dds::role_name(r);
+    EXPECT_TRUE(writes(r, "hil/heartbeat"));
+  }
+  for (Role r : {Role::kRecorder, Role::kMonitor}) EXPECT_EQ(lab_grant(r).publish, std::vector<std::string>{"hil/heartbeat"});
+  const auto monitor = lab_grant(Role::kMonitor);
+  EXPECT_EQ(monitor.subscribe.size(), hil::dds::topics().size());  // it reads everything
+
+  const auto gov = hil::dds::lab_governance(hil::security::Protection::kEncrypt);
+  ASSERT_EQ(gov.rules.size(), hil::dds::topics().size() + 1);
+  EXPECT_EQ(gov.rules.back().topic, "*");  // the rest of the domain: access control, no grant
+  for (const auto& rule : gov.rules) {
+    EXPECT_TRUE(rule.read_access_control && rule.write_access_control) << rule.topic;
+    const auto* t = hil::dds::find_topic(rule.topic);
+    const bool command = t && t->guard == hil::dds::Guard::kCommand;
+    EXPECT_EQ(rule.data, command ? hil::security::Protection::kEncrypt : hil::security::Protection::kNone) << rule.topic;
+  }
+  EXPECT_EQ(hil::dds::find_topic("hil/actuator_command")->guard, hil::dds::Guard::kCommand);
+  EXPECT_EQ(hil::dds::find_topic("hil/emergency_stop")->guard, hil::dds::Guard::kCommand);
+  EXPECT_EQ(hil::dds::find_topic("hil/attitude_target")->guard, hil::dds::Guard::kCommand);
+}

@@ -1,7 +1,7 @@
 #include "security_command.hpp"
 
 #include "hil/cli/exit_codes.hpp"
-#include "hil/dds/topology.hpp"
+#include "hil/dds/lab_security.hpp"
 #include "hil/security/keystore.hpp"
 
 #include <cstdio>
@@ -11,35 +11,6 @@
 namespace hil::tools {
 
 namespace {
-
-/// What a role may write and read follows from the topology table, so a grant can never
-/// say more than the table (services/dds/include/hil/dds/topology.hpp).
-security::Grant grant_of(dds::Role role) {
-  security::Grant g;
-  for (const auto& t : dds::topics()) {
-    if (t.writers.has(role)) g.publish.push_back(t.name);
-    if (t.readers.has(role)) g.subscribe.push_back(t.name);
-  }
-  return g;
-}
-
-/// One governance rule per topic of the table: access control everywhere, payloads
-/// protected on the topics that move hardware; anything else on the domain is denied.
-std::vector<security::TopicRule> rules_of(security::Protection payload) {
-  std::vector<security::TopicRule> rules;
-  for (const auto& t : dds::topics()) {
-    security::TopicRule r;
-    r.topic = t.name;
-    const bool command = t.guard == dds::Guard::kCommand;
-    r.data = command ? payload : security::Protection::kNone;
-    r.metadata = command ? payload : security::Protection::kNone;
-    rules.push_back(r);
-  }
-  security::TopicRule rest;
-  rest.topic = "*";
-  rules.push_back(rest);
-  return rules;
-}
 
 struct InitArgs {
   std::string dir;
@@ -54,13 +25,10 @@ struct AddArgs {
 };
 
 int init(const InitArgs& a) {
-  security::InitOptions o;
+  security::InitOptions o = dds::lab_governance(a.protection == "sign" ? security::Protection::kSign
+                                                                         : security::Protection::kEncrypt);
   o.organization = a.organization;
   o.ca_days = a.days;
-  const security::Protection p = a.protection == "sign" ? security::Protection::kSign : security::Protection::kEncrypt;
-  o.discovery = p;
-  o.liveliness = p;
-  o.rules = rules_of(p);
   try {
     security::init(a.dir, o);
   } catch (const std::exception& e) {
@@ -87,7 +55,7 @@ int add(const AddArgs& a) {
   security::AddOptions o;
   o.role = a.role;
   o.name = a.name;
-  o.grant = grant_of(*role);
+  o.grant = dds::lab_grant(*role);
   o.days = a.days;
   try {
     security::add(a.dir, o);
