@@ -131,3 +131,17 @@ TEST(ddsLabSecurity, GrantsFollowTheTable) {
   EXPECT_EQ(hil::dds::find_topic("hil/emergency_stop")->guard, hil::dds::Guard::kCommand);
   EXPECT_EQ(hil::dds::find_topic("hil/attitude_target")->guard, hil::dds::Guard::kCommand);
 }
+
+// docs/security.md shows the grants themselves.
+TEST(ddsLabSecurity, TheSecurityDocumentShowsTheGrantsAsDerived) {
+  std::ifstream f(std::string(HIL_SOURCE_DIR) + "/docs/security.md");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  const std::string open = "<!-- grants: generated from the topology table (hil::dds::lab_grant); a test keeps it equal -->\n";
+  const auto a = text.find(open), b = text.find("<!-- /grants -->");
+  ASSERT_NE(a, std::string::npos);
+  ASSERT_NE(b, std::string::npos);
+  EXPECT_EQ(text.substr(a + open.size(), b - a - open.size()), hil::dds::lab_grants_markdown())
+      << "replace the table between the markers with:\n" << hil::dds::lab_grants_markdown();
+}

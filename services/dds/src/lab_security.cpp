@@ -29,4 +29,19 @@ security::InitOptions lab_governance(security::Protection payload) {
   return o;
 }
 
+std::string lab_grants_markdown() {
+  auto list = [](const std::vector<std::string>& topics) {
+    std::string s;
+    for (const auto& t : topics)
+      if (t != "hil/heartbeat") s += (s.empty() ? "`" : ", `") + t + "`";
+    return s.empty() ? std::string("nothing else") : s;
+  };
+  std::string s = "| role | writes | reads |\n|---|---|---|\n";
+  for (int i = 0; i < kRoleCount; ++i) {
+    const auto g = lab_grant(static_cast<Role>(i));
+    s += std::string("| ") + role_name(static_cast<Role>(i)) + " | " + list(g.publish) + " | " + list(g.subscribe) + " |\n";
+  }
+  return s;
+}
+
 }  // namespace hil::dds

@@ -19,4 +19,8 @@ security::Grant lab_grant(Role r);
 /// protected likewise; anything else on the domain needs a grant that none has.
 security::InitOptions lab_governance(security::Protection payload);
 
+/// The grants as markdown (docs/security.md#roles, kept equal by a test): per role, the
+/// topics it writes and reads besides hil/heartbeat, which every role writes and reads.
+std::string lab_grants_markdown();
+
 }  // namespace hil::dds
