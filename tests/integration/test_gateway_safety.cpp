@@ -1,6 +1,6 @@
 // The gateway's safety across processes: command loss (a controller killed with
 // SIGKILL), every kind of bad command checked at the emulated drives' registers,
-// emergency stop. DDS domains from the tests' allocator, Modbus ports 15130-15139.
+// emergency stop, a 40 kHz flood. DDS domains from the tests' allocator, Modbus ports 15130-15139.
 #include "test_gateway_helpers.hpp"
 
 #include "hil/config/config.hpp"
@@ -241,6 +241,96 @@ TEST(GatewaySafety, BadCommandsAndEmergencyStopNeverReachTheDrives) {
     EXPECT_FALSE(bad[w.unit].count(w.value)) << "unit " << w.unit << " got a bad value " << w.value;
   }
   EXPECT_GE(checked, 5u * 61u);
+}
+
+
+// Realtime, modbus drives, the real plant and controller: a rogue participant (not the
+// run's controller, though its header says so) floods hil/actuator_command at 40 kHz for
+// a second. Every one of its samples is read and counted as an unexpected source, the
+// controller's commands keep being accepted (the reader keeps every sample; a flood cannot
+// displace them), and none of the rogue's values reaches a drive register.
+TEST(GatewaySafety, AFloodAt40kHzIsCountedAndDisplacesNothing) {
+  TempDir dir;
+  TestDomain test_domain;
+  const int domain = test_domain.id();
+  const auto file = modbus_scenario(dir, "flood.yaml", 15133, {{"duration_s: 20.0", "duration_s: 3.0"}});
+  const auto p = [&] {
+    const auto doc = config::Document::load(file);
+    return gateway::loadGatewayParams(doc.root(), loadRunConfig(doc.root()));
+  }();
+  auto drives = start_drive_sim(dir, file, "realtime");
+  ::setenv("HIL_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+  auto pl = start(dir, {bin("hil-plant"), "--config", file, "--clock", "realtime"}, "pl");
+  auto ct = start(dir, {bin("hil-controller"), "--config", file, "--clock", "realtime"}, "ct");
+  auto gw = start(dir, {bin("hil-gateway"), "--config", file, "--clock", "realtime"}, "gw");
+  ::unsetenv("HIL_DOMAIN_ID");
+  dds::Participant mon(FakeController::config(domain), {"monitor", dds::Role::kMonitor});
+  dds::Participant rogue(FakeController::config(domain), {"controller-rogue", dds::Role::kController});
+  auto states = mon.reader<hil::ActuatorState>(dds::Qos::kLatest);
+  // Keep-all: every sample it writes reaches the gateway's reader, so the count can be exact.
+  auto flood = rogue.writer<hil::ActuatorCommand>(dds::Qos::kStream);
+  ActuatorStateData last;
+  auto drain = [&] {
+    hil::ActuatorState m;
+    while (states->take(m, std::chrono::milliseconds(0))) {
+      ActuatorStateData a;
+      if (convert::from_idl(m, a)) last = a;
+    }
+  };
+  // Under way: the controller's commands accepted, the rogue matched with the gateway.
+  const auto until = Clock::now() + std::chrono::seconds(30);
+  while ((last.commands_accepted == 0 || flood->matched() < 2) && Clock::now() < until) {
+    drain();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_GT(last.commands_accepted, 0u) << read_file(dir / "gw.err");
+  ASSERT_GE(flood->matched(), 2);  // the gateway and the plant read commands
+
+  ActuatorCommandData bad;
+  bad.gimbal_rate_cmd = Eigen::Vector4d(-0.7, -0.7, -0.7, -0.7);
+  bad.stepper_rate_cmd = -0.02;
+  const std::uint64_t accepted_at_flood_start = last.commands_accepted;
+  const auto t0 = Clock::now();
+  std::uint64_t sent = 0;
+  for (auto next = t0; Clock::now() - t0 < std::chrono::seconds(1); next += std::chrono::microseconds(25)) {
+    while (Clock::now() < next) {
+    }
+    bad.step = last.step + 1;
+    bad.t_s = last.t_s;
+    if (flood->write(convert::to_idl(bad, "controller"))) ++sent;
+  }
+  const double rate_hz = static_cast<double>(sent) / since(t0, Clock::now());
+  ASSERT_TRUE(flood->wait_acked(std::chrono::seconds(10)));  // all in the gateway's reader
+  const std::uint64_t accepted_at_flood_end = [&] {
+    drain();
+    return last.commands_accepted;
+  }();
+  const auto rp = wait(dir, pl, "pl", 20), rc = wait(dir, ct, "ct", 20), rg = wait(dir, gw, "gw", 20);
+  drain();
+  ::kill(drives.pid, SIGTERM);
+  wait(dir, drives, "drives", 10);
+  std::printf("flood: %llu samples at %.0f Hz; gateway: %llu unexpected_source, %llu commands accepted\n",
+              static_cast<unsigned long long>(sent), rate_hz,
+              static_cast<unsigned long long>(last.rejected[static_cast<int>(RejectReason::kUnexpectedSource)]),
+              static_cast<unsigned long long>(last.commands_accepted));
+  EXPECT_EQ(rp.code, 0) << rp.err;
+  EXPECT_EQ(rc.code, 0) << rc.err;
+  EXPECT_EQ(rg.code, 0) << rg.err;
+  EXPECT_GT(rate_hz, 20000.0) << "the test could not flood fast enough to mean anything";
+  EXPECT_EQ(last.rejected[static_cast<int>(RejectReason::kUnexpectedSource)], sent);
+  EXPECT_FALSE(last.safe) << last.safe_reason;
+  // The controller kept commanding through the flood: about one command per 10 ms period
+  // (100 in the flood's second; displaced commands would leave almost none).
+  EXPECT_GT(accepted_at_flood_end - accepted_at_flood_start, 50u);
+  EXPECT_GT(last.commands_accepted, 200u);  // of 300 plant steps
+  std::size_t checked = 0;
+  for (const auto& w : drive_log(dir / "drives.csv")) {
+    if (w.object != "target_velocity" || w.unit > 4) continue;
+    ++checked;
+    const gateway::DriveMap dm(p.drive(w.unit - 1).map);
+    EXPECT_NE(w.value, *dm.velocity_to_register(-0.7)) << "the rogue's value reached unit " << w.unit << " at cycle " << w.cycle;
+  }
+  EXPECT_GT(checked, 100u);
 }
 
 }  // namespace
