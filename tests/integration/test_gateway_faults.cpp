@@ -3,7 +3,7 @@
 // killed and restarted mid-run (a position jump: SAFE until re-armed), a wrong unit id
 // and an absent emulator (faults naming the unit and the bus). Each case also reads the
 // emulator's write log: no bad value ever reached a drive register.
-// DDS domains from the tests' allocator; Modbus ports 15140-15143 (15144:
+// DDS domains from the tests' allocator; Modbus ports 15140-15143 and 15145-15147 (15144:
 // test_gateway_modbus_realtime). Runs alone (RUN_SERIAL): the first case is realtime.
 #include "test_gateway_helpers.hpp"
 
@@ -185,7 +185,10 @@ TEST(GatewayFaults, ARestartedEmulatorIsAPositionJumpAndStaysSafeUntilReArmed) {
   TempDir dir;
   TestDomain test_domain;
   const int domain = test_domain.id(), port = 15141;
-  const auto file = modbus_scenario(dir, "mb.yaml", port, {{"duration_s: 20.0", "duration_s: 5.0"}});
+  // The bus is tried again 10 ms after each failure (the test steps faster than real time).
+  const auto file = modbus_scenario(dir, "mb.yaml", port,
+                                    {{"duration_s: 20.0", "duration_s: 5.0"},
+                                     {"    timeout_s: 0.05", "    timeout_s: 0.05\n    retry_interval_s: 0.01"}});
   const auto p = params_of(file);
   auto drives = start_drive_sim(dir, file);
   ::setenv("HIL_DOMAIN_ID", std::to_string(domain).c_str(), 1);
@@ -216,9 +219,11 @@ TEST(GatewayFaults, ARestartedEmulatorIsAPositionJumpAndStaysSafeUntilReArmed) {
 
   auto drives2 = start_drive_sim(dir, file, "", "drives2");
   int steps2 = 0;  // steps (cycles of the restarted emulator) before the release
-  for (; steps2 < 20; ++steps2) {
+  // The gateway tries the bus again every retry_interval_s: step until it has.
+  for (const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+       std::chrono::steady_clock::now() < until; ++steps2) {
     s = run.step(moving);
-    ASSERT_TRUE(s);
+    ASSERT_TRUE(s) << "step " << steps2 << " after the restart: " << read_file(dir / "gw.err") << read_file(dir / "pl.err");
     if (s->fault_bits & kFaultPositionJump) break;
   }
   ASSERT_TRUE(s->fault_bits & kFaultPositionJump) << s->safe_reason;
@@ -326,6 +331,81 @@ TEST(GatewayFaults, AWrongUnitIdAndAnAbsentEmulatorAreFaultsNamingTheUnitAndTheB
       ::kill(drives->pid, SIGTERM);
       wait(dir, *drives, "drives", 10);
       for (const auto& w : expect_no_bad_value(dir / "drives.csv", p)) EXPECT_EQ(w.value, 0) << c.name;
+    }
+  }
+}
+
+
+// The same faults seen by the lab user, through `hil run`: an absent emulator, a wrong
+// unit id and an emulator killed mid-run each end with exit 4 (unhealthy) and a reason
+// naming the bus or the unit, within a bound (a drive that never answers costs one
+// timeout per retry interval, not one per step: 2 s here, not 100 s), with the whole
+// run kept (every row, SAFE in timeseries.csv and in summary.json's episodes and verdict),
+// and nothing but zero or the accepted commands at the drives.
+TEST(GatewayFaults, ThroughHilRunEachDriveFaultIsAnUnhealthyRunNamingTheBus) {
+  struct Case {
+    const char* name;
+    int port;
+    bool emulator, kill_mid_run;
+    std::vector<std::pair<std::string, std::string>> edits;
+    std::vector<std::string> reasons;  // one of them (a killed peer: reset or broken pipe, then refused)
+  };
+  const std::vector<Case> cases = {
+      {"absent", 15145, false, false, {}, {"modbus tcp 127.0.0.1:15145: cannot connect: Connection refused"}},
+      {"wrong unit", 15146, true, false, {{"    unit_id: 1 ", "    unit_id: 7 "}},
+       {"gimbal drive 1 (unit 7): reading 1 registers at 0x603F: Connection timed out"}},
+      {"killed mid-run", 15147, true, true, {},
+       {"Connection reset by peer", "Broken pipe", "modbus tcp 127.0.0.1:15147: cannot connect: Connection refused"}},
+  };
+  auto named = [](const std::string& text, const std::vector<std::string>& reasons) {
+    for (const auto& r : reasons)
+      if (text.find(r) != std::string::npos) return true;
+    return false;
+  };
+  for (const auto& c : cases) {
+    TempDir dir;
+    TestDomain domain;
+    const auto file = modbus_scenario(dir, "mb.yaml", c.port, c.edits);
+    const auto p = params_of(file);
+    std::optional<runner::Child> drives;
+    if (c.emulator) drives = start_drive_sim(dir, modbus_scenario(dir, "emu.yaml", c.port));  // the bench as it is
+    const auto t0 = Clock::now();
+    auto run = start(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "out"}, "run");
+    if (c.kill_mid_run) {
+      // Rows are written as the run goes: kill the drives a quarter of the way in.
+      const auto until = Clock::now() + std::chrono::seconds(30);
+      while (csv_rows(dir / "out/timeseries.csv") < 500 && Clock::now() < until)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      ASSERT_GE(csv_rows(dir / "out/timeseries.csv"), 500u) << c.name << ": " << read_file(dir / "run.err");
+      ::kill(drives->pid, SIGKILL);
+      wait(dir, *drives, "drives", 5);
+    }
+    const auto r = wait(dir, run, "run", 60);
+    const double wall = since(t0);
+    std::printf("%s: exit %d after %.1f s\n", c.name, r.code, wall);
+    EXPECT_EQ(r.code, 4) << c.name << ": " << r.err;
+    EXPECT_LT(wall, 30.0) << c.name;
+    EXPECT_NE(r.err.find("hil run: unhealthy: the gateway was SAFE from "), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_TRUE(named(r.err, c.reasons)) << c.name << ": " << r.err;
+    // Kept: every row, with the SAFE column; the episode and the verdict in summary.json.
+    EXPECT_EQ(csv_rows(dir / "out/timeseries.csv"), 2001u) << c.name;
+    const auto cols = csv_columns(dir / "out/timeseries.csv");
+    ASSERT_TRUE(cols.count("safe")) << c.name;
+    // The last row is the final plant state, which no command answers: its actuator cells are empty.
+    EXPECT_EQ(cols.at("safe").at(1999), 1.0) << c.name;
+    if (c.kill_mid_run) EXPECT_EQ(cols.at("safe").at(100), 0.0) << "SAFE before the drives died";
+    const auto sum = summary(dir / "out");
+    ASSERT_GE(sum["health"]["safe_episodes"].size(), 1u) << c.name;
+    EXPECT_TRUE(named(sum["health"]["safe_episodes"][0]["reason"].as<std::string>(), c.reasons)) << c.name;
+    EXPECT_EQ(sum["verdict"]["exit_code"].as<int>(), 4) << c.name;
+    if (drives) {
+      if (!c.kill_mid_run) {
+        ::kill(drives->pid, SIGTERM);
+        wait(dir, *drives, "drives", 10);
+      }
+      // Commands went to units 1..4 at 1 + i; with unit 7, nothing answered but units 8..
+      for (const auto& w : expect_no_bad_value(dir / "drives.csv", p))
+        if (std::string(c.name) == "wrong unit") EXPECT_EQ(w.value, 0) << c.name;
     }
   }
 }

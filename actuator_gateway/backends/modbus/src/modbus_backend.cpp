@@ -69,12 +69,23 @@ ModbusDriveBackend::~ModbusDriveBackend() {
 }
 
 bool ModbusDriveBackend::connect() {
+  const auto now = std::chrono::steady_clock::now();
+  if (now < retry_at_) {
+    // Still backing off from the last failure: no request, the same reason.
+    out_.error = true;
+    out_.fault_bits |= kFaultBackend;
+    if (out_.fault.empty()) out_.fault = bus_fault_;
+    return false;
+  }
   if (bus_.connected()) return true;
   std::string why;
   if (!bus_.connect(&why)) {
     out_.error = true;
     out_.fault_bits |= kFaultBackend;
     if (out_.fault.empty()) out_.fault = why;
+    bus_fault_ = why;
+    retry_at_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          std::chrono::duration<double>(m_.retry_interval_s));
     return false;
   }
   // A new connection may reach drives that restarted: enable each again.
@@ -185,6 +196,13 @@ void ModbusDriveBackend::cycle(double dt) {
   for (auto& a : axes_) {
     if (!bus_.connected()) break;
     read_axis(a, moving ? dt : 0.0, false);
+  }
+  // A failure of the bus itself (a timeout, a lost connection): back off before the next
+  // request. A drive's own fault (an exception, a fault state) is not the bus's.
+  if ((out_.fault_bits & kFaultBackend) && !out_.fault.empty() && m_.retry_interval_s > 0.0) {
+    bus_fault_ = out_.fault;
+    retry_at_ = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                        std::chrono::duration<double>(m_.retry_interval_s));
   }
   if (!moving) {
     out_.gimbal_rate.setZero();

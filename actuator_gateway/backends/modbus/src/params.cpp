@@ -44,6 +44,9 @@ void visit(config::Visitor& v, GatewayParams& p) {
   v.integer("data_bits", m.data_bits, {5, 8}, "RTU: data bits");
   v.integer("stop_bits", m.stop_bits, {1, 2}, "RTU: stop bits");
   v.number("timeout_s", m.timeout_s, {1e-4, 60.0}, "s", "response timeout of one request; a timeout is a fault, never silent");
+  v.number("retry_interval_s", m.retry_interval_s, {0.0, 60.0}, "s",
+           "after a bus failure (no connection, a timeout) the bus is left alone this long, SAFE with its reason, "
+           "before the next try");
   v.integer("sync_unit_id", m.sync_unit_id, {1, 247},
             "lockstep: unit id of the emulator's cycle registers (hil-drive-sim)");
   address(v, "sync_address", m.sync_address,

@@ -24,6 +24,7 @@
 #include "hil/gateway/modbus/transport.hpp"
 
 #include <cstdint>
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -68,6 +69,10 @@ class ModbusDriveBackend final : public DriveBackend {
   std::vector<Axis> axes_;
   bool reset_faults_ = false;
   std::uint32_t cycle_ = 0;
+  // Back-off after a bus failure (ModbusParams::retry_interval_s): no I/O before
+  // retry_at_, the failure's reason repeated meanwhile.
+  std::chrono::steady_clock::time_point retry_at_{};
+  std::string bus_fault_;
   DriveSetpoints sp_;
   DriveReadout out_;
 };

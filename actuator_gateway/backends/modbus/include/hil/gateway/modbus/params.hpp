@@ -32,6 +32,10 @@ struct ModbusParams {
   int stop_bits = 1;
   /// 0.05 s. Response timeout of one request; a timeout is a fault, never silent.
   double timeout_s = 0.05;
+  /// 0.5 s. After a bus failure (no connection, a timeout, a lost line) the gateway leaves
+  /// the bus alone this long before it tries again, SAFE meanwhile with the failure's
+  /// reason: a drive that never answers costs one timeout per interval, not one per step.
+  double retry_interval_s = 0.5;
   RegisterLayout layout;
   /// Lockstep: unit id and address of the emulator's cycle registers (hil-drive-sim):
   /// [dt_us hi, dt_us lo, cycle hi, cycle lo]; writing them steps every emulated drive.
