@@ -173,20 +173,22 @@ TEST(BenchesApart, ASecondRunOnTheSamePartitionIsRefusedNamingTheOther) {
   EXPECT_EQ(a.code, 130) << a.err;
 }
 
-// Eight users on one domain, each with the default partition: every hil run takes a
-// partition of its own, all start (the discovery peer range is large enough) and each
-// result equals its solo run to the last digit. A 3 s P1 keeps the test short. (Sixteen,
-// 64 participants, do not all start within 30 s on a loaded 2-core host: see issue 11.)
-TEST(BenchesApart, EightConcurrentRunsOnOneDomainEachEqualTheSoloRun) {
+// Sixteen users on one domain, each with the default partition: every hil run takes a
+// partition of its own, all 64 participants start (the discovery peer range is large
+// enough) and each result equals its solo run to the last digit. A 3 s P1 keeps the test
+// short. (Twenty-four, 96 participants on 2 cores, do not: docs/fastdds.md#many-participants.)
+TEST(BenchesApart, SixteenConcurrentRunsOnOneDomainEachEqualTheSoloRun) {
   TempDir dir;
-  const auto file = write_scenario(dir, "short.yaml", {{"duration_s: 20.0", "duration_s: 3.0"}});
+  // 90 s to start: ctest runs other suites beside this one on the same two cores.
+  const auto file = write_scenario(dir, "short.yaml", {{"duration_s: 20.0", "duration_s: 3.0"},
+                                                       {"start_timeout_s: 30.0", "start_timeout_s: 90.0"}});
   TestDomain domain;
   // --no-check: P1's figures are for the 20 s run.
   const auto solo = run(dir, {bin("hil"), "run", file, "--in-process", "--no-check", "--out", dir / "solo"}, 60, "solo");
   ASSERT_EQ(solo.code, 0) << solo.err;
   const std::string want = read_file(dir / "solo/timeseries.csv");
   ASSERT_GT(want.size(), 1000u);
-  constexpr int kRuns = 8;
+  constexpr int kRuns = 16;
   std::vector<runner::Child> runs;
   for (int i = 0; i < kRuns; ++i) {
     const std::string tag = "r" + std::to_string(i);
