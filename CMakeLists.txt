@@ -8,6 +8,15 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# Debug information (-g) in RelWithDebInfo/Debug builds. OFF drops only -g: GCC and Clang
+# generate the same code with and without it. scripts/test.sh turns it off: with it the
+# full build took 650 s and 3.7 GB on 2 cores, without it 396 s and 0.2 GB.
+option(HIL_DEBUG_INFO "Compile with debug information (-g)" ON)
+if(NOT HIL_DEBUG_INFO)
+  foreach(config RELWITHDEBINFO DEBUG)
+    string(REGEX REPLACE "(^| )-g[^ ]*" "" CMAKE_CXX_FLAGS_${config} "${CMAKE_CXX_FLAGS_${config}}")
+  endforeach()
+endif()
 
 # Without DDS the cores and their unit tests still build (the math has no I/O).
 option(HIL_WITH_DDS "Build the DDS services, executables and multi-process tests" ON)

@@ -3,7 +3,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
       libeigen3-dev libyaml-cpp-dev libgtest-dev libmodbus-dev socat libcli11-dev nlohmann-json3-dev
-      iproute2 libsqlite3-dev libssl-dev gnuplot-nox)
+      iproute2 libsqlite3-dev libssl-dev gnuplot-nox ccache)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

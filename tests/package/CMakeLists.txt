@@ -6,4 +6,4 @@ add_test(NAME package_consumer
     -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer -DCXX=${CMAKE_CXX_COMPILER}
     -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DBUILD_TYPE=${CMAKE_BUILD_TYPE} -DWITH_DDS=${HIL_WITH_DDS}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
-set_tests_properties(package_consumer PROPERTIES TIMEOUT 300 LABELS package)
+set_tests_properties(package_consumer PROPERTIES TIMEOUT 300 LABELS package COST 7)
