@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
     if (!hil::app::finish(*doc)) return hil::cli::kConfigRefused;
 
     auto gateway = hil::gateway::make_gateway(params);
-    hil::dds::Participant participant(dds, {args.name, hil::dds::Role::kGateway}, run.clock);
+    hil::dds::Participant participant(dds, {args.name, hil::dds::Role::kGateway}, run);
     hil::gateway::GatewayService service(participant, gateway, run, args.peers);
     return service.run();
   });

@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
     if (!hil::app::finish(*doc)) return hil::cli::kConfigRefused;
 
     const auto controller = hil::controller::make_controller(params);
-    hil::dds::Participant participant(dds, {args.name, hil::dds::Role::kController}, run.clock);
+    hil::dds::Participant participant(dds, {args.name, hil::dds::Role::kController}, run);
     hil::controller::ControllerService service(participant, *controller, run, args.peers);
     return service.run();
   });

@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
     if (!hil::app::finish(*doc)) return hil::cli::kConfigRefused;
 
     const auto plant = hil::plant::make_plant(params);
-    hil::dds::Participant participant(dds, {args.name, hil::dds::Role::kPlant}, run.clock);
+    hil::dds::Participant participant(dds, {args.name, hil::dds::Role::kPlant}, run);
     hil::plant::PlantService service(participant, *plant, run, args.peers);
     return service.run();
   });

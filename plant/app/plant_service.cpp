@@ -3,12 +3,15 @@
 #include "hil/cli/exit_codes.hpp"
 #include "hil/convert/convert.hpp"
 #include "hil/dds/service.hpp"
+#include "hil/dds/timing.hpp"
 #include "hil/lockstep/sequencer.hpp"
 #include "hil/run/shutdown.hpp"
 
 #include <chrono>
 #include <cstdio>
 #include <thread>
+#include <utility>
+#include <vector>
 
 namespace hil::plant {
 
@@ -187,9 +190,20 @@ int PlantService::run_realtime(dds::Service& svc) {
   ActuatorStateData latest;
   latest.gimbal_rate = Eigen::VectorXd::Zero(n_cmg);
   if (torque) latest.gimbal_torque = Eigen::VectorXd::Zero(n_cmg);
+  // Closed-loop latency: from writing state k to receiving the first actuator state that
+  // answers step k (controller and gateway in between), both on CLOCK_REALTIME as the
+  // reader stamps reception. The last kSent writes are remembered by step.
+  constexpr std::size_t kSent = 4096;
+  std::vector<std::pair<std::int64_t, std::int64_t>> sent(kSent, {-1, 0});  // step, ns
+  std::int64_t answered = -1;
+  dds::TimingHistogram latency;
+  auto realtime_ns = [] {
+    return std::chrono::duration_cast<nanoseconds>(system_clock::now().time_since_epoch()).count();
+  };
   for (long k = 0; k <= n; ++k) {
     PlantStateData s = plant_.state();
     s.final_sample = (k == n);
+    sent[static_cast<std::size_t>(k) % kSent] = {k, realtime_ns()};
     ep.state->write(convert::to_idl(s, p_.name()));
     svc.health().set_step(static_cast<std::uint64_t>(k));
     if (s.final_sample) break;
@@ -206,8 +220,15 @@ int PlantService::run_realtime(dds::Service& svc) {
           (torque ? a.gimbal_torque.size() : a.gimbal_angle.size()) == n_cmg) {
         latest = a;
         fresh = true;
+        const auto step = static_cast<std::int64_t>(a.step);
+        const auto& w = sent[static_cast<std::size_t>(a.step) % kSent];
+        if (step > answered && w.first == step && from.received_ns >= w.second) {
+          answered = step;
+          latency.add(static_cast<double>(from.received_ns - w.second) * 1e-9);
+        }
       }
     }
+    if (fresh) svc.health().update([&latency](dds::HealthFields& f) { f.latency = latency.stats(); });
     if (fresh && !torque) plant_.sync_actuators(latest.gimbal_angle, latest.stepper_angle);
     // Hold the latest rates over this step: the drives are where the last
     // measurement plus rate * dt puts them (exact for held rates).

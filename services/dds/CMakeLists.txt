@@ -8,6 +8,7 @@ add_library(hil_dds
   src/health.cpp
   src/app.cpp
   src/lab_security.cpp
+  src/timing.cpp
 )
 add_library(hil::dds ALIAS hil_dds)
 target_include_directories(hil_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -265,7 +265,15 @@ TEST(GatewaySafety, AFloodAt40kHzIsCountedAndDisplacesNothing) {
   auto gw = start(dir, {bin("hil-gateway"), "--config", file, "--clock", "realtime"}, "gw");
   ::unsetenv("HIL_DOMAIN_ID");
   dds::Participant mon(FakeController::config(domain), {"monitor", dds::Role::kMonitor});
-  dds::Participant rogue(FakeController::config(domain), {"controller-rogue", dds::Role::kController});
+  // A realtime participant of the run's file: its writer offers the deadline the gateway requests.
+  const RunConfig run = [&] {
+    const auto doc = config::Document::load(file);
+    RunConfig r = loadRunConfig(doc.root());
+    r.clock = ClockMode::kRealtime;
+    r.controller_period_s = r.gateway_period_s = r.dt_s;
+    return r;
+  }();
+  dds::Participant rogue(FakeController::config(domain), {"controller-rogue", dds::Role::kController}, run);
   auto states = mon.reader<hil::ActuatorState>(dds::Qos::kLatest);
   // Keep-all: every sample it writes reaches the gateway's reader, so the count can be exact.
   auto flood = rogue.writer<hil::ActuatorCommand>(dds::Qos::kStream);

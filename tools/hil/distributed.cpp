@@ -555,7 +555,11 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
       }
     }
     if (!svc.peer_table().get(p, hb)) continue;
-    res.timing.push_back({p, hb.overruns(), hb.missed_deadlines(), hb.set_aside(), hb.refused()});
+    auto dist = [](const hil::Timing& t) {
+      return runner::TimeDistribution{t.p50_s(), t.p99_s(), t.max_s(), t.count()};
+    };
+    res.timing.push_back({p, hb.overruns(), hb.missed_deadlines(), hb.set_aside(), hb.refused(), dist(hb.period()),
+                          dist(hb.latency())});
   }
   res.lost = rows.lost(&res.lost_detail);
   res.stalls = stalls.finish();

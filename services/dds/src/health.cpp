@@ -2,6 +2,7 @@
 
 #include "hil/cli/exit_codes.hpp"
 
+#include <algorithm>
 #include <unistd.h>
 
 #include <chrono>
@@ -22,7 +23,7 @@ const char* to_string(ProcessState s) {
 }
 
 Health::Health(Participant& p, double period_s)
-    : writer_(p.writer<hil::Heartbeat>()), name_(p.name()), role_(role_name(p.role())),
+    : p_(p), writer_(p.writer<hil::Heartbeat>()), name_(p.name()), role_(role_name(p.role())),
       period_s_(period_s) {
   char host[256] = {0};
   host_ = ::gethostname(host, sizeof host - 1) == 0 ? host : "?";
@@ -179,11 +180,18 @@ std::string clock_ended(PeerTable& peers, const std::string& plant, double silen
 }
 
 void pace(Pacer& pacer, Health& health) {
-  if (pacer.wait() > 0) {
-    const std::uint64_t n = pacer.overruns();
-    health.update([n](HealthFields& f) { f.overruns = n; });
-    health.set_message("realtime overruns: " + std::to_string(n) + " periods dropped");
-  }
+  const bool late = pacer.wait() > 0;
+  const std::uint64_t n = pacer.overruns();
+  const TimingStats periods = pacer.periods();
+  // Deadlines missed while the loop runs; once it ends, its peers stop too and the
+  // readers' deadlines would go on expiring.
+  const std::uint64_t missed = health.participant().missed_deadlines();
+  health.update([&](HealthFields& f) {
+    f.overruns = n;
+    f.period = periods;
+    f.missed_deadlines = missed;
+  });
+  if (late) health.set_message("realtime overruns: " + std::to_string(n) + " periods dropped");
 }
 
 }  // namespace hil::dds

@@ -53,6 +53,10 @@ void ReaderMatches::on_subscription_matched(fdds::DataReader*, const fdds::Subsc
   set.change(guid_of(s.last_publication_handle), s.current_count_change);
 }
 
+void ReaderMatches::on_requested_deadline_missed(fdds::DataReader*, const fdds::RequestedDeadlineMissedStatus& s) {
+  if (s.total_count_change > 0) deadlines_missed += static_cast<std::uint64_t>(s.total_count_change);
+}
+
 }  // namespace detail
 
 void MatchSet::change(const Guid& remote, int delta) {
@@ -358,6 +362,11 @@ class Participant::Listener : public fdds::DomainParticipantListener {
   Directory& d_;
 };
 
+Participant::Participant(const DdsConfig& cfg, const Identity& id, const RunConfig& run)
+    : Participant(cfg, id, run.clock) {
+  run_ = run;
+}
+
 Participant::Participant(const DdsConfig& cfg, const Identity& id, ClockMode clock)
     : cfg_(cfg), id_(id), clock_(clock), listener_(std::make_unique<Listener>(directory_)) {
   if (const auto env = environment_issues(); !env.empty()) throw std::runtime_error(env.front().str());
@@ -443,6 +452,7 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, const TopicInfo& info
   // The default 3 s heartbeat repairs a lost sample on a fast stream far too late.
   wq.reliable_writer_qos().times.heartbeatPeriod = {0, 20000000};
   wq.reliable_writer_qos().times.nackResponseDelay = {0, 0};
+  if (const double d = deadline_s(info, q); d > 0) wq.deadline().period = eprosima::fastrtps::Duration_t(d);
   auto* w = publisher_->create_datawriter(t, wq, l, fdds::StatusMask::publication_matched());
   if (!w) throw std::runtime_error("cannot create DDS writer on " + t->get_name() + refused_by_access_control());
   std::lock_guard<std::mutex> lock(mutex_);
@@ -451,17 +461,22 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, const TopicInfo& info
 }
 
 fdds::DataReader* Participant::make_reader(fdds::Topic* t, const TopicInfo& info, Qos q,
-                                           fdds::DataReaderListener* l, const MatchSet* m) {
+                                           fdds::DataReaderListener* l, const MatchSet* m,
+                                           const std::atomic<std::uint64_t>* missed) {
   if (!info.readers.has(id_.role))
     throw std::logic_error(std::string("role ") + role_name(id_.role) + " does not read " + info.name +
                            " (readers: " + info.readers.str() + "; services/dds/include/hil/dds/topology.hpp)");
   fdds::DataReaderQos rq = subscriber_->get_default_datareader_qos();
   common_endpoint_qos(q, true, rq.reliability(), rq.durability(), rq.history(), rq.resource_limits());
   rq.data_sharing().off();
-  auto* r = subscriber_->create_datareader(t, rq, l, fdds::StatusMask::subscription_matched());
+  const double deadline = deadline_s(info, q);
+  if (deadline > 0) rq.deadline().period = eprosima::fastrtps::Duration_t(deadline);
+  auto mask = fdds::StatusMask::subscription_matched();
+  if (deadline > 0) mask << fdds::StatusMask::requested_deadline_missed();
+  auto* r = subscriber_->create_datareader(t, rq, l, mask);
   if (!r) throw std::runtime_error("cannot create DDS reader on " + t->get_name() + refused_by_access_control());
   std::lock_guard<std::mutex> lock(mutex_);
-  endpoints_.push_back({&info, false, m, r, q});
+  endpoints_.push_back({&info, false, m, r, q, missed});
   return r;
 }
 
@@ -488,6 +503,28 @@ void Participant::destroy(fdds::DataReader* r) {
                      endpoints_.end());
   }
   if (r && subscriber_) subscriber_->delete_datareader(r);
+}
+
+double Participant::deadline_s(const TopicInfo& topic, Qos q) const {
+  // The loop's streams only (operator commands and heartbeats have no period).
+  if (!run_ || clock_ != ClockMode::kRealtime || q == Qos::kCommand || q == Qos::kHeartbeat) return 0.0;
+  // The writer's period: the plant steps at dt, the controller and the gateway at theirs.
+  const std::string name = topic.name;
+  const RunConfig& r = *run_;
+  auto or_dt = [&r](double p) { return p > 0 ? p : r.dt_s; };
+  double period = 0.0;
+  if (name == "hil/plant_state") period = r.dt_s;
+  else if (name == "hil/actuator_command" || name == "hil/controller_status") period = or_dt(r.controller_period_s);
+  else if (name == "hil/actuator_state") period = or_dt(r.gateway_period_s);
+  return period > 0 ? kDeadlinePeriods * period : 0.0;
+}
+
+std::uint64_t Participant::missed_deadlines() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::uint64_t n = 0;
+  for (const Endpoint& e : endpoints_)
+    if (e.missed) n += e.missed->load();
+  return n;
 }
 
 GuidPrefix Participant::prefix() const { return prefix_of(participant_->guid().guidPrefix); }

@@ -47,11 +47,13 @@ BenchHealth summarize_health(const Record& r) {
     const ActuatorStateData& a = row.act;
     const double t = row.state.t_s;
     ++h.actuator_states;
+    // Arming before the first command is a state of the gateway, not a fault of the bench.
+    const std::uint32_t faults = a.fault_bits & ~kFaultArming;
     for (int i = 0; i < kFaultBitCount; ++i) {
       const std::uint32_t bit = 1u << i;
-      if ((a.fault_bits & bit) && !(h.fault_bits & bit)) h.first_fault_s[bit] = t;
+      if ((faults & bit) && !(h.fault_bits & bit)) h.first_fault_s[bit] = t;
     }
-    h.fault_bits |= a.fault_bits;
+    h.fault_bits |= faults;
     if (a.safe && !in_safe) h.safe.push_back({t, std::nullopt, a.safe_reason});
     if (!a.safe && in_safe) h.safe.back().to_s = t;
     in_safe = a.safe;
@@ -193,11 +195,17 @@ std::string format_health(const BenchHealth& h) {
   line("commands", std::to_string(h.accepted) + " accepted, rejected: " + rejected_text(h.rejected));
   line("samples lost", h.lost ? h.lost_detail : "none");
   for (const auto& s : h.stalls) line("stall", stall_text(s));
+  auto ms = [](const TimeDistribution& d) {
+    return "p50 " + fixed(d.p50_s * 1e3, 3) + " ms, p99 " + fixed(d.p99_s * 1e3, 3) + " ms, max " + fixed(d.max_s * 1e3, 3) +
+           " ms";
+  };
   for (const auto& t : h.timing) {
     std::string v = "overruns " + std::to_string(t.overruns) + ", missed deadlines " + std::to_string(t.missed_deadlines);
     if (t.set_aside || t.refused)
       v += ", set aside " + std::to_string(t.set_aside) + ", refused " + std::to_string(t.refused);
     line(t.process, v);
+    if (t.period.count) line("  period", ms(t.period) + " (" + std::to_string(t.period.count) + " periods)");
+    if (t.latency.count) line("  closed loop", ms(t.latency) + " (state to the actuator state answering it)");
   }
   return o.str();
 }

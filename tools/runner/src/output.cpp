@@ -44,12 +44,18 @@ nlohmann::ordered_json health_json(const BenchHealth& h) {
     stalls.push_back({{"process", s.process}, {"from_s", s.from_s}, {"silent_s", s.silent_s}, {"to_end", s.to_end}});
   j["stalls"] = stalls;
   auto timing = nlohmann::ordered_json::array();
+  auto dist = [](const TimeDistribution& d) -> nlohmann::ordered_json {
+    if (!d.count) return nullptr;
+    return {{"p50_s", d.p50_s}, {"p99_s", d.p99_s}, {"max_s", d.max_s}, {"count", d.count}};
+  };
   for (const auto& t : h.timing)
     timing.push_back({{"process", t.process},
                       {"overruns", t.overruns},
                       {"missed_deadlines", t.missed_deadlines},
                       {"set_aside", t.set_aside},
-                      {"refused", t.refused}});
+                      {"refused", t.refused},
+                      {"period", dist(t.period)},
+                      {"closed_loop_latency", dist(t.latency)}});
   j["timing"] = timing;
   return j;
 }

@@ -21,18 +21,13 @@ namespace hil::dds {
 enum class ProcessState : std::uint32_t { kStarting = 0, kReady = 1, kRunning = 2, kFinished = 3, kFailed = 4 };
 const char* to_string(ProcessState s);
 
-/// A measured time's distribution over a window (Heartbeat Timing), s.
-struct TimingStats {
-  double p50_s = 0.0, p99_s = 0.0, max_s = 0.0;
-  std::uint64_t count = 0;
-};
 
 /// What a process reports about itself beside its state (the Heartbeat's fields).
 struct HealthFields {
-  TimingStats period;                 ///< realtime: measured loop period
+  TimingStats period;                 ///< realtime: measured loop period, whole run
   std::uint64_t overruns = 0;         ///< realtime: periods dropped so far
   std::uint64_t missed_deadlines = 0; ///< DDS deadline misses so far
-  TimingStats latency;                ///< plant: state sample -> the actuator state answering it
+  TimingStats latency;                ///< realtime plant: state sample -> the actuator state answering it, whole run
   std::uint64_t set_aside = 0;        ///< samples set aside by the lockstep sequencer so far
   std::uint64_t refused = 0;          ///< samples refused (malformed, not from the run's peer) so far
   bool safe = false;                  ///< gateway: SAFE now
@@ -62,9 +57,12 @@ class Health {
   }
   /// Publish now (state changes are published at once, not at the next period).
   void publish();
+  /// The participant it speaks for.
+  Participant& participant() { return p_; }
 
  private:
   void loop();
+  Participant& p_;
   std::unique_ptr<Writer<hil::Heartbeat>> writer_;
   std::string name_, role_;
   double period_s_;

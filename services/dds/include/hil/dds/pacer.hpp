@@ -1,10 +1,14 @@
-// Fixed-period pacing of a real-time loop on the steady clock.
+// Fixed-period pacing of a real-time loop on an absolute steady-clock schedule: period
+// k starts at t0 + k T, so sleeping late once never shifts the periods after it (no
+// drift). The measured period (from one wake-up to the next) is kept as a distribution.
 //
 // A loop that falls behind (the process was not scheduled for a while) does not
 // burst through the missed periods to catch up: a burst would hand its peers many
 // steps at once with no fresh input between them, which is a large, hidden
 // latency inside the control loop. The missed periods are dropped and counted.
 #pragma once
+
+#include "hil/dds/timing.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -31,15 +35,24 @@ class Pacer {
       overruns_ += missed;
     }
     std::this_thread::sleep_until(next_);
+    const auto woke = std::chrono::steady_clock::now();
+    if (woken_) periods_.add(std::chrono::duration<double>(woke - last_).count());
+    woken_ = true;
+    last_ = woke;
     return missed;
   }
   /// Periods dropped so far.
   std::uint64_t overruns() const { return overruns_; }
+  /// The measured periods so far (wake-up to wake-up).
+  dds::TimingStats periods() const { return periods_.stats(); }
 
  private:
   std::chrono::steady_clock::duration period_;
   std::chrono::steady_clock::time_point next_;
+  std::chrono::steady_clock::time_point last_{};
+  bool woken_ = false;
   std::uint64_t overruns_ = 0;
+  dds::TimingHistogram periods_;
 };
 
 }  // namespace hil

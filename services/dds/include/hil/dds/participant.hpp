@@ -20,11 +20,13 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -42,6 +44,9 @@ namespace hil::dds {
 /// Unicast discovery probes participant ids 0..N-1 on each peer address; 120 is the most
 /// whose ports stay inside one domain's 250-port block (docs/fastdds.md#max-initial-peers).
 constexpr std::uint32_t kMaxInitialPeersRange = 120;
+
+/// Realtime deadline of the loop's streams, in periods of their writer.
+constexpr double kDeadlinePeriods = 5.0;
 
 /// Who a process is on the bus.
 struct Identity {
@@ -89,7 +94,10 @@ class ReaderMatches : public eprosima::fastdds::dds::DataReaderListener {
  public:
   void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
                                const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override;
+  void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader*,
+                                    const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& s) override;
   MatchSet set;
+  std::atomic<std::uint64_t> deadlines_missed{0};
 };
 }  // namespace detail
 
@@ -145,6 +153,12 @@ class Participant {
   /// `id` (name, role, host, pid, partition). `clock` picks each topic's QoS profile.
   /// Throws std::runtime_error naming the domain and profile if DDS refuses.
   Participant(const DdsConfig& cfg, const Identity& id, ClockMode clock = ClockMode::kLockstep);
+  /// A process of a run: in realtime the loop's streams (plant state, commands, actuator
+  /// state, controller status) also get a DDS deadline of kDeadlinePeriods periods of
+  /// their writer, offered by writers and requested by readers; misses are counted
+  /// (missed_deadlines(), the health topic). A writer that offers no deadline does not
+  /// match such a reader (DDS deadline compatibility). docs/interface.md#deadlines
+  Participant(const DdsConfig& cfg, const Identity& id, const RunConfig& run);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -169,7 +183,7 @@ class Participant {
   template <class T>
   std::unique_ptr<Reader<T>> reader(Qos q) {
     auto l = std::make_unique<detail::ReaderMatches>();
-    auto* r = make_reader(topic<T>(), Topic<T>::info(), q, l.get(), &l->set);
+    auto* r = make_reader(topic<T>(), Topic<T>::info(), q, l.get(), &l->set, &l->deadlines_missed);
     return std::make_unique<Reader<T>>(*this, std::move(l), r);
   }
 
@@ -179,6 +193,10 @@ class Participant {
   const DdsConfig& config() const { return cfg_; }
   /// True when this participant runs with DDS-Security (dds.security given).
   bool secured() const { return cfg_.security.given; }
+  /// Requested deadlines missed so far, over all of this participant's readers.
+  std::uint64_t missed_deadlines() const;
+  /// The deadline an endpoint of `topic` gets with profile `q` (0 = none), s.
+  double deadline_s(const TopicInfo& topic, Qos q) const;
   const Directory& directory() const { return directory_; }
   /// This participant's own GUID prefix (how its peers' directories know it).
   GuidPrefix prefix() const;
@@ -205,7 +223,8 @@ class Participant {
   eprosima::fastdds::dds::DataWriter* make_writer(eprosima::fastdds::dds::Topic* t, const TopicInfo& info, Qos q,
                                                    eprosima::fastdds::dds::DataWriterListener* l, const MatchSet* m);
   eprosima::fastdds::dds::DataReader* make_reader(eprosima::fastdds::dds::Topic* t, const TopicInfo& info, Qos q,
-                                                   eprosima::fastdds::dds::DataReaderListener* l, const MatchSet* m);
+                                                   eprosima::fastdds::dds::DataReaderListener* l, const MatchSet* m,
+                                                   const std::atomic<std::uint64_t>* missed);
 
   /// ": refused by DDS-Security access control (identity ...)" when secured, else "".
   std::string refused_by_access_control() const;
@@ -216,6 +235,7 @@ class Participant {
     const MatchSet* matches;
     const void* entity;  // the Fast DDS writer or reader, to forget it when destroyed
     Qos qos;
+    const std::atomic<std::uint64_t>* missed = nullptr;  // readers: deadlines missed
   };
   class Listener;
   friend class DiscoveryServer;
@@ -223,6 +243,7 @@ class Participant {
   DdsConfig cfg_;
   Identity id_;
   ClockMode clock_;
+  std::optional<RunConfig> run_;  // known for a run's processes: the deadlines follow from it
   Directory directory_;
   std::unique_ptr<Listener> listener_;  // outlives participant_
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;

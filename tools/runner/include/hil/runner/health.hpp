@@ -27,12 +27,20 @@ struct SafeEpisode {
 };
 
 /// What a process's heartbeats said about its timing, at the end of the run.
+/// A measured time's distribution over the run (from a process's last heartbeat), s.
+struct TimeDistribution {
+  double p50_s = 0, p99_s = 0, max_s = 0;
+  std::uint64_t count = 0;  ///< 0: not measured (lockstep, or not this process's)
+};
+
 struct ProcessTiming {
   std::string process;
   std::uint64_t overruns = 0;
   std::uint64_t missed_deadlines = 0;
   std::uint64_t set_aside = 0;
   std::uint64_t refused = 0;
+  TimeDistribution period;   ///< realtime: the loop's measured period
+  TimeDistribution latency;  ///< realtime plant: a state sample to the actuator state answering it
 };
 
 /// A realtime process that fell silent while the run went on (stopped, hung, starved):

@@ -1,0 +1,43 @@
+#include "hil/dds/timing.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hil::dds {
+
+namespace {
+constexpr double kMin = 1e-6;
+const double kLogStep = std::log(1.01);
+}  // namespace
+
+void TimingHistogram::add(double seconds) {
+  if (!std::isfinite(seconds)) return;
+  const double s = std::max(seconds, kMin);
+  const int bin = std::min(kBins - 1, static_cast<int>(std::log(s / kMin) / kLogStep));
+  ++bins_[static_cast<std::size_t>(bin)];
+  ++count_;
+  max_s_ = std::max(max_s_, seconds);
+}
+
+TimingStats TimingHistogram::stats() const {
+  TimingStats t;
+  t.count = count_;
+  t.max_s = max_s_;
+  if (count_ == 0) return t;
+  auto quantile = [this](double q) {
+    const auto want = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count_)));
+    std::uint64_t seen = 0;
+    for (int i = 0; i < kBins; ++i) {
+      seen += bins_[static_cast<std::size_t>(i)];
+      // The middle of the bin (within 0.5 % of any time in it), never above the max.
+      if (seen >= std::max<std::uint64_t>(want, 1))
+        return std::min(max_s_, kMin * std::exp((static_cast<double>(i) + 0.5) * kLogStep));
+    }
+    return max_s_;
+  };
+  t.p50_s = quantile(0.50);
+  t.p99_s = quantile(0.99);
+  return t;
+}
+
+}  // namespace hil::dds
