@@ -181,6 +181,7 @@ int GatewayService::run() {
 // Realtime: every command that came since the last period is checked (each rejection
 // counted), the newest accepted one drives the drives for one gateway period.
 int GatewayService::run_realtime(Io& io, dds::Service& svc) {
+  svc.schedule_loop();
   const double period_s = run_.gateway_period_s;
   const auto t0 = steady_clock::now();
   Pacer pacer(period_s);

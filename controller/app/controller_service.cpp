@@ -167,6 +167,7 @@ int ControllerService::run() {
 // Realtime: on its own period, answer the newest state that came (every one is taken,
 // none displaces another unseen).
 int ControllerService::run_realtime(Inputs& in, dds::Service& svc) {
+  svc.schedule_loop();
   Pacer pacer(run_.controller_period_s);
   for (;;) {
     if (shutdown_requested()) return cli::kInterrupted;

@@ -180,6 +180,7 @@ int PlantService::run_lockstep(dds::Service& svc) {
 }
 
 int PlantService::run_realtime(dds::Service& svc) {
+  svc.schedule_loop();
   auto& ep = *ep_;
   const long n = run_.steps();
   Pacer pacer(run_.dt_s);

@@ -5,9 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <sched.h>
+
 #include <cstdlib>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -280,3 +283,42 @@ TEST(runSection, BadValuesAreRefused) {
 }
 
 }  // namespace
+
+// run.scheduling: read and range-checked; applied to the calling thread when the system
+// allows, otherwise a warning that names the key, the reason and what the loop does instead.
+TEST(runScheduling, IsReadAndAppliedOrRefusedWithTheReason) {
+  const auto doc = Document::parse("run:\n  dt_s: 0.01\n  duration_s: 1\n  scheduling: {priority: 10, lock_memory: false, cpu_plant: 0, cpu_gateway: 1000}\n",
+                                   "s.yaml");
+  const auto r = hil::loadRunConfig(doc.root());
+  EXPECT_NO_THROW(doc.finish()) << all_issues(doc);
+  EXPECT_EQ(r.scheduling.priority, 10);
+  EXPECT_EQ(r.scheduling.cpu_of("plant"), 0);
+  EXPECT_EQ(r.scheduling.cpu_of("controller"), -1);
+  EXPECT_EQ(r.scheduling.cpu_of("monitor"), -1);
+  const auto bad = Document::parse("run:\n  dt_s: 0.01\n  duration_s: 1\n  scheduling: {priority: 120}\n", "b.yaml");
+  hil::loadRunConfig(bad.root());
+  EXPECT_TRUE(issue_at(bad, "run.scheduling.priority")) << all_issues(bad);
+
+  // In a thread of its own, so the test process keeps its scheduler.
+  std::thread([&] {
+    const int policy_before = ::sched_getscheduler(0);
+    std::string applied;
+    // A CPU this host does not have: refused, with the host's CPUs named.
+    const auto w = hil::apply_scheduling(r.scheduling, "gateway", &applied);
+    ASSERT_FALSE(w.empty());
+    EXPECT_NE(w.front().find("run.scheduling.cpu_gateway 1000 refused: this host has CPUs 0.."), std::string::npos) << w.front();
+    // SCHED_FIFO 10: applied (root with CAP_SYS_NICE) or refused with the reason, never silently.
+    const bool fifo = ::sched_getscheduler(0) == SCHED_FIFO;
+    const bool warned = w.size() == 2 && w[1].find("run.scheduling.priority 10: SCHED_FIFO refused: ") != std::string::npos;
+    EXPECT_TRUE(fifo != warned) << "fifo " << fifo << ", warnings: " << w.size();
+    EXPECT_EQ(fifo, applied.find("SCHED_FIFO 10") != std::string::npos) << applied;
+    // Pinned to CPU 0 as the plant.
+    std::string plant_applied;
+    hil::Scheduling pin;
+    pin.cpu_plant = 0;
+    EXPECT_TRUE(hil::apply_scheduling(pin, "plant", &plant_applied).empty());
+    EXPECT_EQ(plant_applied, "CPU 0");
+    EXPECT_EQ(::sched_getcpu(), 0);
+    (void)policy_before;
+  }).join();
+}

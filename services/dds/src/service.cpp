@@ -135,4 +135,12 @@ int Service::fail(const std::string& message) { return report_failure(*health_, 
 
 void Service::say(const std::string& text) const { std::fprintf(stderr, "hil-%s: %s\n", p_.name().c_str(), text.c_str()); }
 
+void Service::schedule_loop() {
+  std::string applied;
+  const auto warnings = apply_scheduling(run_.scheduling, role_name(p_.role()), &applied);
+  if (!applied.empty()) say("realtime loop: " + applied);
+  for (const auto& w : warnings) say("warning: " + w);
+  if (!warnings.empty()) health().set_message("warning: " + warnings.front());
+}
+
 }  // namespace hil::dds

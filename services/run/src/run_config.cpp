@@ -2,7 +2,13 @@
 
 #include "hil/config/config.hpp"
 
+#include <sched.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 namespace hil {
@@ -24,7 +30,62 @@ void visit(config::Visitor& v, RunConfig& r) {
     v.number("start_timeout_s", r.start_timeout_s, {0.1, 3600.0}, "s", "longest wait for the peers to appear");
     v.number("controller_period_s", r.controller_period_s, {0.0, 1.0}, "s", "realtime: controller period (0: dt_s)");
     v.number("gateway_period_s", r.gateway_period_s, {0.0, 1.0}, "s", "realtime: gateway period (0: dt_s)");
+    v.optional_section("scheduling", "realtime: how each process's loop thread is scheduled (applied when the system allows, a warning otherwise)", [&] {
+      v.integer("priority", r.scheduling.priority, {0, 99}, "SCHED_FIFO priority of the loop thread; 0 = the default scheduler");
+      v.boolean("lock_memory", r.scheduling.lock_memory, "lock the process's memory (mlockall): no page faults in the loop");
+      v.integer("cpu_plant", r.scheduling.cpu_plant, {-1, 1023}, "CPU the plant's loop is pinned to; -1 = any");
+      v.integer("cpu_controller", r.scheduling.cpu_controller, {-1, 1023}, "CPU the controller's loop is pinned to; -1 = any");
+      v.integer("cpu_gateway", r.scheduling.cpu_gateway, {-1, 1023}, "CPU the gateway's loop is pinned to; -1 = any");
+    });
   });
+}
+
+int Scheduling::cpu_of(const std::string& role) const {
+  if (role == "plant") return cpu_plant;
+  if (role == "controller") return cpu_controller;
+  if (role == "gateway") return cpu_gateway;
+  return -1;
+}
+
+std::vector<std::string> apply_scheduling(const Scheduling& s, const std::string& role, std::string* applied) {
+  std::vector<std::string> warn;
+  std::string done;
+  auto add = [&done](const std::string& what) { done += (done.empty() ? "" : ", ") + what; };
+  const int cpu = s.cpu_of(role);
+  if (cpu >= 0) {
+    const long n = ::sysconf(_SC_NPROCESSORS_CONF);
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(static_cast<std::size_t>(cpu), &set);
+    if (cpu >= n)
+      warn.push_back("run.scheduling.cpu_" + role + " " + std::to_string(cpu) + " refused: this host has CPUs 0.." +
+                     std::to_string(n - 1) + "; the loop runs on any CPU");
+    else if (::sched_setaffinity(0, sizeof set, &set) != 0)
+      warn.push_back("run.scheduling.cpu_" + role + " " + std::to_string(cpu) + " refused: " + std::strerror(errno) +
+                     " (outside this process's cpuset?); the loop runs on any CPU");
+    else
+      add("CPU " + std::to_string(cpu));
+  }
+  if (s.lock_memory) {
+    if (::mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+      warn.push_back(std::string("run.scheduling.lock_memory refused: ") + std::strerror(errno) +
+                     " (needs CAP_IPC_LOCK or a memlock limit, e.g. LimitMEMLOCK=infinity in the unit); memory may page");
+    else
+      add("memory locked");
+  }
+  if (s.priority > 0) {
+    sched_param p{};
+    p.sched_priority = s.priority;
+    if (::sched_setscheduler(0, SCHED_FIFO, &p) != 0)
+      warn.push_back("run.scheduling.priority " + std::to_string(s.priority) + ": SCHED_FIFO refused: " +
+                     std::strerror(errno) +
+                     " (needs CAP_SYS_NICE or an rtprio limit, e.g. LimitRTPRIO=99 in the unit); the loop runs on the "
+                     "default scheduler");
+    else
+      add("SCHED_FIFO " + std::to_string(s.priority));
+  }
+  if (applied) *applied = done;
+  return warn;
 }
 
 std::vector<config::Issue> check(const RunConfig& r) {

@@ -58,6 +58,10 @@ class Service {
   int fail(const std::string& message);
   /// A line for the operator: "hil-NAME: text" on stderr.
   void say(const std::string& text) const;
+  /// Realtime: applies run.scheduling to the calling (loop) thread; says what was
+  /// applied and warns, with the reason, about what the system refused (also on the
+  /// heartbeat message).
+  void schedule_loop();
 
  private:
   std::string not_ready() const;  // peers whose heartbeat does not say ready

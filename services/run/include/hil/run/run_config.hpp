@@ -19,6 +19,24 @@ inline constexpr config::Names<ClockMode> kClockModes{kClockModeTable};
 /// "lockstep" | "realtime".
 inline const char* clock_name(ClockMode c) { return kClockModes.name(c); }
 
+/// Realtime scheduling of a process's loop thread (run.scheduling): asked for, applied
+/// when the system allows, a warning naming the reason when it does not.
+struct Scheduling {
+  int priority = 0;          ///< SCHED_FIFO priority of the loop thread, 1..99; 0 = the default scheduler
+  bool lock_memory = false;  ///< mlockall(current and future): no page faults in the loop
+  int cpu_plant = -1;        ///< CPU the plant's loop thread is pinned to; -1 = any
+  int cpu_controller = -1;   ///< likewise the controller's
+  int cpu_gateway = -1;      ///< likewise the gateway's
+  /// The CPU of process `role` ("plant", "controller", "gateway"); -1 for any other.
+  int cpu_of(const std::string& role) const;
+};
+
+/// Applies `s` to the calling thread (the loop) of process `role`. Returns one warning
+/// line per request the system refused ("SCHED_FIFO priority 80 refused: Operation not
+/// permitted (needs CAP_SYS_NICE or an rtprio limit, e.g. LimitRTPRIO=99 in the unit)"),
+/// and what was applied in *applied ("SCHED_FIFO 80, memory locked, CPU 1").
+std::vector<std::string> apply_scheduling(const Scheduling& s, const std::string& role, std::string* applied = nullptr);
+
 struct RunConfig {
   std::string name = "run";          ///< scenario name, used in reports
   ClockMode clock = ClockMode::kLockstep;  ///< lockstep: the plant is the clock; realtime: wall clock
@@ -28,6 +46,7 @@ struct RunConfig {
   double start_timeout_s = 30.0;     ///< longest wait for peers to appear, s
   double controller_period_s = 0.0;  ///< realtime: controller period, s (0: dt_s; the loader fills it in)
   double gateway_period_s = 0.0;     ///< realtime: gateway period, s (0: dt_s; the loader fills it in)
+  Scheduling scheduling;             ///< realtime: priority, locked memory, CPU per process
   /// Number of plant steps in the run.
   long steps() const;
 };
