@@ -22,6 +22,7 @@ if(HIL_BUILD_BENCHMARKS)
     # DDS-Security: round trip and lockstep step cost off / signed / encrypted.
     add_executable(hil-bench-security
       bench_security.cpp
+      pingpong.cpp
     )
     target_link_libraries(hil-bench-security PRIVATE hil::dds hil::convert hil::runner hil::cli)
     target_compile_definitions(hil-bench-security PRIVATE HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenarios")

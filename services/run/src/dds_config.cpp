@@ -75,7 +75,8 @@ void visit(config::Visitor& v, DdsConfig& c) {
       v.optional_section(
           "security", "DDS-Security (docs/security.md); or the word `off`, required with transport network",
           [&] {
-            v.text("keystore", c.security.keystore, "the lab keystore folder made by `hil security init` (relative to this YAML file)");
+            v.text("keystore", c.security.keystore, "the lab keystore folder made by `hil security init` (relative to this YAML file)",
+                   config::Opt::req());
             v.text("identity", c.security.identity, "this process's identity in the keystore (`hil security add`)",
                    config::Opt::shown_as("the process name"));
           },
@@ -136,8 +137,6 @@ std::vector<config::Issue> check(const DdsConfig& c) {
                    "a keystore with transport network (dds.security: {keystore: DIR}), or 'dds.security: off' "
                    "written out (any host on the network could then command the drives)",
                    "none"});
-  if (c.security.given && c.security.keystore.empty())
-    out.push_back({"", "dds.security.keystore", "the lab keystore folder (hil security init DIR)", "none"});
   if (const std::string why = partition_problem(c.partition); !why.empty())
     out.push_back({"", "dds.partition", why.substr(0, why.find(", found")), "'" + c.partition + "'"});
   return out;
