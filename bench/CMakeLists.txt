@@ -27,5 +27,13 @@ if(HIL_BUILD_BENCHMARKS)
     target_link_libraries(hil-bench-security PRIVATE hil::dds hil::convert hil::runner hil::cli)
     target_compile_definitions(hil-bench-security PRIVATE HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenarios")
     hil_warnings(hil-bench-security)
+    # Round trips over SHM and UDP, realtime closed loop at 100 Hz and 1 kHz, lockstep speed.
+    add_executable(hil-bench-dds
+      bench_dds.cpp
+      pingpong.cpp
+    )
+    target_link_libraries(hil-bench-dds PRIVATE hil::dds hil::convert hil::runner hil::cli nlohmann_json::nlohmann_json)
+    target_compile_definitions(hil-bench-dds PRIVATE HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenarios")
+    hil_warnings(hil-bench-dds)
   endif()
 endif()

@@ -1,0 +1,136 @@
+// hil-bench-dds: the testbed's DDS figures on this machine, in one run.
+//
+// 1. Raw round trip between two processes (a PlantState out, the ActuatorCommand of its
+//    step back: the two samples of a lockstep step) over shared memory only, UDP on
+//    127.0.0.1 only, and the default loopback profile (both): p50, p99, max.
+// 2. Closed loop in realtime: the shipped P1 scenario through `hil run` at 100 Hz and at
+//    1 kHz for --seconds each: the plant's closed-loop latency (state k written to the
+//    actuator state for step k received; p50, p99, max), periods dropped per process,
+//    missed deadlines, lost samples, and the p99 against the raw round trip's p99.
+// 3. Lockstep: the 20 s P1 scenario across three processes against the in-process run
+//    (steps per second, times faster than real time), and the marginal cost of one
+//    lockstep step (the 20 s and 5 s runs, fastest of three each) against the floor of
+//    three one-way hops, one and a half raw round trips (p50).
+//
+// Usage: hil-bench-dds [--samples N] [--seconds S] [--bin DIR] [--domain N] (--help)
+#include "hil/cli/exit_codes.hpp"
+#include "hil/cli/program.hpp"
+#include "pingpong.hpp"
+
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+nlohmann::json summary(const std::string& dir) {
+  std::ifstream in(dir + "/summary.json");
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+double ms(const nlohmann::json& d, const char* key) { return d.is_object() ? d.value(key, 0.0) * 1e3 : 0.0; }
+
+int bench(const std::string& self, const std::string& bin, int domain, std::size_t n, double seconds) {
+  char tmpl[] = "/tmp/hil-bench-dds-XXXXXX";
+  const std::string dir = ::mkdtemp(tmpl);
+  std::printf("hil-bench-dds: round trips, closed loop and lockstep on this machine (%ld CPUs), domain %d\n",
+              ::sysconf(_SC_NPROCESSORS_ONLN), domain);
+
+  std::printf("\n1. raw round trip: PlantState out, ActuatorCommand back, two processes, %zu samples\n", n);
+  std::printf("  %-14s %10s %10s %10s\n", "transport", "p50 us", "p99 us", "max us");
+  const std::vector<hil::bench::Link> links = {{"shm", "shm", ""}, {"udp", "udp_loopback", ""}, {"loopback", "loopback", ""}};
+  hil::bench::RoundTrip floor;
+  for (const auto& l : links) {
+    const auto f = hil::bench::round_trip(self, domain, l, n);
+    if (!f.ok) return hil::cli::kProcessFailed;
+    std::printf("  %-14s %10.0f %10.0f %10.0f\n", l.name.c_str(), f.p50_us, f.p99_us, f.max_us);
+    floor = f;  // the last: the default profile, which the runs below use
+  }
+
+  std::printf("\n2. closed loop, realtime, %g s each (loopback profile)\n", seconds);
+  std::printf("  %-8s %8s %8s %8s %10s %14s %10s %6s\n", "rate", "p50 ms", "p99 ms", "max ms", "p99/raw", "dropped p/c/g",
+              "deadlines", "lost");
+  char dur[64];
+  std::snprintf(dur, sizeof dur, "duration_s: %g ", seconds);
+  for (const auto& [rate, dt] : std::vector<std::pair<const char*, const char*>>{{"100 Hz", "0.01"}, {"1 kHz", "0.001"}}) {
+    const std::string tag = std::string("rt-") + dt;
+    int status = 0;
+    std::string err;
+    hil::bench::timed_run(bin, dir, tag, domain,
+                          {{"dt_s: 0.01 ", std::string("dt_s: ") + dt + " "}, {"duration_s: 20.0 ", dur}},
+                          {"--clock", "realtime", "--no-check"}, &status, &err);
+    const auto j = summary(dir + "/" + tag);
+    if (j.is_discarded() || !j.contains("health")) {
+      std::fprintf(stderr, "hil-bench-dds: the %s run left no summary (exit %d): %s\n", rate, status, err.c_str());
+      return hil::cli::kProcessFailed;
+    }
+    nlohmann::json latency;
+    std::string dropped;
+    std::uint64_t deadlines = 0;
+    for (const auto& t : j["health"]["timing"]) {
+      if (t["process"] == "plant") latency = t["closed_loop_latency"];
+      dropped += (dropped.empty() ? "" : "/") + std::to_string(t.value("overruns", 0));
+      deadlines += t.value("missed_deadlines", 0ull);
+    }
+    const auto& l = j["health"]["lost_samples"];
+    const bool lost = l.is_boolean() ? l.get<bool>() : l.is_number() && l.get<double>() != 0;
+    std::printf("  %-8s %8.3f %8.3f %8.3f %10.2f %14s %10llu %6s%s\n", rate, ms(latency, "p50_s"), ms(latency, "p99_s"),
+                ms(latency, "max_s"), ms(latency, "p99_s") * 1e3 / floor.p99_us, dropped.c_str(),
+                static_cast<unsigned long long>(deadlines), lost ? "yes" : "none",
+                status == 0 ? "" : ("  (exit " + std::to_string(status) + ")").c_str());
+  }
+
+  std::printf("\n3. lockstep, P1 20 s (2000 steps of 10 ms)\n");
+  double three = 1e9, five = 1e9, inproc = 1e9;
+  for (int rep = 0; rep < 3; ++rep) {
+    int s1 = 0, s2 = 0, s3 = 0;
+    std::string err;
+    three = std::min(three, hil::bench::timed_run(bin, dir, "ls20", domain, {}, {"--no-check"}, &s1, &err));
+    five = std::min(five, hil::bench::timed_run(bin, dir, "ls5", domain, {{"duration_s: 20.0 ", "duration_s: 5.0 "}},
+                                                {"--no-check"}, &s2, &err));
+    inproc = std::min(inproc, hil::bench::timed_run(bin, dir, "inproc", domain, {}, {"--no-check", "--in-process"}, &s3, &err));
+    if (s1 || s2 || s3) {
+      std::fprintf(stderr, "hil-bench-dds: a lockstep run failed: %s\n", err.c_str());
+      return hil::cli::kProcessFailed;
+    }
+  }
+  const double step_us = (three - five) / 1500.0 * 1e6, floor_us = 1.5 * floor.p50_us;
+  std::printf("  %-36s %8.2f s  %8.0f steps/s  %6.1fx real time\n", "three processes (hil run)", three, 2000 / three, 20 / three);
+  std::printf("  %-36s %8.2f s  %8.0f steps/s  %6.1fx real time\n", "in process (hil run --in-process)", inproc,
+              2000 / inproc, 20 / inproc);
+  std::printf("  %-36s %8.0f us, floor 1.5 round trips %0.0f us: %.2fx the floor\n", "marginal step (20 s - 5 s runs)",
+              step_us, floor_us, step_us / floor_us);
+  fs::remove_all(dir);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::size_t n = 2000;
+  double seconds = 60;
+  int domain = 200 + static_cast<int>(::getpid() % 30);
+  std::string bin = fs::path(argv[0]).parent_path().string(), echo_as, keystore, transport = "loopback";
+  hil::cli::Program p("hil-bench-dds", "hil-bench-dds: round trips, realtime closed loop and lockstep speed on this machine");
+  p.app().add_option("--samples", n, "round trips per transport (default 2000)")->check(CLI::Range(100, 1000000));
+  p.app().add_option("--seconds", seconds, "length of each realtime run, s (default 60)")->check(CLI::Range(1.0, 3600.0));
+  p.app().add_option("--bin", bin, "where hil, hil-plant, hil-controller, hil-gateway are (default: beside this)");
+  p.app().add_option("--domain", domain, "DDS domain (default 200 + pid % 30)")->check(hil::cli::integer_in(0, 232));
+  p.app().add_option("--echo", echo_as, "internal: be the answering process of a round trip");
+  p.app().add_option("--echo-transport", transport, "internal: the transport of --echo");
+  p.app().add_option("--keystore", keystore, "internal: the keystore of --echo ('-' = off)");
+  if (auto code = p.parse(argc, argv)) return *code;
+  const std::string self = fs::canonical("/proc/self/exe").string();
+  return hil::cli::guarded("hil-bench-dds", [&] {
+    if (!echo_as.empty()) return hil::bench::echo(domain, {echo_as, transport, keystore == "-" ? "" : keystore}, n);
+    return bench(self, bin, domain, n, seconds);
+  });
+}
