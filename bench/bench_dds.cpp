@@ -8,8 +8,8 @@
 //    actuator state for step k received; p50, p99, max), periods dropped per process,
 //    missed deadlines, lost samples, and the p99 against the raw round trip's p99.
 // 3. Lockstep: the 20 s P1 scenario across three processes against the in-process run
-//    (steps per second, times faster than real time), and the marginal cost of one
-//    lockstep step (the 20 s and 5 s runs, fastest of three each) against the floor of
+//    (steps per second, times faster than real time), and the cost of one lockstep step
+//    (hil run's stepping phase, start-up excluded, fastest of three) against the floor of
 //    three one-way hops, one and a half raw round trips (p50).
 //
 // Usage: hil-bench-dds [--samples N] [--seconds S] [--bin DIR] [--domain N] (--help)
@@ -88,26 +88,28 @@ int bench(const std::string& self, const std::string& bin, int domain, std::size
                 status == 0 ? "" : ("  (exit " + std::to_string(status) + ")").c_str());
   }
 
-  std::printf("\n3. lockstep, P1 20 s (2000 steps of 10 ms)\n");
-  double three = 1e9, five = 1e9, inproc = 1e9;
+  std::printf("\n3. lockstep, P1 20 s (2000 steps of 10 ms), fastest of three runs each\n");
+  double three = 1e9, step = 1e9, inproc = 1e9;
   for (int rep = 0; rep < 3; ++rep) {
-    int s1 = 0, s2 = 0, s3 = 0;
+    int s1 = 0, s3 = 0;
     std::string err;
     three = std::min(three, hil::bench::timed_run(bin, dir, "ls20", domain, {}, {"--no-check"}, &s1, &err));
-    five = std::min(five, hil::bench::timed_run(bin, dir, "ls5", domain, {{"duration_s: 20.0 ", "duration_s: 5.0 "}},
-                                                {"--no-check"}, &s2, &err));
+    step = std::min(step, hil::bench::step_us(dir, "ls20"));
     inproc = std::min(inproc, hil::bench::timed_run(bin, dir, "inproc", domain, {}, {"--no-check", "--in-process"}, &s3, &err));
-    if (s1 || s2 || s3) {
+    if (s1 || s3 || step < 0) {
       std::fprintf(stderr, "hil-bench-dds: a lockstep run failed: %s\n", err.c_str());
       return hil::cli::kProcessFailed;
     }
   }
-  const double step_us = (three - five) / 1500.0 * 1e6, floor_us = 1.5 * floor.p50_us;
-  std::printf("  %-36s %8.2f s  %8.0f steps/s  %6.1fx real time\n", "three processes (hil run)", three, 2000 / three, 20 / three);
+  const double floor_us = 1.5 * floor.p50_us;
+  std::printf("  %-36s %8.2f s  %8.0f steps/s  %6.1fx real time (with start-up)\n", "three processes (hil run)", three,
+              2000 / three, 20 / three);
+  std::printf("  %-36s %8.0f us  %8.0f steps/s  %6.1fx real time\n", "  its stepping phase, per step", step, 1e6 / step,
+              1e4 / step);
   std::printf("  %-36s %8.2f s  %8.0f steps/s  %6.1fx real time\n", "in process (hil run --in-process)", inproc,
               2000 / inproc, 20 / inproc);
-  std::printf("  %-36s %8.0f us, floor 1.5 round trips %0.0f us: %.2fx the floor\n", "marginal step (20 s - 5 s runs)",
-              step_us, floor_us, step_us / floor_us);
+  std::printf("  %-36s %8.0f us: %.2fx the floor of 1.5 raw round trips (%.0f us)\n", "lockstep step", step,
+              step / floor_us, floor_us);
   fs::remove_all(dir);
   return 0;
 }

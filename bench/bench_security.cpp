@@ -8,9 +8,8 @@
 //    process of this executable) that answers it; the two samples of a lockstep step.
 //    p50, p99, max over --samples round trips after a warm-up.
 // 2. Lockstep step cost: `hil run` of the shipped P1 scenario (three processes and hil
-//    run's recorder) at 20 s and at 5 s simulated, the fastest of three runs each; the
-//    marginal cost of one step is the difference of the wall times over the difference
-//    of the steps (start-up cancels).
+//    run's recorder), the wall time of its stepping phase (state 0 to the final state,
+//    start-up and authentication excluded) per step, the fastest of three runs.
 //
 // Usage: hil-bench-security [--samples N] [--bin DIR] [--domain N] (--help)
 #include "hil/cli/exit_codes.hpp"
@@ -49,29 +48,24 @@ void make_keystore(const std::string& dir, hil::security::Protection p) {
   }
 }
 
-/// Marginal wall time of one lockstep step of P1 with `keystore`, us; < 0 on failure.
+/// Wall time of one lockstep step of P1 with the link's keystore, us (the stepping phase
+/// of hil run, start-up and authentication excluded; the fastest of three runs); < 0 on failure.
 double step_cost_us(const std::string& bin, const std::string& dir, int domain, const hil::bench::Link& l) {
   std::vector<std::pair<std::string, std::string>> sec;
   if (!l.keystore.empty()) sec.push_back({"  transport: loopback", "  transport: loopback\n  security: {keystore: " + l.keystore + "}"});
-  auto with = [&sec](const char* dur) {
-    auto e = sec;
-    e.push_back({"duration_s: 20.0 ", dur});
-    return e;
-  };
-  // The fastest of three runs of each length: start-up (authentication included) varies
-  // by a second between runs, and the minimum is the least disturbed.
-  double a = 1e9, b = 1e9;
+  double best = 1e9;
   for (int rep = 0; rep < 3; ++rep) {
-    int s20 = 0, s5 = 0;
+    int status = 0;
     std::string err;
-    a = std::min(a, hil::bench::timed_run(bin, dir, l.name + "-20", domain, with("duration_s: 20.0 "), {"--no-check"}, &s20, &err));
-    b = std::min(b, hil::bench::timed_run(bin, dir, l.name + "-5", domain, with("duration_s: 5.0 "), {"--no-check"}, &s5, &err));
-    if (s20 != 0 || s5 != 0) {
+    hil::bench::timed_run(bin, dir, l.name, domain, sec, {"--no-check"}, &status, &err);
+    const double us = hil::bench::step_us(dir, l.name);
+    if (status != 0 || us < 0) {
       std::fprintf(stderr, "hil-bench-security: hil run with security %s failed: %s\n", l.name.c_str(), err.c_str());
       return -1;
     }
+    best = std::min(best, us);
   }
-  return (a - b) / 1500.0 * 1e6;
+  return best;
 }
 
 }  // namespace
@@ -98,7 +92,7 @@ int bench(const std::string& self, const std::string& bin, int domain, std::size
     std::printf("  %-10s %10.0f %10.0f %10.0f %12.2f %12.2f\n", s.name.c_str(), f.p50_us, f.p99_us, f.max_us, f.p50_us / rt[0].p50_us,
                 f.p99_us / rt[0].p99_us);
   }
-  std::printf("\n2. lockstep step cost: hil run of the P1 scenario (dt 10 ms) at 20 s and 5 s simulated\n");
+  std::printf("\n2. lockstep step cost: hil run of the P1 scenario (2000 steps), stepping phase, fastest of 3\n");
   std::printf("  %-10s %14s %12s\n", "security", "us per step", "step / off");
   double off_step = 0;
   for (const auto& s : settings) {

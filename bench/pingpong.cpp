@@ -5,6 +5,8 @@
 #include "hil/dds/participant.hpp"
 #include "hil/runner/process.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -139,6 +141,15 @@ double timed_run(const std::string& bin, const std::string& dir, const std::stri
   *status = c.status;
   if (c.status != 0 && err) *err = read_text(dir + "/" + tag + ".err");
   return wall;
+}
+
+double step_us(const std::string& dir, const std::string& tag) {
+  std::ifstream in(dir + "/" + tag + "/summary.json");
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("health") || !j["health"].contains("wall")) return -1;
+  const auto& w = j["health"]["wall"];
+  const double steps = w.value("steps", 0.0);
+  return steps > 0 ? w.value("stepping_s", 0.0) / steps * 1e6 : -1;
 }
 
 }  // namespace hil::bench

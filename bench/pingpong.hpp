@@ -39,4 +39,8 @@ double timed_run(const std::string& bin, const std::string& dir, const std::stri
                  const std::vector<std::pair<std::string, std::string>>& edits, const std::vector<std::string>& args,
                  int* status, std::string* err = nullptr);
 
+/// From the summary.json of a distributed run in DIR/TAG: the wall time per step of its
+/// stepping phase (state 0 to the final state; start-up excluded), us; < 0 when absent.
+double step_us(const std::string& dir, const std::string& tag);
+
 }  // namespace hil::bench

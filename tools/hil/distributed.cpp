@@ -416,6 +416,8 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
   const double own_start_timeout_s = sc.run.start_timeout_s + 2.0;
   std::string waiting_for;
   bool started = false;  // a plant state came: the run is under way
+  const auto began = steady_clock::now();
+  steady_clock::time_point first_state{}, final_state{};
 
   Rows rows(lockstep, rec, sink);
   StallWatch stalls;
@@ -457,8 +459,12 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
     while (states->take(ms, milliseconds(2))) {
       PlantStateData s;
       std::string why;
+      if (!started) first_state = steady_clock::now();
       started = true;
-      if (convert::from_idl(ms, s, &why)) rows.state(s);
+      if (convert::from_idl(ms, s, &why)) {
+        rows.state(s);
+        if (s.final_sample) final_state = steady_clock::now();
+      }
       else std::fprintf(stderr, "hil run: refused plant state %llu: %s\n", static_cast<unsigned long long>(ms.header().step()), why.c_str());
     }
     hil::ControllerStatus mc;
@@ -563,6 +569,12 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
   }
   res.lost = rows.lost(&res.lost_detail);
   res.stalls = stalls.finish();
+  // Where the wall time went: start (discovery, handshake) and stepping (state 0 to the final one).
+  if (started) res.start_s = duration<double>(first_state - began).count();
+  if (started && rows.final_seen() && final_state > first_state) {
+    res.stepping_s = duration<double>(final_state - first_state).count();
+    res.steps = rows.final_step();
+  }
   if (!rows.final_seen()) {
     res.code = cli::kProcessFailed;
     res.reason = "the plant finished without a final sample";

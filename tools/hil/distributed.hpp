@@ -49,6 +49,9 @@ struct DistributedResult {
   std::string lost_detail;  ///< which
   std::vector<runner::ProcessTiming> timing;  ///< each process, from its last heartbeat
   std::vector<runner::Stall> stalls;          ///< realtime: children that fell silent while the run went on
+  double start_s = 0;        ///< from the start of hil run to the first plant state (discovery, handshake), s
+  double stepping_s = 0;     ///< from the first plant state to the final one, s (0: no final state)
+  std::uint64_t steps = 0;   ///< steps stepped in stepping_s
 };
 
 /// True when this build can run processes over DDS.

@@ -201,6 +201,9 @@ int run(Options o) {
   health.lost_detail = res.lost_detail;
   health.timing = res.timing;
   health.stalls = res.stalls;
+  health.start_s = res.start_s;
+  health.stepping_s = res.stepping_s;
+  health.steps = res.steps;
   const bool have_rows = !rec.rows.empty();
   const runner::Summary sum = runner::summarize(rec, target, sc.run.dt_s);
   if (have_rows) std::cout << runner::format_table(sum, sc.run.name, mode);

@@ -195,6 +195,10 @@ std::string format_health(const BenchHealth& h) {
   line("commands", std::to_string(h.accepted) + " accepted, rejected: " + rejected_text(h.rejected));
   line("samples lost", h.lost ? h.lost_detail : "none");
   for (const auto& s : h.stalls) line("stall", stall_text(s));
+  if (h.stepping_s > 0)
+    line("stepping", fixed(h.stepping_s, 3) + " s for " + std::to_string(h.steps) + " steps (" +
+                         fixed(static_cast<double>(h.steps) / h.stepping_s, 0) + " steps/s), after a start of " +
+                         fixed(h.start_s, 2) + " s");
   auto ms = [](const TimeDistribution& d) {
     return "p50 " + fixed(d.p50_s * 1e3, 3) + " ms, p99 " + fixed(d.p99_s * 1e3, 3) + " ms, max " + fixed(d.max_s * 1e3, 3) +
            " ms";

@@ -57,6 +57,9 @@ nlohmann::ordered_json health_json(const BenchHealth& h) {
                       {"period", dist(t.period)},
                       {"closed_loop_latency", dist(t.latency)}});
   j["timing"] = timing;
+  if (h.stepping_s > 0)
+    j["wall"] = {{"start_s", h.start_s}, {"stepping_s", h.stepping_s}, {"steps", h.steps},
+                 {"steps_per_s", static_cast<double>(h.steps) / h.stepping_s}};
   return j;
 }
 

@@ -63,6 +63,9 @@ struct BenchHealth {
   std::string lost_detail;                   ///< "12 controller statuses, 3 actuator states (steps 40..42)"
   std::vector<ProcessTiming> timing;         ///< per process, from its last heartbeat
   std::vector<Stall> stalls;                 ///< realtime: processes that fell silent during the run
+  double start_s = 0;                        ///< distributed: hil run's start to the first plant state, s
+  double stepping_s = 0;                     ///< distributed: the first plant state to the final one, s (0: unknown)
+  std::uint64_t steps = 0;                   ///< steps in stepping_s
   std::uint64_t rejected_total() const;
 };
 
