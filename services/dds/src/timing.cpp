@@ -15,6 +15,7 @@ void TimingHistogram::add(double seconds) {
   const double s = std::max(seconds, kMin);
   const int bin = std::min(kBins - 1, static_cast<int>(std::log(s / kMin) / kLogStep));
   ++bins_[static_cast<std::size_t>(bin)];
+  sums_[static_cast<std::size_t>(bin)] += seconds;
   ++count_;
   max_s_ = std::max(max_s_, seconds);
 }
@@ -29,9 +30,9 @@ TimingStats TimingHistogram::stats() const {
     std::uint64_t seen = 0;
     for (int i = 0; i < kBins; ++i) {
       seen += bins_[static_cast<std::size_t>(i)];
-      // The middle of the bin (within 0.5 % of any time in it), never above the max.
+      // The mean of the bin's samples: within the bin's 1 %, exact when they are equal.
       if (seen >= std::max<std::uint64_t>(want, 1))
-        return std::min(max_s_, kMin * std::exp((static_cast<double>(i) + 0.5) * kLogStep));
+        return sums_[static_cast<std::size_t>(i)] / static_cast<double>(bins_[static_cast<std::size_t>(i)]);
     }
     return max_s_;
   };

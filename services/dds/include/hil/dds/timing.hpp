@@ -13,8 +13,9 @@ struct TimingStats {
   std::uint64_t count = 0;
 };
 
-/// Times from 1 us to 100 s in logarithmic bins 1 % wide (the percentiles are within
-/// 1 % of the exact ones; the max is exact). Not thread-safe: one writer.
+/// Times from 1 us to 100 s in logarithmic bins 1 % wide; a percentile is the mean of
+/// the samples in its bin (within 1 % of the exact one, exact when they are equal), the
+/// max is exact. Not thread-safe: one writer.
 class TimingHistogram {
  public:
   void add(double seconds);
@@ -24,6 +25,7 @@ class TimingHistogram {
  private:
   static constexpr int kBins = 1852;  // ln(1e8) / ln(1.01) + 1
   std::array<std::uint32_t, kBins> bins_{};
+  std::array<double, kBins> sums_{};  // of the samples in each bin, s
   std::uint64_t count_ = 0;
   double max_s_ = 0.0;
 };
