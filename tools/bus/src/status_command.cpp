@@ -1,5 +1,6 @@
 // `hil status`: a live table of every process on the bus from its heartbeats: role, host,
-// pid, state, step, loop rate, overruns, set-aside and refused samples, and for the
+// pid, state, step, loop rate, overruns, realtime period and closed-loop latency (p99),
+// missed deadlines, set-aside and refused samples, and for the
 // gateway SAFE with its reason and the commands accepted and rejected by reason. A
 // process silent for more than a second is shown as lost.
 #include "bus.hpp"
@@ -57,7 +58,8 @@ class Heartbeats {
 };
 
 struct Line {
-  std::string process, role, host, pid, state, step, rate, overruns, aside, refused, safe, accepted, rejected, message;
+  std::string process, role, host, pid, state, step, rate, overruns, period, loop, deadlines, aside, refused, safe,
+      accepted, rejected, message;
   bool healthy = true;   ///< not lost, not failed, not SAFE
   bool tool = false;     ///< a monitor or operator
   bool gone = false;     ///< lost, finished or failed
@@ -106,6 +108,10 @@ Line line_of(const hil::Heartbeat& hb, double silence_s) {
   l.step = std::to_string(hb.last_step());
   l.rate = num(hb.loop_rate_hz(), 1);
   l.overruns = std::to_string(hb.overruns());
+  // Realtime: the loop's measured period and, at the plant, the closed-loop latency (p99 over the run).
+  l.period = hb.period().count() ? num(hb.period().p99_s() * 1e3, 3) : "-";
+  l.loop = hb.latency().count() ? num(hb.latency().p99_s() * 1e3, 3) : "-";
+  l.deadlines = std::to_string(hb.missed_deadlines());
   l.aside = std::to_string(hb.set_aside());
   l.refused = std::to_string(hb.refused());
   const bool gateway = l.role == "gateway";
@@ -124,12 +130,14 @@ Line line_of(const hil::Heartbeat& hb, double silence_s) {
 
 void print_table(std::vector<Line> lines, const dds::DdsConfig& c, bool clear) {
   std::sort(lines.begin(), lines.end(), [](const Line& a, const Line& b) { return a.process < b.process; });
-  const std::vector<std::string> head = {"process", "role", "host", "pid", "state", "step", "rate Hz", "overruns",
-                                         "aside", "refused", "SAFE", "accepted", "rejected", "message"};
+  const std::vector<std::string> head = {"process", "role",      "host",         "pid",       "state",
+                                         "step",    "rate Hz",   "overruns",     "period p99 ms", "loop p99 ms",
+                                         "deadlines missed", "aside", "refused", "SAFE", "accepted",
+                                         "rejected", "message"};
   std::vector<std::vector<std::string>> cells = {head};
   for (const auto& l : lines)
-    cells.push_back({l.process, l.role, l.host, l.pid, l.state, l.step, l.rate, l.overruns, l.aside, l.refused, l.safe,
-                     l.accepted, l.rejected, l.message});
+    cells.push_back({l.process, l.role, l.host, l.pid, l.state, l.step, l.rate, l.overruns, l.period, l.loop, l.deadlines,
+                     l.aside, l.refused, l.safe, l.accepted, l.rejected, l.message});
   std::vector<std::size_t> w(head.size(), 0);
   for (const auto& row : cells)
     for (std::size_t i = 0; i + 1 < row.size(); ++i) w[i] = std::max(w[i], row[i].size());
@@ -191,7 +199,8 @@ int status(const StatusOptions& o) {
       // Discovered but never heard: lost once a heartbeat is overdue.
       l.state = listened > kLostAfter_s ? "LOST (no heartbeat in " + num(listened, 1) + " s)" : "no heartbeat yet";
       l.healthy = listened <= kLostAfter_s;
-      l.step = l.rate = l.overruns = l.aside = l.refused = l.safe = l.accepted = l.rejected = "-";
+      l.step = l.rate = l.overruns = l.period = l.loop = l.deadlines = l.aside = l.refused = l.safe = l.accepted =
+          l.rejected = "-";
       if (l.tool && !o.all) continue;
       lines.push_back(l);
     }
