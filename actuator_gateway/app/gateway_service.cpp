@@ -178,8 +178,11 @@ int GatewayService::run() {
   return rc;
 }
 
-// Realtime: every command that came since the last period is checked (each rejection
-// counted), the newest accepted one drives the drives for one gateway period.
+// Realtime: once per gateway period, as soon as the first command of the period has come
+// (or at the period's end without one), every command that came is checked (each
+// rejection counted) and the newest accepted one drives the drives for one period. Acting
+// on arrival, not at the period's end, keeps the gateway's share of the closed-loop
+// latency at one hop instead of up to a period.
 int GatewayService::run_realtime(Io& io, dds::Service& svc) {
   svc.schedule_loop();
   const double period_s = run_.gateway_period_s;
@@ -187,10 +190,13 @@ int GatewayService::run_realtime(Io& io, dds::Service& svc) {
   Pacer pacer(period_s);
   for (;;) {
     if (shutdown_requested()) return cli::kInterrupted;
+    io.take_estops(duration<double>(steady_clock::now() - t0).count());
+    ActuatorCommandData cmd;
+    const bool got = io.next_command(pacer.period_end(), cmd);
     const double now = duration<double>(steady_clock::now() - t0).count();
     io.take_estops(now);
-    ActuatorCommandData cmd;
-    while (io.next_command(steady_clock::now(), cmd)) gw_.submit(cmd, now);
+    if (got) gw_.submit(cmd, now);
+    while (got && io.next_command(steady_clock::now(), cmd)) gw_.submit(cmd, now);
     ActuatorStateData s = gw_.advance(period_s, now);
     s.step = gw_.has_command() ? gw_.active_command().step : 0;
     s.t_s = gw_.has_command() ? gw_.active_command().t_s : 0.0;

@@ -164,19 +164,19 @@ int ControllerService::run() {
   return 0;
 }
 
-// Realtime: on its own period, answer the newest state that came (every one is taken,
-// none displaces another unseen).
+// Realtime: once per period, answer the newest state as soon as one has come (every
+// one is taken, none displaces another unseen). Waiting for it within the period, not
+// for the period's end, keeps the controller's share of the closed-loop latency at one
+// hop instead of up to a period.
 int ControllerService::run_realtime(Inputs& in, dds::Service& svc) {
   svc.schedule_loop();
   Pacer pacer(run_.controller_period_s);
   for (;;) {
     if (shutdown_requested()) return cli::kInterrupted;
     PlantStateData s, newest;
-    bool have = false;
-    while (in.next_state(steady_clock::now(), s)) {
-      newest = s;
-      have = true;
-    }
+    bool have = in.next_state(pacer.period_end(), s);
+    if (have) newest = s;
+    while (have && in.next_state(steady_clock::now(), s)) newest = s;
     in.take_targets();
     if (have) {
       in.answer(newest);

@@ -41,6 +41,8 @@ class Pacer {
     last_ = woke;
     return missed;
   }
+  /// When the current period ends (the next wait() returns then).
+  std::chrono::steady_clock::time_point period_end() const { return next_ + period_; }
   /// Periods dropped so far.
   std::uint64_t overruns() const { return overruns_; }
   /// The measured periods so far (wake-up to wake-up).
