@@ -38,12 +38,13 @@ bool operator_name(const std::string& cmd, const OperatorOptions& o, std::string
   return true;
 }
 
-/// Until a reader of role `role` is matched with `w` (true), or the timeout. Then, for at
-/// most 2 s more, until every recorder on the bus that reads `topic` is matched too, so
+/// Until a reader of role `role` is matched with `w` (true), or the timeout. Then, until at
+/// most 3 s after the start, until every recorder on the bus that reads `topic` is matched too, so
 /// an operator action is in the recording of a bench run: the command ends soon after its
 /// sample is acknowledged, and a recorder can be discovered later than the gateway.
 template <class W>
 bool wait_for_reader(const dds::Participant& p, const W& w, const char* topic, dds::Role role, double timeout_s) {
+  const auto started = steady_clock::now();
   const auto deadline = steady_clock::now() + duration_cast<nanoseconds>(duration<double>(timeout_s));
   auto acting = [&] {
     for (const auto& peer : p.directory().participants())
@@ -69,10 +70,13 @@ bool wait_for_reader(const dds::Participant& p, const W& w, const char* topic, d
     }
     return true;
   };
-  // The other participants answer discovery at their own pace: until none is new for
-  // 0.5 s (its five first announcements, 100 ms apart) and every recorder among them is
-  // matched, at most 2 s.
-  const auto settle = std::min(deadline, steady_clock::now() + nanoseconds(milliseconds(2000)));
+  // The other participants answer discovery at their own pace: every one announces itself
+  // at least once a second (dds: leaseDuration_announcementperiod), so after 1.2 s every
+  // live recorder has been heard; then until none is new for 0.5 s and every recorder
+  // among them is matched, at most 3 s in all. (A loaded host answered later than the
+  // first 0.5 s of quiet, and a recorder missed the operator's sample.)
+  const auto earliest = started + milliseconds(1200);
+  const auto settle = std::min(deadline, started + nanoseconds(milliseconds(3000)));
   std::size_t known = p.directory().participants().size();
   auto changed = steady_clock::now();
   for (;;) {
@@ -82,7 +86,7 @@ bool wait_for_reader(const dds::Participant& p, const W& w, const char* topic, d
       known = n;
       changed = now;
     }
-    if ((now - changed >= milliseconds(500) && recorders_matched()) || now >= settle) break;
+    if ((now >= earliest && now - changed >= milliseconds(500) && recorders_matched()) || now >= settle) break;
     std::this_thread::sleep_for(milliseconds(10));
   }
   return true;
