@@ -108,7 +108,14 @@ TEST(Security, IntrudersAndWrongRolesReachNoDrive) {
   auto rec_commands = rec.reader<hil::ActuatorCommand>(dds::Qos::kStream);
   auto estop = ops.writer<hil::EmergencyStop>(dds::Qos::kCommand);
 
-  // Authenticated, but not granted: access control refuses the writers themselves.
+  RunConfig run;
+  run.start_timeout_s = 30.0;
+  const std::vector<std::string> names = {"plant", "controller", "gateway", "recorder"};
+  dds::Service ctl_svc(ctl, run, names), rec_svc(rec, run, names);
+  ASSERT_EQ(ctl_svc.handshake(false), 0) << read_file(dir / "gw.err") << read_file(dir / "pl.err");
+  ASSERT_EQ(rec_svc.handshake(false), 0) << read_file(dir / "gw.err");
+  // Authenticated, but not granted: access control refuses the writers themselves. (After
+  // the start: participants made and dropped during the others' handshakes slowed them.)
   {
     dds::Participant op_as_ctl(config(domain, keys, "operator"), {"operator-as-controller", dds::Role::kController});
     try {
@@ -121,13 +128,6 @@ TEST(Security, IntrudersAndWrongRolesReachNoDrive) {
     dds::Participant mon_as_ctl(config(domain, keys, "monitor"), {"monitor-as-controller", dds::Role::kController});
     EXPECT_THROW(mon_as_ctl.writer<hil::ActuatorCommand>(dds::Qos::kStream), std::runtime_error);
   }
-
-  RunConfig run;
-  run.start_timeout_s = 20.0;
-  const std::vector<std::string> names = {"plant", "controller", "gateway", "recorder"};
-  dds::Service ctl_svc(ctl, run, names), rec_svc(rec, run, names);
-  ASSERT_EQ(ctl_svc.handshake(false), 0) << read_file(dir / "gw.err") << read_file(dir / "pl.err");
-  ASSERT_EQ(rec_svc.handshake(false), 0) << read_file(dir / "gw.err");
 
   const Eigen::Vector4d good(0.1, -0.05, 0.02, 0.0);
   bool release_refused = false;
