@@ -348,14 +348,15 @@ TEST(GatewayFaults, ThroughHilRunEachDriveFaultIsAnUnhealthyRunNamingTheBus) {
     int port;
     bool emulator, kill_mid_run;
     std::vector<std::pair<std::string, std::string>> edits;
-    std::vector<std::string> reasons;  // one of them (a killed peer: reset or broken pipe, then refused)
+    std::vector<std::string> reasons;  // one of them
   };
   const std::vector<Case> cases = {
       {"absent", 15145, false, false, {}, {"modbus tcp 127.0.0.1:15145: cannot connect: Connection refused"}},
       {"wrong unit", 15146, true, false, {{"    unit_id: 1 ", "    unit_id: 7 "}},
        {"gimbal drive 1 (unit 7): reading 1 registers at 0x603F: Connection timed out"}},
-      {"killed mid-run", 15147, true, true, {},
-       {"Connection reset by peer", "Broken pipe", "modbus tcp 127.0.0.1:15147: cannot connect: Connection refused"}},
+      // A killed peer: the drive or the bus named, whichever request noticed first (the
+      // reason is cut at the 96 characters of ActuatorState.safe_reason).
+      {"killed mid-run", 15147, true, true, {}, {"modbus tcp 127.0.0.1:15147", " (unit "}},
   };
   auto named = [](const std::string& text, const std::vector<std::string>& reasons) {
     for (const auto& r : reasons)
