@@ -390,9 +390,7 @@ Participant::Participant(const DdsConfig& cfg, const Identity& id, ClockMode clo
   props.emplace_back(kPropPid, std::to_string(::getpid()), true);
   props.emplace_back(kPropPartition, cfg.partition, true);
   apply_profile(cfg, qos);
-  // A service is the identity of its name (app::dds_config); a tool that names none is
-  // the identity of its role ("operator", "monitor").
-  const std::string identity = cfg.security.identity.empty() ? role_name(id.role) : cfg.security.identity;
+  const std::string identity = identity_name();
   if (cfg.security.given) add_security(qos, cfg.security, identity);
   directory_.set_secured(cfg.security.given);
   if (const std::string w = security_warning(cfg, id.name); !w.empty()) std::fprintf(stderr, "%s\n", w.c_str());
@@ -480,10 +478,15 @@ fdds::DataReader* Participant::make_reader(fdds::Topic* t, const TopicInfo& info
   return r;
 }
 
+std::string Participant::identity_name() const {
+  // A service is the identity of its name (app::dds_config); a tool that names none is
+  // the identity of its role ("operator", "monitor").
+  return cfg_.security.identity.empty() ? role_name(id_.role) : cfg_.security.identity;
+}
+
 std::string Participant::refused_by_access_control() const {
   if (!cfg_.security.given) return "";
-  const std::string identity = cfg_.security.identity.empty() ? role_name(id_.role) : cfg_.security.identity;
-  return ": refused by DDS-Security access control (identity '" + identity + "' of keystore " + cfg_.security.keystore +
+  return ": refused by DDS-Security access control (identity '" + identity_name() + "' of keystore " + cfg_.security.keystore +
          " has no grant for it; docs/security.md#roles)";
 }
 

@@ -16,6 +16,8 @@ void TimingHistogram::add(double seconds) {
   const int bin = std::min(kBins - 1, static_cast<int>(std::log(s / kMin) / kLogStep));
   ++bins_[static_cast<std::size_t>(bin)];
   sums_[static_cast<std::size_t>(bin)] += seconds;
+  lo_ = std::min(lo_, bin);
+  hi_ = std::max(hi_, bin);
   ++count_;
   max_s_ = std::max(max_s_, seconds);
 }
@@ -28,7 +30,7 @@ TimingStats TimingHistogram::stats() const {
   auto quantile = [this](double q) {
     const auto want = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count_)));
     std::uint64_t seen = 0;
-    for (int i = 0; i < kBins; ++i) {
+    for (int i = lo_; i <= hi_; ++i) {
       seen += bins_[static_cast<std::size_t>(i)];
       // The mean of the bin's samples: within the bin's 1 %, exact when they are equal.
       if (seen >= std::max<std::uint64_t>(want, 1))

@@ -228,6 +228,8 @@ class Participant {
 
   /// ": refused by DDS-Security access control (identity ...)" when secured, else "".
   std::string refused_by_access_control() const;
+  /// The DDS-Security identity this participant joins with.
+  std::string identity_name() const;
 
   struct Endpoint {
     const TopicInfo* topic;

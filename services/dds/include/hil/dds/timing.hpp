@@ -28,6 +28,7 @@ class TimingHistogram {
   std::array<double, kBins> sums_{};  // of the samples in each bin, s
   std::uint64_t count_ = 0;
   double max_s_ = 0.0;
+  int lo_ = kBins, hi_ = -1;  // occupied bins: stats() scans only these (a loop's periods fill a few)
 };
 
 }  // namespace hil::dds
