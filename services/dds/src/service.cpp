@@ -109,7 +109,12 @@ int Service::handshake(bool all_ready) {
   for (;;) {
     std::string clash;
     const std::string m = handshake_round(all_ready, &clash);
-    if (!clash.empty()) return fail("refusing to start: " + clash);
+    if (!clash.empty()) {
+      // Not a failure of the bench it found: its heartbeat carries the same name, and a
+      // "failed" one would be taken for the running bench's own process failing.
+      say("refusing to start: " + clash);
+      return cli::kProcessFailed;
+    }
     if (m.empty()) return 0;
     if (shutdown_requested()) return cli::kInterrupted;
     const auto now = steady_clock::now();
