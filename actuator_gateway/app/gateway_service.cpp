@@ -3,6 +3,7 @@
 #include "hil/cli/exit_codes.hpp"
 #include "hil/convert/convert.hpp"
 #include "hil/dds/service.hpp"
+#include "hil/dds/sim_clock.hpp"
 #include "hil/gateway/lockstep.hpp"
 #include "hil/lockstep/sequencer.hpp"
 #include "hil/run/shutdown.hpp"
@@ -186,25 +187,34 @@ int GatewayService::run() {
 int GatewayService::run_realtime(Io& io, dds::Service& svc) {
   svc.schedule_loop();
   const double period_s = run_.gateway_period_s;
-  const auto t0 = steady_clock::now();
-  Pacer pacer(period_s);
+  // The drives' time: the wall clock, or the plant's clock when the run is scaled.
+  const auto sched = dds::loop_schedule(p_, run_, period_s,
+                                        [&svc](const dds::Origin& o) { return svc.is_peer(o.process, dds::Role::kPlant); });
+  const bool sched_follows = run_.follows_clock();
+  double last_advance = 0.0;
+  bool advanced = false;
   for (;;) {
     if (shutdown_requested()) return cli::kInterrupted;
-    io.take_estops(duration<double>(steady_clock::now() - t0).count());
+    io.take_estops(sched->now_s());
     ActuatorCommandData cmd;
-    const bool got = io.next_command(pacer.period_end(), cmd);
-    const double now = duration<double>(steady_clock::now() - t0).count();
+    const bool got = io.next_command(sched->period_end(), cmd);
+    const double now = sched->now_s();
     io.take_estops(now);
     if (got) gw_.submit(cmd, now);
     while (got && io.next_command(steady_clock::now(), cmd)) gw_.submit(cmd, now);
-    ActuatorStateData s = gw_.advance(period_s, now);
+    // Following the plant's clock, the drives move over the simulated time that passed
+    // (periods the plant's clock jumped over included); on the wall clock, one period.
+    const double moved_s = sched_follows && advanced ? std::max(0.0, now - last_advance) : period_s;
+    last_advance = now;
+    advanced = true;
+    ActuatorStateData s = gw_.advance(moved_s, now);
     s.step = gw_.has_command() ? gw_.active_command().step : 0;
     s.t_s = gw_.has_command() ? gw_.active_command().t_s : 0.0;
     io.publish(s);
     bool finished = false;
     const std::string ended = svc.clock_ended(&finished);
     if (!ended.empty()) return finished ? 0 : svc.fail(ended);
-    dds::pace(pacer, svc.health());
+    dds::pace(*sched, svc.health());
   }
 }
 

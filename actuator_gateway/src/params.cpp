@@ -345,6 +345,12 @@ GatewayParams loadGatewayParams(const Node& root, const RunConfig& run, const Ba
                  "an angle within gateway.stepper.angle_limits_deg [" + num(s.angle_min / kDeg) + ", " +
                      num(s.angle_max / kDeg) + "] deg",
                  num(p.stepper_angle_init / kDeg));
+  // Drives on a bus (and their emulators) move in wall time: a scaled run cannot drive them.
+  if (run.follows_clock() && p.backend != "sim")
+    root.child("run").fail("time_scale",
+                           "1 with gateway.backend " + p.backend +
+                               " (drives on a bus move in wall time; other scales need gateway.backend sim)",
+                           num(run.time_scale));
   // The rules across keys and the backend's needs, with the same keys, so a file is
   // refused before anything starts; an issue at a key already refused is left out.
   if (p.count >= kMinCmgs && p.count <= kMaxCmgs && (p.gimbal_drives.empty() || p.gimbal_drives.size() == n))

@@ -3,6 +3,7 @@
 #include "hil/cli/exit_codes.hpp"
 #include "hil/convert/convert.hpp"
 #include "hil/dds/service.hpp"
+#include "hil/dds/sim_clock.hpp"
 #include "hil/lockstep/sequencer.hpp"
 #include "hil/run/shutdown.hpp"
 
@@ -170,11 +171,12 @@ int ControllerService::run() {
 // hop instead of up to a period.
 int ControllerService::run_realtime(Inputs& in, dds::Service& svc) {
   svc.schedule_loop();
-  Pacer pacer(run_.controller_period_s);
+  const auto sched = dds::loop_schedule(p_, run_, run_.controller_period_s,
+                                        [&svc](const dds::Origin& o) { return svc.is_peer(o.process, dds::Role::kPlant); });
   for (;;) {
     if (shutdown_requested()) return cli::kInterrupted;
     PlantStateData s, newest;
-    bool have = in.next_state(pacer.period_end(), s);
+    bool have = in.next_state(sched->period_end(), s);
     if (have) newest = s;
     while (have && in.next_state(steady_clock::now(), s)) newest = s;
     in.take_targets();
@@ -185,7 +187,7 @@ int ControllerService::run_realtime(Inputs& in, dds::Service& svc) {
     bool finished = false;
     const std::string ended = svc.clock_ended(&finished);
     if (!ended.empty()) return finished ? 0 : svc.fail(ended);
-    dds::pace(pacer, svc.health());
+    dds::pace(*sched, svc.health());
   }
 }
 

@@ -23,9 +23,16 @@ struct PlantService::Endpoints {
   std::unique_ptr<dds::Writer<hil::PlantState>> state;
   std::unique_ptr<dds::Reader<hil::ActuatorState>> actuators;
   std::unique_ptr<dds::Reader<hil::ActuatorCommand>> commands;  // observed, to name a silent peer
+  std::unique_ptr<dds::Writer<hil::SimClock>> clock;            // realtime: the run's clock
 };
 
 namespace {
+
+std::string fmt_scale(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", x);
+  return b;
+}
 
 // The lockstep clock over the topics: publishes PlantState k, takes the gateway's
 // ActuatorState for k (from the run's gateway only), integrates.
@@ -144,14 +151,19 @@ int PlantService::run() {
   ep_->state = p_.writer<hil::PlantState>();
   ep_->actuators = p_.reader<hil::ActuatorState>();
   ep_->commands = p_.reader<hil::ActuatorCommand>();
+  if (run_.clock == ClockMode::kRealtime) ep_->clock = p_.writer<hil::SimClock>();
   dds::Service svc(p_, run_, peers_);
   // The clock starts step 0 only when every peer is matched both ways (matching is
   // one-sided in Fast DDS, docs/fastdds.md#one-sided-matching).
   int rc = svc.handshake(true);
   if (rc != 0) return rc;
-  char what[96];
+  char what[128];
   std::snprintf(what, sizeof what, "ready: %ld steps of %g s, %s", run_.steps(), run_.dt_s,
-                run_.clock == ClockMode::kLockstep ? "lockstep" : "realtime");
+                run_.clock == ClockMode::kLockstep ? "lockstep"
+                : run_.time_scale == 1.0           ? "realtime"
+                : run_.time_scale == 0.0           ? "realtime, as fast as possible (the others follow hil/clock)"
+                                                   : ("realtime at " + fmt_scale(run_.time_scale) +
+                                                      "x (the others follow hil/clock)").c_str());
   svc.say(what);
   svc.health().set_state(ProcessState::kRunning);
   rc = run_.clock == ClockMode::kLockstep ? run_lockstep(svc) : run_realtime(svc);
@@ -183,7 +195,8 @@ int PlantService::run_realtime(dds::Service& svc) {
   svc.schedule_loop();
   auto& ep = *ep_;
   const long n = run_.steps();
-  Pacer pacer(run_.dt_s);
+  // run.time_scale: a step of dt_s takes dt_s / time_scale on the wall (0: no wait).
+  Pacer pacer(run_.dt_s, run_.time_scale);
   // Torque-driven gimbals (plant.gimbal_input torque): the drives report the torque they
   // apply, the gimbal motion is the plant's own; hold the latest torque, zero until heard.
   const bool torque = plant_.params().gimbal_input == GimbalInput::kTorque;
@@ -206,6 +219,7 @@ int PlantService::run_realtime(dds::Service& svc) {
     s.final_sample = (k == n);
     sent[static_cast<std::size_t>(k) % kSent] = {k, realtime_ns()};
     ep.state->write(convert::to_idl(s, p_.name()));
+    ep.clock->write(convert::to_idl(SimClockData{s.step, s.t_s, run_.time_scale}, p_.name()));
     svc.health().set_step(static_cast<std::uint64_t>(k));
     if (s.final_sample) break;
     hil::ActuatorCommand cmd;

@@ -9,8 +9,9 @@ add_library(hil_dds
   src/app.cpp
   src/lab_security.cpp
   src/timing.cpp
+  src/sim_clock.cpp
 )
 add_library(hil::dds ALIAS hil_dds)
 target_include_directories(hil_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hil_dds PUBLIC hil::idl hil::run hil::config hil::core fastrtps fastcdr PRIVATE hil::cli PUBLIC hil::security)
+target_link_libraries(hil_dds PUBLIC hil::idl hil::run hil::config hil::core fastrtps fastcdr PRIVATE hil::cli hil::convert PUBLIC hil::security)
 hil_warnings(hil_dds)

@@ -901,3 +901,51 @@ TEST(convertConstants, IdlRejectReasonsIndexTheRejectCountsInFieldOrder) {
 }
 
 }  // namespace
+
+// ------------------------------------------------------------------ the plant's clock
+
+namespace {
+
+TEST(convert, SimClockRoundTripIsExact) {
+  const SimClockData in{1234, 12.340000000000002, 0.5};
+  const SimClock m = to_idl(in, "plant");
+  EXPECT_EQ(m.header().step(), 1234u);
+  EXPECT_EQ(m.header().source().to_string(), "plant");
+  for (const SimClock& mm : {m, cdr_round_trip<SimClockPubSubType>(m)}) {
+    SimClockData out{0, -1.0, -1.0};
+    std::string why;
+    ASSERT_TRUE(from_idl(mm, out, &why)) << why;
+    EXPECT_EQ(out.step, in.step);
+    EXPECT_TRUE(same_bits(out.t_s, in.t_s));
+    EXPECT_TRUE(same_bits(out.time_scale, in.time_scale));
+  }
+  SimClockData asap;
+  ASSERT_TRUE(from_idl(to_idl(SimClockData{3, 0.03, 0.0}, "plant"), asap)) << "0: as fast as possible";
+  EXPECT_EQ(asap.time_scale, 0.0);
+}
+
+TEST(convertReject, SimClockNotFiniteOrNegativeScaleIsRefusedNamingTheField) {
+  const SimClock good = to_idl(SimClockData{7, 0.07, 2.0}, "plant");
+  for (double bad : {kNaN, kInf, -kInf}) {
+    SimClock m = good;
+    m.header().sim_time_s(bad);
+    SimClockData out;
+    std::string why;
+    EXPECT_FALSE(from_idl(m, out, &why));
+    EXPECT_NE(why.find("header.sim_time_s"), std::string::npos) << why;
+    EXPECT_EQ(out.t_s, 0.0);  // untouched
+    m = good;
+    m.time_scale(bad);
+    EXPECT_FALSE(from_idl(m, out, &why));
+    EXPECT_NE(why.find("time_scale"), std::string::npos) << why;
+  }
+  SimClock m = good;
+  m.time_scale(-1.0);
+  SimClockData out;
+  std::string why;
+  EXPECT_FALSE(from_idl(m, out, &why));
+  EXPECT_NE(why.find("time_scale is negative"), std::string::npos) << why;
+  EXPECT_EQ(out.time_scale, 1.0);  // untouched
+}
+
+}  // namespace

@@ -28,7 +28,7 @@ TEST(ddsTopology, EveryTopicOnceWithAWriterAndAReader) {
     EXPECT_NE(std::string(t.meaning), "");
     EXPECT_EQ(hil::dds::find_topic(t.name), &t);
   }
-  EXPECT_EQ(names.size(), 7u);
+  EXPECT_EQ(names.size(), 8u);
   EXPECT_EQ(hil::dds::find_topic("hil/plant_sate"), nullptr) << "a misspelled topic is no topic";
 }
 

@@ -325,6 +325,16 @@ TEST(Fields, EveryOperatorSampleMemberLandsInItsColumn) {
   expect_columns(s, f);
 }
 
+TEST(Fields, EverySimClockMemberLandsInItsColumn) {
+  Numbers n;
+  Expected e;
+  hil::SimClock c;
+  header(c.header(), n, e, "plant");
+  c.time_scale(n.real());
+  e["time_scale"] = c.time_scale();
+  expect_columns(c, e);
+}
+
 TEST(Fields, EveryHeartbeatMemberLandsInItsColumn) {
   Numbers n;
   Expected e;
@@ -451,7 +461,7 @@ TEST(Fields, SamplesRoundTripThroughTheirBytesByTypeName) {
 }
 
 TEST(Fields, EveryTypeHasASchemaByName) {
-  ASSERT_EQ(hil::fields::type_names().size(), 7u);
+  ASSERT_EQ(hil::fields::type_names().size(), 8u);
   for (const auto& t : hil::fields::type_names()) {
     const Schema* s = hil::fields::schema(t);
     ASSERT_NE(s, nullptr) << t;

@@ -50,5 +50,68 @@ TEST(Realtime, WallClockRunEndsNearTheLockstepResult) {
   for (const auto& t : summary(dir / "ls3")["health"]["timing"]) EXPECT_TRUE(t["period"].IsNull());
 }
 
+// run.time_scale: the plant's clock runs faster or slower than the wall clock and the
+// controller and the gateway follow it (hil/clock); the result is the wall-clock one.
+TEST(Realtime, ATimeScaleRunsThePlantsClockAndTheOthersFollowIt) {
+  TempDir dir;
+  TestDomain domain;
+  auto scenario = [&](const std::string& name, const std::string& scale, const std::string& duration) {
+    return write_scenario(dir, name, {{"  clock: lockstep            # lockstep | realtime", "  clock: realtime\n  time_scale: " + scale},
+                                      {"duration_s: 20.0 ", "duration_s: " + duration + " "}});
+  };
+  const auto fast = run(dir, {bin("hil"), "run", scenario("x4.yaml", "4", "20.0"), "--domain", domain.str(), "--out", dir / "x4"}, 60, "x4");
+  ASSERT_EQ(fast.code, 0) << fast.out << fast.err;
+  EXPECT_NE(fast.out.find("realtime at 4x, 3 processes"), std::string::npos) << fast.out;
+  const auto a = summary(dir / "x4");
+  const double wall = num(a["health"]["wall"], "stepping_s");
+  EXPECT_GE(wall, 20.0 / 4 * 0.99) << "the plant's clock runs at 4x, not faster";
+  EXPECT_LT(wall, 15.0) << "at 4x, 20 s of simulated time is no 20 s of wall time";
+  const auto ls = run(dir, {bin("hil"), "run", kScenario, "--in-process", "--out", dir / "ls"}, 60, "ls");
+  ASSERT_EQ(ls.code, 0);
+  const auto b = summary(dir / "ls");
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(num(a, "final_euler_error_deg", i), num(b, "final_euler_error_deg", i), 0.5) << "axis " << i;
+  EXPECT_NEAR(num(a, "final_theta_z_deg"), num(b, "final_theta_z_deg"), 0.5);
+  // The followers' periods are the plant's: 2000 of them, a quarter of 10 ms on the wall
+  // (a wall schedule would make them 10 ms).
+  for (const auto& t : a["health"]["timing"]) {
+    const std::string who = t["process"].as<std::string>();
+    EXPECT_GT(t["period"]["count"].as<double>(), 1500) << who;
+    EXPECT_LT(t["period"]["p50_s"].as<double>(), 0.0075) << who;
+  }
+  EXPECT_GT(num(a["health"], "commands_accepted"), 1900) << "the periods answered";
+
+  const auto slow = run(dir, {bin("hil"), "run", scenario("half.yaml", "0.5", "1.5"), "--domain", domain.str(), "--out", dir / "half"}, 60, "half");
+  ASSERT_EQ(slow.code, 0) << slow.out << slow.err;
+  EXPECT_GE(num(summary(dir / "half")["health"]["wall"], "stepping_s"), 1.5 / 0.5 * 0.99);
+
+  // As fast as possible: the plant does not wait for the wall clock; what the others
+  // could not follow is reported, never hidden.
+  const auto asap = run(dir, {bin("hil"), "run", scenario("asap.yaml", "0", "20.0"), "--domain", domain.str(), "--out", dir / "asap"}, 60, "asap");
+  EXPECT_NE(asap.out.find("realtime as fast as possible, 3 processes"), std::string::npos) << asap.out;
+  EXPECT_EQ(csv_rows(dir / "asap/timeseries.csv"), 2001u);
+  EXPECT_LT(num(summary(dir / "asap")["health"]["wall"], "stepping_s"), 10.0);
+  if (asap.code != 0) {
+    EXPECT_EQ(asap.code, 4) << asap.out << asap.err;
+    EXPECT_NE(asap.out.find("SAFE"), std::string::npos) << asap.out;
+  }
+}
+
+// Drives on a bus move in wall time: a scaled run with them is refused before anything starts.
+TEST(Realtime, ATimeScaleWithDrivesOnABusIsRefused) {
+  TempDir dir;
+  std::string text = read_file(source("scenarios/gcmg_roll90_modbus.yaml"));
+  const std::string from = "  clock: lockstep";
+  const auto at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, from.size(), "  time_scale: 2\n  clock: realtime");
+  const std::string file = dir / "bus.yaml";
+  std::ofstream(file) << text;
+  const auto r = run(dir, {bin("hil"), "run", file, "--out", dir / "bus"}, 30, "bus");
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("run.time_scale"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("gateway.backend modbus"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace hil::test

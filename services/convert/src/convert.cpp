@@ -316,4 +316,23 @@ bool from_idl(const AttitudeTarget& m, AttitudeTargetData& out, std::string* why
   return true;
 }
 
+SimClock to_idl(const SimClockData& c, const std::string& source) {
+  SimClock m;
+  m.header(header(c.step, c.t_s, source));
+  m.time_scale(c.time_scale);
+  return m;
+}
+
+bool from_idl(const SimClock& m, SimClockData& out, std::string* why) {
+  Check c{why};
+  c.finite(m.header().sim_time_s(), "header.sim_time_s");
+  c.finite(m.time_scale(), "time_scale");
+  if (c.ok && m.time_scale() < 0) c.fail("time_scale is negative (" + std::to_string(m.time_scale()) + ")");
+  if (!c.ok) return false;
+  out.step = m.header().step();
+  out.t_s = m.header().sim_time_s();
+  out.time_scale = m.time_scale();
+  return true;
+}
+
 }  // namespace hil::convert

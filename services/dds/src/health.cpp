@@ -179,7 +179,7 @@ std::string clock_ended(PeerTable& peers, const std::string& plant, double silen
   return "";
 }
 
-void pace(Pacer& pacer, Health& health) {
+void pace(Schedule& pacer, Health& health) {
   const bool late = pacer.wait() > 0;
   const std::uint64_t n = pacer.overruns();
   const TimingStats periods = pacer.periods();

@@ -516,9 +516,13 @@ double Participant::deadline_s(const TopicInfo& topic, Qos q) const {
   const RunConfig& r = *run_;
   auto or_dt = [&r](double p) { return p > 0 ? p : r.dt_s; };
   double period = 0.0;
+  // (hil/clock has none: a follower notices a silent clock itself, sim_clock.hpp.)
   if (name == "hil/plant_state") period = r.dt_s;
   else if (name == "hil/actuator_command" || name == "hil/controller_status") period = or_dt(r.controller_period_s);
   else if (name == "hil/actuator_state") period = or_dt(r.gateway_period_s);
+  // Periods are simulated time: on the wall they take period / time_scale; as fast as
+  // possible (0) has no period to miss.
+  period = r.wall_period(period);
   return period > 0 ? kDeadlinePeriods * period : 0.0;
 }
 

@@ -121,6 +121,12 @@ void walk(V& v, const hil::ControllerStatus& m) {
 }
 
 template <class V>
+void walk(V& v, const hil::SimClock& m) {
+  header(v, m.header());
+  v.scalar("time_scale", "double", m.time_scale());
+}
+
+template <class V>
 void walk(V& v, const hil::AttitudeTarget& m) {
   header(v, m.header());
   v.scalar("t_from_s", "double", m.t_from_s());
@@ -331,6 +337,7 @@ HIL_FIELDS_PUBSUB(PlantState)
 HIL_FIELDS_PUBSUB(ActuatorCommand)
 HIL_FIELDS_PUBSUB(ActuatorState)
 HIL_FIELDS_PUBSUB(ControllerStatus)
+HIL_FIELDS_PUBSUB(SimClock)
 HIL_FIELDS_PUBSUB(AttitudeTarget)
 HIL_FIELDS_PUBSUB(EmergencyStop)
 HIL_FIELDS_PUBSUB(Heartbeat)
@@ -469,6 +476,7 @@ HIL_FIELDS_INSTANTIATE(PlantState)
 HIL_FIELDS_INSTANTIATE(ActuatorCommand)
 HIL_FIELDS_INSTANTIATE(ActuatorState)
 HIL_FIELDS_INSTANTIATE(ControllerStatus)
+HIL_FIELDS_INSTANTIATE(SimClock)
 HIL_FIELDS_INSTANTIATE(AttitudeTarget)
 HIL_FIELDS_INSTANTIATE(EmergencyStop)
 HIL_FIELDS_INSTANTIATE(Heartbeat)

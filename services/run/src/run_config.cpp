@@ -30,6 +30,9 @@ void visit(config::Visitor& v, RunConfig& r) {
     v.number("start_timeout_s", r.start_timeout_s, {0.1, 3600.0}, "s", "longest wait for the peers to appear");
     v.number("controller_period_s", r.controller_period_s, {0.0, 1.0}, "s", "realtime: controller period (0: dt_s)");
     v.number("gateway_period_s", r.gateway_period_s, {0.0, 1.0}, "s", "realtime: gateway period (0: dt_s)");
+    v.number("time_scale", r.time_scale, {0.0, 1000.0}, "-",
+             "realtime: simulated seconds per wall second (0.5, 2; 0 = as fast as possible); not 1: controller and "
+             "gateway follow the plant's clock (hil/clock)");
     v.optional_section("scheduling", "realtime: how each process's loop thread is scheduled (applied when the system allows, a warning otherwise)", [&] {
       v.integer("priority", r.scheduling.priority, {0, 99}, "SCHED_FIFO priority of the loop thread; 0 = the default scheduler");
       v.boolean("lock_memory", r.scheduling.lock_memory, "lock the process's memory (mlockall): no page faults in the loop");

@@ -39,4 +39,8 @@ bool from_idl(const ControllerStatus& m, ControllerStatusData& out, std::string*
 AttitudeTarget to_idl(const AttitudeTargetData& t, const std::string& source);
 bool from_idl(const AttitudeTarget& m, AttitudeTargetData& out, std::string* why = nullptr);
 
+SimClock to_idl(const SimClockData& c, const std::string& source);
+/// Refused (why): a sim time that is not finite, a time scale not finite or negative.
+bool from_idl(const SimClock& m, SimClockData& out, std::string* why = nullptr);
+
 }  // namespace hil::convert

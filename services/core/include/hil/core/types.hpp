@@ -161,4 +161,11 @@ struct AttitudeTargetData {
   Eigen::Vector4d q_des{1, 0, 0, 0};  ///< scalar-first
 };
 
+/// A tick of the plant's simulation clock (realtime).
+struct SimClockData {
+  std::uint64_t step = 0;   ///< the plant's latest step
+  double t_s = 0.0;         ///< its sim time, s
+  double time_scale = 1.0;  ///< simulated s per wall s; 0 = as fast as the plant can step
+};
+
 }  // namespace hil

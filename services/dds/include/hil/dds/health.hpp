@@ -113,7 +113,7 @@ int report_failure(Health& health, const std::string& process, const std::string
 /// from the others.
 std::string clock_ended(PeerTable& peers, const std::string& plant, double silence_limit_s, bool* finished);
 
-/// One real-time period: waits on `pacer`; dropped periods are reported on the heartbeat.
-void pace(Pacer& pacer, Health& health);
+/// One real-time period: waits on `schedule`; dropped periods are reported on the heartbeat.
+void pace(Schedule& schedule, Health& health);
 
 }  // namespace hil::dds

@@ -1,11 +1,14 @@
-// Fixed-period pacing of a real-time loop on an absolute steady-clock schedule: period
-// k starts at t0 + k T, so sleeping late once never shifts the periods after it (no
-// drift). The measured period (from one wake-up to the next) is kept as a distribution.
+// Where a real-time loop's periods come from (Schedule), and the wall-clock schedule
+// (Pacer): fixed-period pacing on an absolute steady-clock schedule, period k starts at
+// t0 + k T, so sleeping late once never shifts the periods after it (no drift). The
+// measured period (from one wake-up to the next) is kept as a distribution.
 //
 // A loop that falls behind (the process was not scheduled for a while) does not
 // burst through the missed periods to catch up: a burst would hand its peers many
 // steps at once with no fresh input between them, which is a large, hidden
 // latency inside the control loop. The missed periods are dropped and counted.
+//
+// The other schedule follows the plant's simulation clock (sim_clock.hpp).
 #pragma once
 
 #include "hil/dds/timing.hpp"
@@ -16,16 +19,54 @@
 
 namespace hil {
 
-class Pacer {
+class Schedule {
  public:
-  explicit Pacer(double period_s)
-      : period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-            std::chrono::duration<double>(period_s))),
-        next_(std::chrono::steady_clock::now()) {}
+  using time_point = std::chrono::steady_clock::time_point;
+  virtual ~Schedule() = default;
+  /// Waits until the next period starts. Returns the number of whole periods dropped
+  /// since the last call (0 when on time).
+  virtual std::uint64_t wait() = 0;
+  /// When the current period is expected to end (the next wait() returns then).
+  virtual time_point period_end() const = 0;
+  /// The loop's time, s: simulated seconds since the loop started (a drive's watchdog
+  /// and motion run on it).
+  virtual double now_s() const = 0;
+  /// Periods dropped so far.
+  std::uint64_t overruns() const { return overruns_; }
+  /// The measured periods so far (wake-up to wake-up, wall seconds).
+  dds::TimingStats periods() const { return periods_.stats(); }
 
-  /// Sleeps until the next period starts. Returns the number of whole periods
-  /// missed since the last call (0 when on time).
-  std::uint64_t wait() {
+ protected:
+  void woke(time_point at) {
+    if (woken_) periods_.add(std::chrono::duration<double>(at - last_).count());
+    woken_ = true;
+    last_ = at;
+  }
+  std::uint64_t overruns_ = 0;
+
+ private:
+  time_point last_{};
+  bool woken_ = false;
+  dds::TimingHistogram periods_;
+};
+
+/// The wall-clock schedule: a period of `period_s` simulated seconds lasts
+/// period_s / time_scale on the wall; time_scale 0 (as fast as possible) never sleeps.
+class Pacer : public Schedule {
+ public:
+  explicit Pacer(double period_s, double time_scale = 1.0)
+      : period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+            std::chrono::duration<double>(time_scale > 0 ? period_s / time_scale : 0.0))),
+        sim_period_s_(period_s),
+        start_(std::chrono::steady_clock::now()),
+        next_(start_) {}
+
+  std::uint64_t wait() override {
+    ++k_;
+    if (period_.count() == 0) {  // as fast as possible: nothing to wait for, nothing to drop
+      woke(std::chrono::steady_clock::now());
+      return 0;
+    }
     next_ += period_;
     const auto now = std::chrono::steady_clock::now();
     std::uint64_t missed = 0;
@@ -33,28 +74,26 @@ class Pacer {
       missed = static_cast<std::uint64_t>((now - next_) / period_);
       next_ = now;  // start again from here instead of bursting
       overruns_ += missed;
+      k_ += missed;
     }
     std::this_thread::sleep_until(next_);
-    const auto woke = std::chrono::steady_clock::now();
-    if (woken_) periods_.add(std::chrono::duration<double>(woke - last_).count());
-    woken_ = true;
-    last_ = woke;
+    woke(std::chrono::steady_clock::now());
     return missed;
   }
-  /// When the current period ends (the next wait() returns then).
-  std::chrono::steady_clock::time_point period_end() const { return next_ + period_; }
-  /// Periods dropped so far.
-  std::uint64_t overruns() const { return overruns_; }
-  /// The measured periods so far (wake-up to wake-up).
-  dds::TimingStats periods() const { return periods_.stats(); }
+  time_point period_end() const override { return next_ + period_; }
+  /// Periods started times their simulated length (as fast as possible: periods waited).
+  double now_s() const override {
+    if (period_.count() == 0) return static_cast<double>(k_) * sim_period_s_;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    return wall * sim_period_s_ / std::chrono::duration<double>(period_).count();
+  }
 
  private:
   std::chrono::steady_clock::duration period_;
-  std::chrono::steady_clock::time_point next_;
-  std::chrono::steady_clock::time_point last_{};
-  bool woken_ = false;
-  std::uint64_t overruns_ = 0;
-  dds::TimingHistogram periods_;
+  double sim_period_s_;
+  time_point start_;
+  time_point next_;
+  std::uint64_t k_ = 0;
 };
 
 }  // namespace hil

@@ -116,6 +116,8 @@ struct TopicInfo {
     kState, "what the drives achieved over step k, faults, rejects, SAFE")                                  \
   X(ControllerStatus, "hil/controller_status", kStream, kLatest, kController, kRecorder | kMonitor, true,     \
     kState, "steering diagnostics of step k")                                                              \
+  X(SimClock, "hil/clock", kLatest, kLatest, kPlant, kController | kGateway | kRecorder | kMonitor, false,     \
+    kState, "realtime: the plant's sim time and time scale; followed when run.time_scale is not 1")           \
   X(AttitudeTarget, "hil/attitude_target", kCommand, kCommand, kOperator,                                   \
     kController | kRecorder | kMonitor, false, kCommandGuard, "desired attitude from a sim time on")         \
   X(EmergencyStop, "hil/emergency_stop", kCommand, kCommand, kOperator, kGateway | kRecorder | kMonitor,      \

@@ -46,7 +46,7 @@ struct Schema {
 
 /// Every IDL type of a testbed topic, one alternative each.
 using Sample = std::variant<hil::PlantState, hil::ActuatorCommand, hil::ActuatorState, hil::ControllerStatus,
-                            hil::AttitudeTarget, hil::EmergencyStop, hil::Heartbeat>;
+                            hil::SimClock, hil::AttitudeTarget, hil::EmergencyStop, hil::Heartbeat>;
 
 /// "hil::PlantState", ... in the order of Sample's alternatives.
 const std::vector<std::string>& type_names();

@@ -46,9 +46,17 @@ struct RunConfig {
   double start_timeout_s = 30.0;     ///< longest wait for peers to appear, s
   double controller_period_s = 0.0;  ///< realtime: controller period, s (0: dt_s; the loader fills it in)
   double gateway_period_s = 0.0;     ///< realtime: gateway period, s (0: dt_s; the loader fills it in)
+  /// realtime: simulated seconds per wall second (0.5 half speed, 2 twice); 0 = as fast
+  /// as the plant can step. Not 1: the controller and the gateway follow the plant's clock
+  /// (hil/clock) instead of their own wall schedules.
+  double time_scale = 1.0;
   Scheduling scheduling;             ///< realtime: priority, locked memory, CPU per process
   /// Number of plant steps in the run.
   long steps() const;
+  /// True when the controller's and the gateway's periods follow the plant's clock.
+  bool follows_clock() const { return clock == ClockMode::kRealtime && time_scale != 1.0; }
+  /// The wall time a simulated `sim_period_s` takes in realtime, s (0 when as fast as possible).
+  double wall_period(double sim_period_s) const { return time_scale > 0 ? sim_period_s / time_scale : 0.0; }
 };
 
 /// The `run` keys, declared once (key, range, unit, meaning; the README's table).
