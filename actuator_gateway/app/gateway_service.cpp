@@ -175,6 +175,7 @@ int GatewayService::run() {
   if (rc == 0) {
     svc.health().set_state(ProcessState::kFinished);
     svc.say("done: " + std::to_string(gw_.last().commands_accepted) + " commands accepted");
+    svc.health().flush(milliseconds(200));
   }
   return rc;
 }

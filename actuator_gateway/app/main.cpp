@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
   // --help, --version and a bad argument end here.
   if (const auto exit = hil::app::parse(argc, argv, "gateway", args)) return *exit;
   hil::install_shutdown_handlers();
-  return hil::cli::guarded("hil-gateway", [&] {
+  hil::cli::leave(hil::cli::guarded("hil-gateway", [&] {
     const auto doc = hil::app::load(args.config);
     if (!doc) return hil::cli::kConfigRefused;
     const auto run = hil::app::run_config(*doc, args);
@@ -26,5 +26,5 @@ int main(int argc, char** argv) {
     hil::dds::Participant participant(dds, {args.name, hil::dds::Role::kGateway}, run);
     hil::gateway::GatewayService service(participant, gateway, run, args.peers);
     return service.run();
-  });
+  }));
 }

@@ -161,7 +161,7 @@ int ControllerService::run() {
   ep.status->wait_acked(seconds(5));
   svc.health().set_state(ProcessState::kFinished);
   svc.say("done");
-  std::this_thread::sleep_for(milliseconds(200));
+  svc.health().flush(milliseconds(200));
   return 0;
 }
 

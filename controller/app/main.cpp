@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
   // --help, --version and a bad argument end here.
   if (const auto exit = hil::app::parse(argc, argv, "controller", args)) return *exit;
   hil::install_shutdown_handlers();
-  return hil::cli::guarded("hil-controller", [&] {
+  hil::cli::leave(hil::cli::guarded("hil-controller", [&] {
     const auto doc = hil::app::load(args.config);
     if (!doc) return hil::cli::kConfigRefused;
     const auto run = hil::app::run_config(*doc, args);
@@ -25,5 +25,5 @@ int main(int argc, char** argv) {
     hil::dds::Participant participant(dds, {args.name, hil::dds::Role::kController}, run);
     hil::controller::ControllerService service(participant, *controller, run, args.peers);
     return service.run();
-  });
+  }));
 }

@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
   // --help, --version and a bad argument end here.
   if (const auto exit = hil::app::parse(argc, argv, "plant", args)) return *exit;
   hil::install_shutdown_handlers();
-  return hil::cli::guarded("hil-plant", [&] {
+  hil::cli::leave(hil::cli::guarded("hil-plant", [&] {
     const auto doc = hil::app::load(args.config);
     if (!doc) return hil::cli::kConfigRefused;
     const auto run = hil::app::run_config(*doc, args);
@@ -23,5 +23,5 @@ int main(int argc, char** argv) {
     hil::dds::Participant participant(dds, {args.name, hil::dds::Role::kPlant}, run);
     hil::plant::PlantService service(participant, *plant, run, args.peers);
     return service.run();
-  });
+  }));
 }

@@ -172,7 +172,8 @@ int PlantService::run() {
     ep_->state->wait_acked(seconds(5));
     svc.health().set_state(ProcessState::kFinished);
     svc.say("done: " + std::to_string(run_.steps()) + " steps");
-    std::this_thread::sleep_for(milliseconds(300));
+    // Leave once the peers have the finished heartbeat (with the run's figures).
+    svc.health().flush(milliseconds(300));
   }
   return rc;
 }

@@ -5,6 +5,9 @@ foreach(mode multicast server unicast)
   add_test(NAME netns_p1_${mode}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_p1.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} ${mode})
   set_tests_properties(netns_p1_${mode} PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 LABELS integration)
+  if(mode STREQUAL "multicast")  # runs secured: never beside another secured test (docs/fastdds.md#security-handshake-stall)
+    set_tests_properties(netns_p1_${mode} PROPERTIES RESOURCE_LOCK dds_security)
+  endif()
 endforeach()
 
 # systemd unit templates and the container recipe parse.

@@ -532,19 +532,23 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
   }
   if (progress_shown) progress(rows, sc.run.duration_s, t0, true);
   relay.pump();
-  // Drain what is still in flight after the last exit.
+  // Take what came after the last look. From the processes started here nothing is in
+  // flight any more: each left after its readers (this one among them) acknowledged its
+  // last samples, and an acknowledged sample is in the reader's queue. An external
+  // process (maybe another implementation) gets a moment for what it sent last.
+  const auto drain = o.external.empty() ? milliseconds(0) : milliseconds(50);
   hil::PlantState ms;
-  while (states->take(ms, milliseconds(50))) {
+  while (states->take(ms, drain)) {
     PlantStateData s;
     if (convert::from_idl(ms, s)) rows.state(s);
   }
   hil::ControllerStatus mc;
-  while (status->take(mc, milliseconds(50))) {
+  while (status->take(mc, drain)) {
     ControllerStatusData c;
     if (convert::from_idl(mc, c)) rows.status(c);
   }
   hil::ActuatorState ma;
-  while (actuators->take(ma, milliseconds(20))) {
+  while (actuators->take(ma, drain)) {
     ActuatorStateData a;
     if (convert::from_idl(ma, a)) rows.act(a);
   }

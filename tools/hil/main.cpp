@@ -18,5 +18,5 @@ int main(int argc, char** argv) {
   hil::tools::add_review_commands(hil);  // compare, plot, report (no DDS)
   hil::tools::add_discovery_server_command(hil);
   hil::tools::add_security_command(hil);  // DDS-Security keystore (DDS)
-  return hil.run(argc, argv);
+  hil::cli::leave(hil.run(argc, argv));
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <iostream>
@@ -140,6 +141,12 @@ CLI::Validator partition_name() {
         return why.empty() ? std::string() : "expected " + why;
       },
       "");
+}
+
+void leave(int code) {
+  std::fflush(stdout);
+  std::fflush(stderr);
+  std::_Exit(code);
 }
 
 }  // namespace hil::cli

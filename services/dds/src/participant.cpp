@@ -6,6 +6,7 @@
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
@@ -423,6 +424,8 @@ Participant::~Participant() {
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
+  // What Fast DDS logged is printed before the process may leave (hil::cli::leave).
+  fdds::Log::Flush();
 }
 
 fdds::Topic* Participant::topic_for(const std::string& name, fdds::TypeSupport (*make)()) {

@@ -63,6 +63,12 @@ class Program {
 /// of aborting.
 int guarded(const std::string& program, const std::function<int()>& body);
 
+/// Ends the process with `code` once its work is done and its DDS participants are
+/// deleted (their last samples acknowledged, their leaving announced): stdout and stderr
+/// are flushed and static destructors are skipped, because Fast DDS 2.9's factory
+/// destructor sleeps 100 ms at every exit (docs/fastdds.md#exit).
+[[noreturn]] void leave(int code);
+
 // Checks for option values, worded as configuration refusals are ("--domain: expected
 // an integer in [0, 232], found 'abc'"). They add nothing to the option's type name in
 // --help: say the range in the option's description.

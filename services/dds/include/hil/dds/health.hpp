@@ -57,6 +57,9 @@ class Health {
   }
   /// Publish now (state changes are published at once, not at the next period).
   void publish();
+  /// Waits until every matched reader acknowledged the heartbeats published so far (or
+  /// `timeout`): a process about to leave knows its last state reached its peers.
+  bool flush(std::chrono::nanoseconds timeout) { return writer_->wait_acked(timeout); }
   /// The participant it speaks for.
   Participant& participant() { return p_; }
 
