@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <thread>
@@ -133,7 +134,39 @@ std::string Service::clock_ended(bool* finished) {
   const auto plants = peers_with(Role::kPlant);
   *finished = false;
   if (plants.empty()) return "";
-  return dds::clock_ended(*table_, plants.front(), std::max(3.0, run_.step_timeout_s), finished);
+  const std::string& plant = plants.front();
+  const double limit = std::max(3.0, run_.step_timeout_s);
+  // Realtime: a plant silent past the limit (killed, crashed, hung) may be restarted and
+  // rejoin (docs/interface.md#rejoin); lockstep cannot resume a sequence, so it fails.
+  const double wait_s = run_.clock == ClockMode::kRealtime ? std::max(limit, run_.rejoin_timeout_s) : limit;
+  std::string ended = dds::clock_ended(*table_, plant, wait_s, finished);
+  if (wait_s <= limit) return ended;
+  const double silent = table_->silence_s(plant);  // infinite: never heard, not waited for
+  if (!ended.empty()) {
+    if (silent > wait_s) ended += ": no plant rejoined within run.rejoin_timeout_s (" + seconds_text(wait_s) + ")";
+    return ended;
+  }
+  const bool waiting = std::isfinite(silent) && silent > limit;
+  if (waiting) {
+    if (!plant_waiting_)
+      say(plant + " silent for " + seconds_text(std::floor(silent * 10) / 10) + ": waiting up to " +
+          seconds_text(wait_s) + " for it to rejoin (run.rejoin_timeout_s)");
+    // Once a second: the heartbeat says how long it has waited, without a message per period.
+    const long whole = static_cast<long>(silent);
+    if (whole != plant_note_)
+      health_->set_message("waiting for " + plant + " to rejoin: silent for " + std::to_string(whole) + " s of up to " +
+                           seconds_text(wait_s));
+    plant_note_ = whole;
+    plant_silent_s_ = silent;
+  } else if (plant_waiting_) {
+    char b[96];
+    std::snprintf(b, sizeof b, "%s heard again after %.1f s of silence", plant.c_str(), plant_silent_s_);
+    say(b);
+    health_->set_message(b);
+    plant_note_ = -1;
+  }
+  plant_waiting_ = waiting;
+  return "";
 }
 
 int Service::fail(const std::string& message) { return report_failure(*health_, role_name(p_.role()), message); }

@@ -28,6 +28,9 @@ void visit(config::Visitor& v, RunConfig& r) {
     v.number("step_timeout_s", r.step_timeout_s, {0.01, 3600.0}, "s",
              "lockstep: longest wait for a peer's answer; the silent peer is named");
     v.number("start_timeout_s", r.start_timeout_s, {0.1, 3600.0}, "s", "longest wait for the peers to appear");
+    v.number("rejoin_timeout_s", r.rejoin_timeout_s, {0.0, 3600.0}, "s",
+             "realtime: longest silence of the plant the controller and gateway wait through for it to rejoin "
+             "(0: they fail after max(3 s, step_timeout_s))");
     v.number("controller_period_s", r.controller_period_s, {0.0, 1.0}, "s", "realtime: controller period (0: dt_s)");
     v.number("gateway_period_s", r.gateway_period_s, {0.0, 1.0}, "s", "realtime: gateway period (0: dt_s)");
     v.number("time_scale", r.time_scale, {0.0, 1000.0}, "-",

@@ -50,7 +50,10 @@ class Service {
   /// 4711)"); "" when there is none. Two runs never mix their samples silently.
   std::string conflict() const;
 
-  /// The plant as this process sees it: "" while it runs, else why it ended.
+  /// The plant as this process sees it: "" while it runs, else why it ended (finished,
+  /// failed, or silent for max(3 s, run.step_timeout_s)). Realtime: a silent plant is
+  /// waited for up to run.rejoin_timeout_s of silence, said on stderr and on the
+  /// heartbeat message ("waiting for plant to rejoin: ..."), in case it is restarted.
   std::string clock_ended(bool* finished);
 
   /// A fatal condition: "hil-ROLE: message" on stderr, the heartbeat says failed with
@@ -66,6 +69,9 @@ class Service {
  private:
   std::string not_ready() const;  // peers whose heartbeat does not say ready
   std::string last_own_ = "?";    // what the heartbeat last said this process waits for
+  bool plant_waiting_ = false;    // realtime: the plant is silent, a rejoin awaited
+  long plant_note_ = -1;          // whole seconds of silence the heartbeat last said
+  double plant_silent_s_ = 0.0;   // the silence last seen while waiting
 
   Participant& p_;
   RunConfig run_;

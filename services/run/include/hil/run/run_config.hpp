@@ -44,6 +44,7 @@ struct RunConfig {
   double duration_s = 20.0;          ///< simulated (or wall) time of the run, s (> 0)
   double step_timeout_s = 5.0;       ///< lockstep: longest wait for a peer's answer, s
   double start_timeout_s = 30.0;     ///< longest wait for peers to appear, s
+  double rejoin_timeout_s = 30.0;    ///< realtime: longest plant silence waited through for a rejoin, s (0: none)
   double controller_period_s = 0.0;  ///< realtime: controller period, s (0: dt_s; the loader fills it in)
   double gateway_period_s = 0.0;     ///< realtime: gateway period, s (0: dt_s; the loader fills it in)
   /// realtime: simulated seconds per wall second (0.5 half speed, 2 twice); 0 = as fast
