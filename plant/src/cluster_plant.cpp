@@ -247,6 +247,23 @@ void ClusterPlant::sync_actuators(const Eigen::VectorXd& gimbal_angle, double st
   refresh();
 }
 
+void ClusterPlant::resume_at(std::uint64_t k, const ActuatorStateData& a) {
+  const int n = cluster_.count();
+  const Eigen::Vector3d w = w_;  // kept: the cluster's momenta follow the actuators, as at construction
+  if (a.gimbal_angle.size() == n && a.gimbal_angle.allFinite()) y_.d = a.gimbal_angle;
+  if (a.gimbal_rate.size() == n && a.gimbal_rate.allFinite()) y_.d_dot = a.gimbal_rate;
+  if (stepper_ && std::isfinite(a.stepper_angle)) y_.th = a.stepper_angle;
+  if (stepper_ && std::isfinite(a.stepper_rate)) y_.th_dot = a.stepper_rate;
+  if (variable_ && a.wheel_speed.size() == n && a.wheel_speed.allFinite()) y_.Om = a.wheel_speed;
+  Om_dot_ = Eigen::VectorXd::Zero(n);
+  Eigen::Matrix3d I_cmg;
+  const Eigen::Vector3d h = relative_momentum(y_, &I_cmg);
+  H_ = (p_.inertia_B + I_cmg) * w + h;
+  if (torque_) hg_ = p_.cluster.gimbal_inertia * ((core::Rz(y_.th) * cluster_.gimbal_axes()).transpose() * w + y_.d_dot);
+  k_ = k;
+  refresh();
+}
+
 bool ClusterPlant::step(const ActuatorStateData& a, std::string* why) {
   if (torque_) {
     if (!usable_torque_state(a, k_, cluster_.count(), stepper_, why)) return false;

@@ -123,6 +123,17 @@ void GcmgPlant::sync_actuators(const Eigen::VectorXd& gimbal_angle, double stepp
   refresh();
 }
 
+void GcmgPlant::resume_at(std::uint64_t k, const ActuatorStateData& a) {
+  const int n = cluster_.count();
+  if (a.gimbal_angle.size() == n && a.gimbal_angle.allFinite()) x_.d = a.gimbal_angle;
+  if (a.gimbal_rate.size() == n && a.gimbal_rate.allFinite()) gimbal_rate_ = a.gimbal_rate;
+  if (std::isfinite(a.stepper_angle)) x_.th = a.stepper_angle;
+  // The stepper already turns: no impulse on the body at the next advance.
+  if (std::isfinite(a.stepper_rate)) stepper_rate_ = a.stepper_rate;
+  k_ = k;
+  refresh();
+}
+
 bool GcmgPlant::step(const ActuatorStateData& a, std::string* why) {
   if (!usable_actuator_state(a, k_, cluster_.count(), true, false, why)) return false;
   advance(a.gimbal_rate, a.stepper_rate, p_.dt_s);

@@ -46,6 +46,11 @@ void SensedPlant::sync_actuators(const Eigen::VectorXd& gimbal_angle, double ste
   refresh();
 }
 
+void SensedPlant::resume_at(std::uint64_t k, const ActuatorStateData& a) {
+  inner_->resume_at(k, a);
+  refresh();
+}
+
 bool SensedPlant::step(const ActuatorStateData& a, std::string* why) {
   const bool ok = inner_->step(a, why);
   if (ok) refresh();

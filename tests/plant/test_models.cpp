@@ -145,6 +145,42 @@ TEST(Models, Rk4ConservesInertialMomentumForEveryModelWithEverythingMoving) {
   }
 }
 
+// Realtime rejoin (docs/interface.md#rejoin): a new plant takes the bench's step and the
+// drives' actuators, keeps the body it has (the scenario's initial one) and steps on from there.
+TEST(Models, ResumeAtTakesTheBenchStepAndTheDrivesAndKeepsTheBody) {
+  for (const auto& m : models()) {
+    const PlantParams p = tumbling(m);
+    auto plant = hil::plant::make_plant(p);
+    const Eigen::Index n = m.count;
+    hil::ActuatorStateData a;
+    a.step = 1233;
+    a.gimbal_angle = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+    a.gimbal_rate = Eigen::VectorXd::Constant(n, 0.05);
+    a.stepper_angle = 0.4;
+    a.stepper_rate = 0.01;
+    a.wheel_speed = Eigen::VectorXd::Constant(n, 900.0);
+    plant->resume_at(1234, a);
+    const auto& s = plant->state();
+    EXPECT_EQ(s.step, 1234u) << m.name;
+    EXPECT_DOUBLE_EQ(s.t_s, 1234 * p.dt_s) << m.name;
+    EXPECT_EQ(s.gimbal_angle, a.gimbal_angle) << m.name;
+    EXPECT_EQ(s.gimbal_rate, a.gimbal_rate) << m.name;
+    const bool stepper = m.type == ClusterType::kGcmg;
+    EXPECT_EQ(s.stepper_angle, stepper ? 0.4 : 0.0) << m.name;
+    EXPECT_EQ(s.stepper_rate, stepper ? 0.01 : 0.0) << m.name;
+    EXPECT_EQ(s.wheel_speed, Eigen::VectorXd::Constant(n, m.type == ClusterType::kVscmg ? 900.0 : 1047.2)) << m.name;
+    EXPECT_LT((s.omega_B - p.omega0_B).norm(), 1e-12) << m.name;
+    EXPECT_LT((s.q_BN - p.q0_BN).norm(), 1e-12) << m.name;
+    hil::ActuatorStateData next = a;
+    next.step = 1234;
+    next.gimbal_angle = a.gimbal_angle + a.gimbal_rate * p.dt_s;
+    next.stepper_angle = a.stepper_angle + a.stepper_rate * p.dt_s;
+    std::string why;
+    ASSERT_TRUE(plant->step(next, &why)) << m.name << ": " << why;
+    EXPECT_EQ(plant->state().step, 1235u) << m.name;
+  }
+}
+
 TEST(Models, Rk4DriftShrinksWithTheStepForEveryModel) {
   // At P1's rate limits (50 deg/s, random every step) the drift is RK4's truncation
   // error: halving the step divides it by ~16. A term that broke conservation would not.

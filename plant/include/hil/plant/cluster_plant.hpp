@@ -63,6 +63,7 @@ class ClusterPlant final : public Plant {
                const Eigen::VectorXd& wheel_speed = Eigen::VectorXd()) override;
   /// Overwrites delta and theta_z keeping H_B (omega adjusts).
   void sync_actuators(const Eigen::VectorXd& gimbal_angle, double stepper_angle) override;
+  void resume_at(std::uint64_t k, const ActuatorStateData& a) override;
   bool step(const ActuatorStateData& a, std::string* why = nullptr) override;
   /// gimbal_input torque: integrates over dt with these gimbal torques (N m) and the stepper
   /// rate held. Ignored (no change) in rate mode, for inputs of the wrong size, non-finite

@@ -48,6 +48,7 @@ class GcmgPlant final : public Plant {
 
   /// Overwrites the actuator positions with measured ones (wrong size/non-finite: ignored).
   void sync_actuators(const Eigen::VectorXd& gimbal_angle, double stepper_angle) override;
+  void resume_at(std::uint64_t k, const ActuatorStateData& a) override;
 
   /// Lockstep step: a.step must equal state().step, sizes N, all finite. Then
   /// advance(a.gimbal_rate, a.stepper_rate, dt), sync_actuators(a.gimbal_angle,

@@ -140,6 +140,13 @@ class Plant {
   /// Overwrites the actuator positions with measured ones (wrong size/non-finite: ignored).
   virtual void sync_actuators(const Eigen::VectorXd& gimbal_angle, double stepper_angle) = 0;
 
+  /// Realtime rejoin of a running bench (docs/interface.md#rejoin): the step counter goes
+  /// to k (t = k dt), the actuators to where the drives report them (gimbal angles and
+  /// rates if N of each, the stepper's angle and rate; vscmg: the wheel speeds if N),
+  /// the body keeps its attitude and rate (a new plant: the scenario's initial ones). The
+  /// caller has checked `a` (convert::from_idl); a field of the wrong size is ignored.
+  virtual void resume_at(std::uint64_t k, const ActuatorStateData& a) = 0;
+
   /// Lockstep step: a.step must equal state().step, sizes N, all finite (vscmg: also
   /// wheel_speed of size N, > 0). Integrates over dt on the achieved rates and speeds,
   /// takes the measured positions at the END of the interval and k -> k+1. On a bad

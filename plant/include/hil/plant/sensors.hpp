@@ -44,6 +44,7 @@ class SensedPlant final : public Plant {
   void advance(const Eigen::VectorXd& gimbal_rate, double stepper_rate, double dt,
                const Eigen::VectorXd& wheel_speed = Eigen::VectorXd()) override;
   void sync_actuators(const Eigen::VectorXd& gimbal_angle, double stepper_angle) override;
+  void resume_at(std::uint64_t k, const ActuatorStateData& a) override;
   bool step(const ActuatorStateData& a, std::string* why = nullptr) override;
   Eigen::Vector3d inertial_momentum() const override { return inner_->inertial_momentum(); }
   const Plant& inner() const { return *inner_; }
