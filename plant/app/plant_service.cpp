@@ -1,5 +1,7 @@
 #include "plant_service.hpp"
 
+#include "rejoin.hpp"
+
 #include "hil/cli/exit_codes.hpp"
 #include "hil/convert/convert.hpp"
 #include "hil/dds/service.hpp"
@@ -196,6 +198,8 @@ int PlantService::run_realtime(dds::Service& svc) {
   svc.schedule_loop();
   auto& ep = *ep_;
   const long n = run_.steps();
+  // A restarted plant continues its bench's steps (docs/interface.md#rejoin).
+  if (const int rc = rejoin_running_bench(plant_, svc, *ep.actuators, static_cast<std::uint64_t>(n)); rc != 0) return rc;
   // run.time_scale: a step of dt_s takes dt_s / time_scale on the wall (0: no wait).
   Pacer pacer(run_.dt_s, run_.time_scale);
   // Torque-driven gimbals (plant.gimbal_input torque): the drives report the torque they
@@ -215,7 +219,7 @@ int PlantService::run_realtime(dds::Service& svc) {
   auto realtime_ns = [] {
     return std::chrono::duration_cast<nanoseconds>(system_clock::now().time_since_epoch()).count();
   };
-  for (long k = 0; k <= n; ++k) {
+  for (long k = static_cast<long>(plant_.state().step); k <= n; ++k) {
     PlantStateData s = plant_.state();
     s.final_sample = (k == n);
     sent[static_cast<std::size_t>(k) % kSent] = {k, realtime_ns()};
