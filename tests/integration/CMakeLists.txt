@@ -38,6 +38,12 @@ hil_test(test_gateway_safety SOURCES test_gateway_safety.cpp LIBS hil::runner hi
 target_compile_definitions(test_gateway_safety PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_safety hil hil-plant hil-controller hil-gateway hil-drive-sim)
 
+# A SIGKILLed plant restarted into a running realtime bench, and one that never comes back; alone.
+hil_test(test_rejoin SOURCES test_rejoin.cpp LIBS hil::runner hil::dds hil::convert hil::cli yaml-cpp
+  PROPERTIES TIMEOUT 150 LABELS integration RUN_SERIAL TRUE COST 25)
+target_compile_definitions(test_rejoin PRIVATE ${HIL_IT_DEFS})
+add_dependencies(test_rejoin hil hil-plant hil-controller hil-gateway)
+
 # Faults at the drives (SIGKILLed gateway, emulator killed and restarted, wrong unit id,
 # absent emulator), with the emulator's registers read over Modbus (ports 15140-15143);
 # realtime, so alone.
