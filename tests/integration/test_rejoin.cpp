@@ -10,6 +10,8 @@
 
 #include <cmath>
 #include <functional>
+#include <regex>
+#include <sstream>
 
 namespace hil::test {
 namespace {
@@ -139,20 +141,41 @@ TEST(Rejoin, AKilledPlantMeansSafeAWaitingBenchAndARestartResumesFromTheDrives) 
   ASSERT_TRUE(mon.until([&](const ActuatorStateData&) { return mon.have_state; }, 40)) << read_file(dir / "pl2.err");
   const PlantStateData first = mon.first_state;
   const double to_state = since(restarted, Clock::now());
-  std::printf("restarted plant: first state %.1f s after its start, step %llu (before the kill: %llu; gateway at %llu), "
-              "gimbals [%.2f, %.2f, %.2f, %.2f] deg (gateway [%.2f, %.2f, %.2f, %.2f])\n",
-              to_state, static_cast<unsigned long long>(first.step), static_cast<unsigned long long>(last_before.step),
-              static_cast<unsigned long long>(before.step), first.gimbal_angle[0] / kDeg, first.gimbal_angle[1] / kDeg,
-              first.gimbal_angle[2] / kDeg, first.gimbal_angle[3] / kDeg, before.gimbal_angle[0] / kDeg,
-              before.gimbal_angle[1] / kDeg, before.gimbal_angle[2] / kDeg, before.gimbal_angle[3] / kDeg);
-  EXPECT_GT(first.step, last_before.step);
-  EXPECT_GT(first.step, before.step);
+  // Where it started, from its own line: the monitor's reader may match its writer a few
+  // steps late (the plant's start handshake is with the controller and the gateway only).
+  const std::string err = read_file(dir / "pl2.err");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(err, m,
+                                std::regex("rejoining a running bench at step ([0-9]+) \\(t = ([0-9.]+) s\\): actuators from "
+                                           "gateway's state of step ([0-9]+) \\(gimbals \\[([^\\]]*)\\] deg, stepper "
+                                           "([-0-9.]+) deg\\), body from the scenario's initial conditions")))
+      << err;
+  const std::uint64_t k0 = std::stoull(m[1]);
+  std::vector<double> g0;
+  {
+    std::stringstream ss(m[4].str());
+    for (std::string x; std::getline(ss, x, ',');) g0.push_back(std::stod(x) * kDeg);
+  }
+  std::printf("restarted plant: first state seen %.1f s after its start; it started at step %llu (t = %s s; before the "
+              "kill: %llu, gateway at %llu), gimbals [%s] deg (gateway [%.2f, %.2f, %.2f, %.2f])\n",
+              to_state, static_cast<unsigned long long>(k0), m[2].str().c_str(),
+              static_cast<unsigned long long>(last_before.step), static_cast<unsigned long long>(before.step),
+              m[4].str().c_str(), before.gimbal_angle[0] / kDeg, before.gimbal_angle[1] / kDeg,
+              before.gimbal_angle[2] / kDeg, before.gimbal_angle[3] / kDeg);
+  EXPECT_GT(k0, last_before.step);
+  EXPECT_GT(k0, before.step);
+  EXPECT_EQ(std::stoull(m[3]), before.step);
+  EXPECT_NEAR(std::stod(m[2]), static_cast<double>(k0) * 0.01, 0.006);
+  ASSERT_EQ(g0.size(), 4u);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(g0[i], before.gimbal_angle[i], 0.006 * kDeg) << "gimbal " << i;
+  EXPECT_NEAR(std::stod(m[5]) * kDeg, before.stepper_angle, 0.006 * kDeg);
+  // What the bench sees continues from there.
+  EXPECT_GE(first.step, k0);
   EXPECT_NEAR(first.t_s, static_cast<double>(first.step) * 0.01, 1e-9);
-  EXPECT_LT((first.gimbal_angle - before.gimbal_angle).cwiseAbs().maxCoeff(), 1e-6);
-  EXPECT_NEAR(first.stepper_angle, before.stepper_angle, 1e-6);
-  EXPECT_NE(read_file(dir / "pl2.err").find("rejoining a running bench at step " + std::to_string(first.step)),
-            std::string::npos)
-      << read_file(dir / "pl2.err");
+  if (first.step == k0) {  // seen from its first state: the gateway's angles exactly
+    EXPECT_LT((first.gimbal_angle - before.gimbal_angle).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_NEAR(first.stepper_angle, before.stepper_angle, 1e-9);
+  }
 
   // The gateway takes the new plant's commands and leaves SAFE after its hold-off; the loop runs.
   ASSERT_TRUE(mon.until([](const ActuatorStateData& a) { return !a.safe; }, 20)) << read_file(dir / "gw.err");
