@@ -137,6 +137,21 @@ TEST(ddsSimClock, TheFollowersTimeGoesOnWhenTheClockFallsSilent) {
   EXPECT_GE(since(t0), 5 * 0.02);
   EXPECT_GE(f.now_s(), 1.0 + 0.5 * 5 * 0.02 * (1 - 1e-9)) << "half a second of sim time per wall second";
   EXPECT_EQ(f.periods().count, 0u);
+
+  // A plant that rejoins after more than a second continues the bench's clock, behind
+  // the follower's time: that goes on from where it is, never back, and periods start
+  // again from the new clock.
+  while (since(t0) < 1.2) f.wait();
+  const double before = f.now_s();
+  ASSERT_GT(before, 1.5);
+  ASSERT_TRUE(w->write(tick(1.01, 0.5)));
+  f.wait();
+  EXPECT_GE(f.now_s(), before) << "never backwards";
+  EXPECT_EQ(f.periods().count, 1u) << "period 1 of the new clock started at t = 1.01";
+  ASSERT_TRUE(w->write(tick(1.02, 0.5)));
+  f.wait();
+  EXPECT_EQ(f.periods().count, 2u);
+  EXPECT_GE(f.now_s(), before + 0.01 * (1 - 1e-9)) << "and on with the new clock";
 }
 
 }  // namespace

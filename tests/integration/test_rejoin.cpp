@@ -85,12 +85,17 @@ std::vector<std::string> argv_of(const std::string& exe, const std::string& file
   return {bin(exe), "--config", file, "--clock", "realtime"};
 }
 
-TEST(Rejoin, AKilledPlantMeansSafeAWaitingBenchAndARestartResumesFromTheDrives) {
+// `time_scale`: the run's run.time_scale (not 1: the controller and gateway follow the
+// plant's clock, which stops while no plant runs).
+void kill_and_rejoin(const std::string& time_scale) {
   TempDir dir;
   // A plant silent for 3 s (max(3 s, step_timeout_s)) is gone; the bench waits up to 60 s.
+  // Over UDP: a process restarted after a SIGKILL on the same host may take the dead one's
+  // shared-memory port, and its peers' data then did not reach it (docs/fastdds.md#shm-restart).
   const auto file = write_scenario(dir, "rt.yaml", {{"duration_s: 20.0", "duration_s: 120.0"},
-                                                   {"step_timeout_s: 5.0", "step_timeout_s: 1.0\n  rejoin_timeout_s: 60.0"},
-                                                   {"- t_s: 2.0", "- t_s: 0.3"}});
+                                                   {"step_timeout_s: 5.0", "step_timeout_s: 1.0\n  rejoin_timeout_s: 60.0\n  time_scale: " + time_scale},
+                                                   {"- t_s: 2.0", "- t_s: 0.3"},
+                                                   {"transport: loopback ", "transport: udp_loopback "}});
   TestDomain test_domain;
   const int domain = test_domain.id();
   ::setenv("HIL_DOMAIN_ID", std::to_string(domain).c_str(), 1);
@@ -179,8 +184,12 @@ TEST(Rejoin, AKilledPlantMeansSafeAWaitingBenchAndARestartResumesFromTheDrives) 
 
   // The gateway takes the new plant's commands and leaves SAFE after its hold-off; the loop runs.
   ASSERT_TRUE(mon.until([](const ActuatorStateData& a) { return !a.safe; }, 20)) << read_file(dir / "gw.err");
-  std::printf("gateway out of SAFE %.1f s after the plant's restart, at step %llu\n", since(restarted, Clock::now()),
+  const double to_resume = since(restarted, Clock::now()), outage = since(killed, restarted);
+  std::printf("gateway out of SAFE %.1f s after the plant's restart (away %.1f s), at step %llu\n", to_resume, outage,
               static_cast<unsigned long long>(mon.last.step));
+  // Its hold-off runs from the new plant's first commands, whatever time the drives' clock
+  // ran on meanwhile (scaled: it does not wait for the new plant's clock to catch up).
+  EXPECT_LT(to_resume, outage) << "the gateway waited for the plant's clock to catch up with the outage";
   EXPECT_GT(mon.last.step, before.step);
   EXPECT_GT(mon.last.commands_accepted, before.commands_accepted);
   ASSERT_TRUE(mon.until([](const ActuatorStateData& a) { return a.gimbal_rate.cwiseAbs().maxCoeff() > 0.0; }, 10));
@@ -195,6 +204,12 @@ TEST(Rejoin, AKilledPlantMeansSafeAWaitingBenchAndARestartResumesFromTheDrives) 
   EXPECT_EQ(rc.code, cli::kInterrupted) << rc.err;
   EXPECT_EQ(rg.code, cli::kInterrupted) << rg.err;
 }
+
+TEST(Rejoin, AKilledPlantMeansSafeAWaitingBenchAndARestartResumesFromTheDrives) { kill_and_rejoin("1"); }
+
+// At twice the wall clock the controller and the gateway follow the plant's clock: it
+// stops with the plant and comes back behind the gateway's, which goes on from where it was.
+TEST(Rejoin, AtTwiceTheWallClockTheRestartResumesLikewise) { kill_and_rejoin("2"); }
 
 TEST(Rejoin, APlantThatNeverComesBackEndsTheRunNamedWithinTheRejoinTimeout) {
   TempDir dir;

@@ -33,9 +33,18 @@ bool ClockFollower::take(std::chrono::nanoseconds timeout) {
       first_t_ = t;
       first_rx_ = now;
     }
+    // Back after a silence (the plant died and a new one rejoined): the follower's time
+    // went on meanwhile and the new clock continues where the bench stopped, behind it.
+    // The offset keeps this follower's time running on from where it is (a watchdog's and
+    // a hold-off's intervals stay right) instead of standing still until the clock
+    // catches up.
+    // (A second, not a period: a plant late by a few periods is not a new clock.)
+    const bool after_silence = heard_ && now - rx_ > std::chrono::seconds(1);
+    if (after_silence && t + offset_ < last_now_) offset_ = last_now_ - t;
+    if (after_silence && t < next_) next_ = t;  // periods start again from the new clock
     heard_ = got = true;
     ++ticks_;
-    if (t >= sim_t_ || ticks_ == 1) {
+    if (t >= sim_t_ || ticks_ == 1 || after_silence) {
       sim_t_ = t;
       rx_ = now;
       scale_ = c.time_scale;
@@ -90,7 +99,7 @@ Schedule::time_point ClockFollower::period_end() const {
 
 double ClockFollower::now_s() const {
   if (!heard_) return 0.0;
-  const double t = sim_t_ + wall_s(steady_clock::now() - rx_) * rate();
+  const double t = sim_t_ + offset_ + wall_s(steady_clock::now() - rx_) * rate();
   last_now_ = std::max(last_now_, t);  // never backwards when a tick lands behind the estimate
   return last_now_;
 }

@@ -22,7 +22,8 @@ namespace hil::dds {
 /// first tick heard). Ticks jumping several periods drop them (counted as overruns).
 /// While the clock is silent, wait() returns after `silent_wait` so the loop can look at
 /// its peers, and now_s() goes on at the last rate heard: a gateway's watchdog still
-/// runs when the plant dies.
+/// runs when the plant dies. A clock that comes back behind (a plant that rejoined) moves
+/// now_s() on from where it is, never back.
 class ClockFollower : public Schedule {
  public:
   /// `accept` says whether a tick comes from the run's plant (by its origin).
@@ -57,6 +58,7 @@ class ClockFollower : public Schedule {
   time_point first_rx_{};
   double next_ = 0.0;       // simulated start of the current period
   mutable double last_now_ = 0.0;
+  double offset_ = 0.0;     // now_s() - the plant's clock, grown by clocks that came back behind
   std::uint64_t ticks_ = 0;
   std::uint64_t refused_ = 0;
 };
