@@ -197,9 +197,9 @@ void apply_profile(const DdsConfig& cfg, fdds::DomainParticipantQos& qos) {
     b.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
     b.discovery_config.m_DiscoveryServers = remote_servers(cfg);
   }
-  // Announce quickly so processes started in any order meet within a second.
-  b.discovery_config.initial_announcements.count = 5;
-  b.discovery_config.initial_announcements.period = {0, 100000000};
+  // Announce quickly so processes started in any order meet at once (docs/fastdds.md#transport-profiles).
+  b.discovery_config.initial_announcements.count = 10;
+  b.discovery_config.initial_announcements.period = {0, 20000000};
   b.discovery_config.leaseDuration = {10, 0};
   b.discovery_config.leaseDuration_announcementperiod = {1, 0};
   // A client pings its servers this often until they answer.
