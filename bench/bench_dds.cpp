@@ -4,7 +4,8 @@
 //    step back: the two samples of a lockstep step) over shared memory only, UDP on
 //    127.0.0.1 only, and the default loopback profile (both): p50, p99, max.
 // 2. Closed loop in realtime: the shipped P1 scenario through `hil run` at 100 Hz and at
-//    1 kHz for --seconds each: the plant's closed-loop latency (state k written to the
+//    1 kHz for --seconds each, and at 1 kHz again with run.scheduling (SCHED_FIFO, locked
+//    memory) where the system allows: the plant's closed-loop latency (state k written to the
 //    actuator state for step k received; p50, p99, max), periods dropped per process,
 //    missed deadlines, lost samples, and the p99 against the raw round trip's p99.
 // 3. Lockstep: the 20 s P1 scenario across three processes against the in-process run
@@ -60,12 +61,23 @@ int bench(const std::string& self, const std::string& bin, int domain, std::size
               "deadlines", "lost");
   char dur[64];
   std::snprintf(dur, sizeof dur, "duration_s: %g ", seconds);
-  for (const auto& [rate, dt] : std::vector<std::pair<const char*, const char*>>{{"100 Hz", "0.01"}, {"1 kHz", "0.001"}}) {
-    const std::string tag = std::string("rt-") + dt;
+  struct Case {
+    const char* rate;
+    const char* dt;
+    const char* run_keys;  // more run keys, before dt_s
+  };
+  // The last: the loop threads at SCHED_FIFO with memory locked (run.scheduling), where
+  // the system allows it (else the row says so).
+  const std::vector<Case> cases = {{"100 Hz", "0.01", ""},
+                                   {"1 kHz", "0.001", ""},
+                                   {"1 kHz RT", "0.001", "scheduling: {priority: 50, lock_memory: true}\n  "}};
+  for (const Case& c : cases) {
+    const char* rate = c.rate;
+    const std::string tag = std::string("rt-") + c.dt + (*c.run_keys ? "-fifo" : "");
     int status = 0;
     std::string err;
     hil::bench::timed_run(bin, dir, tag, domain,
-                          {{"dt_s: 0.01 ", std::string("dt_s: ") + dt + " "}, {"duration_s: 20.0 ", dur}},
+                          {{"dt_s: 0.01 ", std::string(c.run_keys) + "dt_s: " + c.dt + " "}, {"duration_s: 20.0 ", dur}},
                           {"--clock", "realtime", "--no-check"}, &status, &err);
     const auto j = summary(dir + "/" + tag);
     if (j.is_discarded() || !j.contains("health")) {
@@ -86,7 +98,10 @@ int bench(const std::string& self, const std::string& bin, int domain, std::size
                 ms(latency, "max_s"), ms(latency, "p99_s") * 1e3 / floor.p99_us, dropped.c_str(),
                 static_cast<unsigned long long>(deadlines), lost ? "yes" : "none",
                 status == 0 ? "" : ("  (exit " + std::to_string(status) + ")").c_str());
+    if (*c.run_keys && err.find("refused") != std::string::npos)
+      std::printf("  %-8s (run.scheduling refused here: the loops ran on the default scheduler)\n", "");
   }
+  std::printf("  (RT: run.scheduling SCHED_FIFO 50 and locked memory for each loop thread)\n");
 
   std::printf("\n3. lockstep, P1 20 s (2000 steps of 10 ms), fastest of three runs each\n");
   double three = 1e9, step = 1e9, inproc = 1e9;
