@@ -59,8 +59,9 @@ class GatewayService::Io {
   }
 
   /// The next command from the run's controller before `deadline`; others are refused
-  /// as unexpected_source and counted.
-  bool next_command(steady_clock::time_point deadline, ActuatorCommandData& out) {
+  /// as unexpected_source and counted. When it came in *arrived.
+  bool next_command(steady_clock::time_point deadline, ActuatorCommandData& out,
+                    steady_clock::time_point* arrived = nullptr) {
     for (;;) {
       const auto now = steady_clock::now();
       const auto wait = deadline > now ? deadline - now : steady_clock::duration::zero();
@@ -76,6 +77,7 @@ class GatewayService::Io {
         gw_.refuse(RejectReason::kUnexpectedSource);
         continue;
       }
+      if (arrived) *arrived = dds::steady_time_of(from.received_ns);
       return true;
     }
   }
@@ -198,7 +200,9 @@ int GatewayService::run_realtime(Io& io, dds::Service& svc) {
     if (shutdown_requested()) return cli::kInterrupted;
     io.take_estops(sched->now_s());
     ActuatorCommandData cmd;
-    const bool got = io.next_command(sched->period_end(), cmd);
+    steady_clock::time_point arrived;
+    const bool got = io.next_command(sched->period_end(), cmd, &arrived);
+    if (got) sched->align(arrived);
     const double now = sched->now_s();
     io.take_estops(now);
     if (got) gw_.submit(cmd, now);

@@ -42,7 +42,8 @@ class ControllerService::Inputs {
   }
 
   /// The next usable plant state before `deadline`, into `out`.
-  bool next_state(steady_clock::time_point deadline, PlantStateData& out) {
+  /// The next usable state of the run's plant before `deadline`; when it came in *arrived.
+  bool next_state(steady_clock::time_point deadline, PlantStateData& out, steady_clock::time_point* arrived = nullptr) {
     for (;;) {
       take_targets();
       const auto now = steady_clock::now();
@@ -58,6 +59,7 @@ class ControllerService::Inputs {
         continue;
       }
       std::string why;
+      if (arrived) *arrived = dds::steady_time_of(from.received_ns);
       if (!convert::from_idl(m, out, &why)) {
         // Refused, counted, reported; the plant names us silent if this persists.
         ++refused_;
@@ -176,8 +178,12 @@ int ControllerService::run_realtime(Inputs& in, dds::Service& svc) {
   for (;;) {
     if (shutdown_requested()) return cli::kInterrupted;
     PlantStateData s, newest;
-    bool have = in.next_state(sched->period_end(), s);
-    if (have) newest = s;
+    steady_clock::time_point arrived;
+    bool have = in.next_state(sched->period_end(), s, &arrived);
+    if (have) {
+      newest = s;
+      sched->align(arrived);
+    }
     while (have && in.next_state(steady_clock::now(), s)) newest = s;
     in.take_targets();
     if (have) {

@@ -47,6 +47,27 @@ TEST(ddsSimClock, AScaledPacerRunsItsPeriodsFasterOrSlowerOnTheWall) {
   }
 }
 
+// A loop that acts once per period on its input's arrival: an input that came while the
+// loop slept (before the period began) moves the boundaries so that inputs come a quarter
+// period after them; one that came within the period, or more than a period ago, does not.
+TEST(ddsSimClock, TheWallScheduleLocksItsPhaseToItsInput) {
+  using namespace std::chrono;
+  hil::Pacer p(0.01);
+  p.wait();
+  const auto start = p.period_end() - milliseconds(10);
+  p.align(start + milliseconds(3));  // came within the period: acted on at arrival
+  EXPECT_EQ(p.period_end(), start + milliseconds(10));
+  p.align(start - milliseconds(11));  // older than a period: late, not early
+  EXPECT_EQ(p.period_end(), start + milliseconds(10));
+  EXPECT_EQ(p.aligned(), 0u);
+  const auto arrived = start - milliseconds(3);  // waited 3 ms for this boundary
+  p.align(arrived);
+  EXPECT_EQ(p.aligned(), 1u);
+  EXPECT_EQ(p.period_end(), arrived - microseconds(2500) + milliseconds(10)) << "boundaries a quarter period before inputs";
+  EXPECT_EQ(p.wait(), 0u) << "moving the phase drops no period";
+  EXPECT_EQ(p.overruns(), 0u);
+}
+
 TEST(ddsSimClock, AsFastAsPossibleNeverSleepsAndCountsItsPeriods) {
   const auto t0 = Clock::now();
   hil::Pacer p(0.01, 0.0);

@@ -31,6 +31,12 @@ class Schedule {
   /// The loop's time, s: simulated seconds since the loop started (a drive's watchdog
   /// and motion run on it).
   virtual double now_s() const = 0;
+  /// The input the loop acts on in this period came at `arrived` (steady clock). A loop
+  /// that acts once per period, on its input's arrival, sleeps after acting until the
+  /// period ends; an input that came during that sleep waits for the boundary, period
+  /// after period (a latency of up to a period, fixed by the start order). The wall
+  /// schedule then moves its boundaries so that inputs come a quarter period after them.
+  virtual void align(time_point /*arrived*/) {}
   /// Periods dropped so far.
   std::uint64_t overruns() const { return overruns_; }
   /// The measured periods so far (wake-up to wake-up, wall seconds).
@@ -55,9 +61,10 @@ class Schedule {
 class Pacer : public Schedule {
  public:
   explicit Pacer(double period_s, double time_scale = 1.0)
-      : period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      : period_(std::chrono::round<std::chrono::steady_clock::duration>(
             std::chrono::duration<double>(time_scale > 0 ? period_s / time_scale : 0.0))),
         sim_period_s_(period_s),
+        time_scale_(time_scale),
         start_(std::chrono::steady_clock::now()),
         next_(start_) {}
 
@@ -81,19 +88,30 @@ class Pacer : public Schedule {
     return missed;
   }
   time_point period_end() const override { return next_ + period_; }
-  /// Periods started times their simulated length (as fast as possible: periods waited).
+  void align(time_point arrived) override {
+    // next_ is the current period's start (wait() returned then).
+    // An input older than a period did not wait for this boundary: it is late, not early.
+    if (period_.count() == 0 || arrived >= next_ || arrived < next_ - period_) return;
+    next_ = arrived - period_ / 4;
+    ++aligned_;
+  }
+  /// Times align() moved the boundaries.
+  std::uint64_t aligned() const { return aligned_; }
+  /// Wall time since the start times the time scale (as fast as possible: periods waited
+  /// times their simulated length).
   double now_s() const override {
     if (period_.count() == 0) return static_cast<double>(k_) * sim_period_s_;
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    return wall * sim_period_s_ / std::chrono::duration<double>(period_).count();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() * time_scale_;
   }
 
  private:
   std::chrono::steady_clock::duration period_;
   double sim_period_s_;
+  double time_scale_;
   time_point start_;
   time_point next_;
   std::uint64_t k_ = 0;
+  std::uint64_t aligned_ = 0;
 };
 
 }  // namespace hil

@@ -78,6 +78,14 @@ struct Origin {
   std::int64_t received_ns = 0;  ///< reception time (CLOCK_REALTIME), ns
 };
 
+/// When a sample was received, on the steady clock (Origin::received_ns is CLOCK_REALTIME).
+inline std::chrono::steady_clock::time_point steady_time_of(std::int64_t realtime_ns) {
+  const auto now_rt = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::system_clock::now().time_since_epoch())
+                          .count();
+  return std::chrono::steady_clock::now() - std::chrono::nanoseconds(now_rt - realtime_ns);
+}
+
 class Participant;
 
 namespace detail {
