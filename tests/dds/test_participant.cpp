@@ -219,9 +219,13 @@ TEST(ddsParticipant, TheHandshakeChecksEachExpectedPeerByIdentityNotByCount) {
   Participant plant(private_cfg(domain.id()), as("plant", Role::kPlant));
   Participant ctl(private_cfg(domain.id()), as("controller", Role::kController));
   auto plant_state = plant.reader<hil::ActuatorState>();
-  ASSERT_TRUE(wait_until([&] { return gw.unmatched(run).size() == 1; }));
-  EXPECT_EQ(gw.unmatched(run)[0].rfind("hil/actuator_command reader <- controller (controller (host ", 0), 0u)
-      << gw.unmatched(run)[0];
+  // Waits for both: the plant's reader matched and the controller discovered (under load
+  // the one may come well before the other).
+  const std::string named = "hil/actuator_command reader <- controller (controller (host ";
+  EXPECT_TRUE(wait_until([&] {
+    const auto m = gw.unmatched(run);
+    return m.size() == 1 && m[0].rfind(named, 0) == 0;
+  })) << gw.unmatched(run).size() << " missing; first: " << gw.unmatched(run)[0];
   auto ctl_cmd = ctl.writer<hil::ActuatorCommand>();
   EXPECT_TRUE(wait_until([&] { return gw.unmatched(run).empty(); })) << gw.unmatched(run)[0];
   // With a recorder in the run, the gateway also waits for the recorder's reader (it has it).

@@ -110,13 +110,26 @@ if [ "$MODE" = server ]; then
   PIDS+=($!)
 fi
 PEERS=plant,controller,gateway,recorder
-bg_on 0 "$BIN/hil-plant" --config "$WORK/host0.yaml" --peers $PEERS --partition netns >"$WORK/plant.log" 2>&1 &
-PIDS+=($!)
-bg_on 1 "$BIN/hil-controller" --config "$WORK/host1.yaml" --peers $PEERS --partition netns >"$WORK/controller.log" 2>&1 &
-PIDS+=($!)
-on 2 "$BIN/hil" run "$WORK/host2.yaml" --external plant,controller --partition netns --out "$WORK/net" \
-  >"$WORK/run.log" 2>&1
-code=$?
+run_three() {
+  bg_on 0 "$BIN/hil-plant" --config "$WORK/host0.yaml" --peers $PEERS --partition netns >"$WORK/plant.log" 2>&1 &
+  PIDS+=($!)
+  bg_on 1 "$BIN/hil-controller" --config "$WORK/host1.yaml" --peers $PEERS --partition netns >"$WORK/controller.log" 2>&1 &
+  PIDS+=($!)
+  on 2 "$BIN/hil" run "$WORK/host2.yaml" --external plant,controller --partition netns --out "$WORK/net" \
+    >"$WORK/run.log" 2>&1
+  code=$?
+}
+run_three
+# Fast DDS 2.9.1 sometimes never completes one pair's DDS-Security handshake; the start
+# handshake says so and the run fails with exit 2 (docs/fastdds.md#security-handshake-stall).
+# That case, and only that, is run once more, and said.
+if [ $code = 2 ] && grep -q "not authenticated: its DDS-Security handshake has not completed" "$WORK"/*.log; then
+  say "a DDS-Security handshake stalled (docs/fastdds.md#security-handshake-stall): once more"
+  for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null; wait "$p" 2>/dev/null; done
+  PIDS=()  # (only the multicast mode runs secured: no discovery server to start again)
+  rm -rf "$WORK/net"
+  run_three
+fi
 "$BIN/hil" run "$SRC/scenarios/gcmg_roll90.yaml" --in-process --out "$WORK/local" >"$WORK/local.log" 2>&1 ||
   { say "FAILED: the in-process run failed"; cat "$WORK/local.log"; exit 1; }
 

@@ -99,7 +99,7 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY
 # the unsecured one, intruders and wrong roles at the drives (Modbus ports 15150-15151),
 # bad keystores refused with their file and reason, operator tools with an identity.
 hil_test(test_security SOURCES test_security.cpp
-  LIBS hil::runner hil::dds hil::convert hil::gateway_backends hil::security yaml-cpp
+  LIBS hil::runner hil::dds hil::convert hil::gateway_backends hil::security hil::cli yaml-cpp
   PROPERTIES TIMEOUT 180 LABELS integration RESOURCE_LOCK dds_security)  # docs/fastdds.md#security-handshake-stall
 target_compile_definitions(test_security PRIVATE ${HIL_IT_DEFS})
 # The intruder: a participant without an identity, in a process of its own.

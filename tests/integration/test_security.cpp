@@ -7,6 +7,7 @@
 // DDS domains from the tests' allocator, Modbus ports 15150-15151.
 #include "test_gateway_helpers.hpp"
 
+#include "hil/cli/exit_codes.hpp"
 #include "hil/config/config.hpp"
 #include "hil/gateway/backends.hpp"
 #include "hil/gateway/drive_map.hpp"
@@ -63,7 +64,13 @@ TEST(Security, ASecuredLockstepRunIsByteIdenticalToTheUnsecuredOne) {
   std::ofstream(plain) << read_file(source("scenarios/gcmg_roll90.yaml"));
   std::ofstream(safe) << secured(read_file(source("scenarios/gcmg_roll90.yaml")), keys);
   const auto a = run(dir, {bin("hil"), "run", plain, "--domain", std::to_string(d1.id()), "--out", dir / "plain"}, 120, "plain");
-  const auto b = run(dir, {bin("hil"), "run", safe, "--domain", std::to_string(d2.id()), "--out", dir / "secured"}, 120, "secured");
+  auto b = run(dir, {bin("hil"), "run", safe, "--domain", std::to_string(d2.id()), "--out", dir / "secured"}, 120, "secured");
+  // Fast DDS 2.9.1 sometimes never completes one pair's handshake; the run says so and
+  // fails (docs/fastdds.md#security-handshake-stall). That case, and only that, once more.
+  if (b.code == cli::kProcessFailed && (b.out + b.err).find("not authenticated: its DDS-Security handshake") != std::string::npos) {
+    std::printf("a DDS-Security handshake stalled: once more\n");
+    b = run(dir, {bin("hil"), "run", safe, "--domain", std::to_string(d2.id()), "--out", dir / "secured"}, 120, "secured2");
+  }
   ASSERT_EQ(a.code, 0) << a.err;
   ASSERT_EQ(b.code, 0) << b.err;
   const std::string ta = read_file(dir / "plain/timeseries.csv"), tb = read_file(dir / "secured/timeseries.csv");

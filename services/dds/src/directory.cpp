@@ -88,6 +88,14 @@ std::vector<PeerInfo> Directory::participants() const {
   return out;
 }
 
+std::vector<PeerInfo> Directory::unauthenticated() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<PeerInfo> out;
+  for (const auto& [k, v] : peers_)
+    if (!visible(k)) out.push_back(v);
+  return out;
+}
+
 std::vector<RemoteEndpoint> Directory::endpoints() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<RemoteEndpoint> out;

@@ -198,8 +198,8 @@ void apply_profile(const DdsConfig& cfg, fdds::DomainParticipantQos& qos) {
     b.discovery_config.m_DiscoveryServers = remote_servers(cfg);
   }
   // Announce quickly so processes started in any order meet at once (docs/fastdds.md#transport-profiles).
-  b.discovery_config.initial_announcements.count = 10;
-  b.discovery_config.initial_announcements.period = {0, 20000000};
+  b.discovery_config.initial_announcements.count = 5;
+  b.discovery_config.initial_announcements.period = {0, 100000000};
   b.discovery_config.leaseDuration = {10, 0};
   b.discovery_config.leaseDuration_announcementperiod = {1, 0};
   // A client pings its servers this often until they answer.
@@ -544,6 +544,10 @@ std::vector<std::string> Participant::unmatched(const std::vector<std::string>& 
   std::map<std::string, GuidPrefix> prefix;
   for (const PeerInfo& p : directory_.participants())
     if (p.partition == cfg_.partition) prefix[p.name] = p.prefix;
+  // Secured: discovered, but its authentication not (yet) reported.
+  std::map<std::string, GuidPrefix> pending;
+  for (const PeerInfo& p : directory_.unauthenticated())
+    if (p.partition == cfg_.partition) pending[p.name] = p.prefix;
   std::vector<std::string> missing;
   std::lock_guard<std::mutex> lock(mutex_);
   for (const Endpoint& e : endpoints_) {
@@ -555,6 +559,17 @@ std::vector<std::string> Participant::unmatched(const std::vector<std::string>& 
       if (!role || !other.has(*role)) continue;
       const auto it = prefix.find(peer);
       if (it != prefix.end() && e.matches->has_participant(it->second)) continue;
+      const auto un = pending.find(peer);
+      if (it == prefix.end() && un != pending.end()) {
+        // Fast DDS matches a secured participant's endpoints only once it authenticated
+        // (access control checks them with its permissions): matched means authenticated,
+        // whatever the callback said.
+        if (e.matches->has_participant(un->second)) continue;
+        missing.push_back(std::string(e.topic->name) + (e.writer ? " writer -> " : " reader <- ") + peer +
+                          " (discovered, not authenticated: its DDS-Security handshake has not completed; "
+                          "docs/fastdds.md#security-handshake-stall)");
+        continue;
+      }
       // Why not, from what discovery found (docs/fastdds.md#silent-mismatches).
       const LocalEndpoint mine{e.topic->name, e.topic->type, e.writer, true, e.qos == Qos::kCommand ? 1 : 0,
                                cfg_.partition};

@@ -81,6 +81,8 @@ class Directory {
   std::string identity_of(const Guid& endpoint, std::string* role = nullptr) const;
   /// Every participant present now.
   std::vector<PeerInfo> participants() const;
+  /// Secured: the participants discovered that have not authenticated (yet, or ever).
+  std::vector<PeerInfo> unauthenticated() const;
   /// Every remote endpoint present now.
   std::vector<RemoteEndpoint> endpoints() const;
 
