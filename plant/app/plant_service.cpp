@@ -30,12 +30,6 @@ struct PlantService::Endpoints {
 
 namespace {
 
-std::string fmt_scale(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", x);
-  return b;
-}
-
 // The lockstep clock over the topics: publishes PlantState k, takes the gateway's
 // ActuatorState for k (from the run's gateway only), integrates.
 class LockstepPorts final : public lockstep::ClockPorts {
@@ -159,14 +153,9 @@ int PlantService::run() {
   // one-sided in Fast DDS, docs/fastdds.md#one-sided-matching).
   int rc = svc.handshake(true);
   if (rc != 0) return rc;
-  char what[128];
-  std::snprintf(what, sizeof what, "ready: %ld steps of %g s, %s", run_.steps(), run_.dt_s,
-                run_.clock == ClockMode::kLockstep ? "lockstep"
-                : run_.time_scale == 1.0           ? "realtime"
-                : run_.time_scale == 0.0           ? "realtime, as fast as possible (the others follow hil/clock)"
-                                                   : ("realtime at " + fmt_scale(run_.time_scale) +
-                                                      "x (the others follow hil/clock)").c_str());
-  svc.say(what);
+  char what[64];
+  std::snprintf(what, sizeof what, "ready: %ld steps of %g s, ", run_.steps(), run_.dt_s);
+  svc.say(what + run_.clock_text() + (run_.follows_clock() ? " (the others follow hil/clock)" : ""));
   svc.health().set_state(ProcessState::kRunning);
   rc = run_.clock == ClockMode::kLockstep ? run_lockstep(svc) : run_realtime(svc);
   if (rc == 0) {

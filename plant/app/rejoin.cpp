@@ -1,6 +1,7 @@
 #include "rejoin.hpp"
 
 #include "hil/cli/exit_codes.hpp"
+#include "hil/config/params.hpp"
 #include "hil/convert/convert.hpp"
 #include "hil/run/shutdown.hpp"
 
@@ -14,11 +15,9 @@ namespace hil::plant {
 using namespace std::chrono;
 
 namespace {
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
-
 std::string degrees(double rad) {
   char b[32];
-  std::snprintf(b, sizeof b, "%.2f", rad * kDeg);
+  std::snprintf(b, sizeof b, "%.2f", rad / config::units::kDeg);
   return b;
 }
 

@@ -154,14 +154,7 @@ int run(Options o) {
     std::fprintf(stderr, "hil run: --out %s\n", why.c_str());
     return cli::kOutputIncomplete;
   }
-  auto scale = [](double x) {
-    char b[64];
-    std::snprintf(b, sizeof b, x > 0 ? " at %gx" : " as fast as possible", x);
-    return std::string(b);
-  };
-  const std::string mode = o.in_process ? "in-process"
-                           : sc.run.clock == ClockMode::kLockstep ? "lockstep, 3 processes"
-                           : "realtime" + (sc.run.time_scale == 1.0 ? "" : scale(sc.run.time_scale)) + ", 3 processes";
+  const std::string mode = o.in_process ? "in-process" : sc.run.clock_text() + ", 3 processes";
   out->begin(sc.run.name, mode, sc.file);
   {
     std::error_code ec;  // a folder used again: no paper check of an earlier run in it

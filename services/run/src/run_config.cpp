@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 
@@ -16,6 +17,15 @@ namespace hil {
 using config::Opt;
 
 long RunConfig::steps() const { return std::lround(duration_s / dt_s); }
+
+std::string RunConfig::clock_text() const {
+  if (clock == ClockMode::kLockstep) return "lockstep";
+  if (time_scale == 1.0) return "realtime";
+  if (time_scale == 0.0) return "realtime as fast as possible";
+  char b[48];
+  std::snprintf(b, sizeof b, "realtime at %gx", time_scale);
+  return b;
+}
 
 void visit(config::Visitor& v, RunConfig& r) {
   v.section("run", "run-wide settings, read once by every process", [&] {

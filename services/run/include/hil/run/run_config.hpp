@@ -58,6 +58,9 @@ struct RunConfig {
   bool follows_clock() const { return clock == ClockMode::kRealtime && time_scale != 1.0; }
   /// The wall time a simulated `sim_period_s` takes in realtime, s (0 when as fast as possible).
   double wall_period(double sim_period_s) const { return time_scale > 0 ? sim_period_s / time_scale : 0.0; }
+  /// How the run keeps time, for messages: "lockstep", "realtime", "realtime at 2x",
+  /// "realtime as fast as possible".
+  std::string clock_text() const;
 };
 
 /// The `run` keys, declared once (key, range, unit, meaning; the README's table).
