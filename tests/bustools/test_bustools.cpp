@@ -371,9 +371,15 @@ TEST(Monitors, EchoAndStatusSeeEveryProcessAndAKilledOneAsLost) {
   EXPECT_EQ(csv.out.substr(0, csv.out.find('\n')), "receive_time_ns,writer,omega_B_rad_s_x,step") << csv.out;
   EXPECT_EQ(std::count(csv.out.begin(), csv.out.end(), '\n'), 4);
 
-  // A live table, then the controller killed: shown as lost within about a second.
+  // A live table that shows all three, then the controller killed: shown as lost within
+  // about a second.
   auto live = start(dir, {bin("hil"), "status", "--domain", d}, "live");
-  ASSERT_TRUE(output_shows(dir / "live.out", [](const std::string& o) { return status_line(o, "controller") != ""; }, 20))
+  ASSERT_TRUE(output_shows(dir / "live.out",
+                           [](const std::string& o) {
+                             return status_line(o, "plant") != "" && status_line(o, "controller") != "" &&
+                                    status_line(o, "gateway") != "";
+                           },
+                           20))
       << read_file(dir / "live.out") << read_file(dir / "live.err");
   ::kill(ct.pid, SIGKILL);
   const auto killed = std::chrono::steady_clock::now();

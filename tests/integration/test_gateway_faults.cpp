@@ -243,11 +243,13 @@ TEST(GatewayFaults, ARestartedEmulatorIsAPositionJumpAndStaysSafeUntilReArmed) {
     EXPECT_TRUE(s->fault_bits & kFaultPositionJump);
     EXPECT_NE(s->safe_reason.find("position jump"), std::string::npos) << s->safe_reason;
   }
-  run.ctl.peers_table->poll();
-  hil::Heartbeat hb;
-  ASSERT_TRUE(run.ctl.peers_table->get("gateway", hb));
-  EXPECT_NE(hb.message().to_string().find("SAFE: position jump: gimbal drive 1"), std::string::npos)
-      << hb.message().to_string();
+  const std::string jump = "SAFE: position jump: gimbal drive 1";
+  bool heard = false;
+  const auto hb = heartbeat_when(
+      *run.ctl.peers_table, "gateway", [&](const hil::Heartbeat& h) { return h.message().to_string().find(jump) != std::string::npos; },
+      &heard);
+  ASSERT_TRUE(heard) << "no heartbeat from the gateway";
+  EXPECT_NE(hb.message().to_string().find(jump), std::string::npos) << hb.message().to_string();
 
   // The operator re-arms: in command again within a few steps (the release and the
   // commands travel on different topics).
@@ -319,10 +321,13 @@ TEST(GatewayFaults, AWrongUnitIdAndAnAbsentEmulatorAreFaultsNamingTheUnitAndTheB
       EXPECT_TRUE(s->fault_bits & kFaultBackend) << c.name;
       for (const auto& e : c.expect) EXPECT_NE(s->safe_reason.find(e), std::string::npos) << c.name << ": " << s->safe_reason;
     }
-    run.ctl.peers_table->poll();
-    hil::Heartbeat hb;
-    ASSERT_TRUE(run.ctl.peers_table->get("gateway", hb));
-    EXPECT_NE(hb.message().to_string().find("SAFE: " + c.expect.front()), std::string::npos) << hb.message().to_string();
+    const std::string safe = "SAFE: " + c.expect.front();
+    bool heard = false;
+    const auto hb = heartbeat_when(
+        *run.ctl.peers_table, "gateway",
+        [&](const hil::Heartbeat& h) { return h.message().to_string().find(safe) != std::string::npos; }, &heard);
+    ASSERT_TRUE(heard) << c.name << ": no heartbeat from the gateway";
+    EXPECT_NE(hb.message().to_string().find(safe), std::string::npos) << hb.message().to_string();
     ::kill(pl.pid, SIGTERM);
     ::kill(gw.pid, SIGTERM);
     wait(dir, pl, "pl", 10);
@@ -394,7 +399,9 @@ TEST(GatewayFaults, ThroughHilRunEachDriveFaultIsAnUnhealthyRunNamingTheBus) {
     ASSERT_TRUE(cols.count("safe")) << c.name;
     // The last row is the final plant state, which no command answers: its actuator cells are empty.
     EXPECT_EQ(cols.at("safe").at(1999), 1.0) << c.name;
-    if (c.kill_mid_run) EXPECT_EQ(cols.at("safe").at(100), 0.0) << "SAFE before the drives died";
+    if (c.kill_mid_run) {
+      EXPECT_EQ(cols.at("safe").at(100), 0.0) << "SAFE before the drives died";
+    }
     const auto sum = summary(dir / "out");
     ASSERT_GE(sum["health"]["safe_episodes"].size(), 1u) << c.name;
     EXPECT_TRUE(named(sum["health"]["safe_episodes"][0]["reason"].as<std::string>(), c.reasons)) << c.name;
@@ -405,8 +412,11 @@ TEST(GatewayFaults, ThroughHilRunEachDriveFaultIsAnUnhealthyRunNamingTheBus) {
         wait(dir, *drives, "drives", 10);
       }
       // Commands went to units 1..4 at 1 + i; with unit 7, nothing answered but units 8..
-      for (const auto& w : expect_no_bad_value(dir / "drives.csv", p))
-        if (std::string(c.name) == "wrong unit") EXPECT_EQ(w.value, 0) << c.name;
+      for (const auto& w : expect_no_bad_value(dir / "drives.csv", p)) {
+        if (std::string(c.name) == "wrong unit") {
+          EXPECT_EQ(w.value, 0) << c.name;
+        }
+      }
     }
   }
 }
