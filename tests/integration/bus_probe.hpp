@@ -11,6 +11,23 @@
 
 namespace hil::test {
 
+/// Until `process`'s heartbeat in `table` says `pred`, at most `timeout_s`. `last`, if
+/// given, holds the latest heartbeat heard from it (a default one if none came).
+template <class Pred>
+bool wait_for_heartbeat(dds::PeerTable& table, const std::string& process, Pred pred, double timeout_s = 20.0,
+                        hil::Heartbeat* last = nullptr) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  for (;;) {
+    table.poll();
+    hil::Heartbeat hb;
+    const bool got = table.get(process, hb);
+    if (got && last) *last = hb;
+    if (got && pred(hb)) return true;
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
 class BusProbe {
  public:
   explicit BusProbe(int domain, const std::string& partition = "bench0")
@@ -19,14 +36,7 @@ class BusProbe {
   /// Until `process`'s heartbeat says `pred`, at most `timeout_s`.
   template <class Pred>
   bool wait_for(const std::string& process, Pred pred, double timeout_s = 20.0) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    for (;;) {
-      table_.poll();
-      hil::Heartbeat hb;
-      if (table_.get(process, hb) && pred(hb)) return true;
-      if (std::chrono::steady_clock::now() > deadline) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
+    return wait_for_heartbeat(table_, process, pred, timeout_s);
   }
   bool heard(const std::string& process, double timeout_s = 20.0) {
     return wait_for(process, [](const hil::Heartbeat&) { return true; }, timeout_s);

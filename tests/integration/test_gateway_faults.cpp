@@ -243,13 +243,10 @@ TEST(GatewayFaults, ARestartedEmulatorIsAPositionJumpAndStaysSafeUntilReArmed) {
     EXPECT_TRUE(s->fault_bits & kFaultPositionJump);
     EXPECT_NE(s->safe_reason.find("position jump"), std::string::npos) << s->safe_reason;
   }
-  const std::string jump = "SAFE: position jump: gimbal drive 1";
-  bool heard = false;
-  const auto hb = heartbeat_when(
-      *run.ctl.peers_table, "gateway", [&](const hil::Heartbeat& h) { return h.message().to_string().find(jump) != std::string::npos; },
-      &heard);
-  ASSERT_TRUE(heard) << "no heartbeat from the gateway";
-  EXPECT_NE(hb.message().to_string().find(jump), std::string::npos) << hb.message().to_string();
+  hil::Heartbeat hb;
+  EXPECT_TRUE(wait_for_heartbeat(*run.ctl.peers_table, "gateway", message_holds("SAFE: position jump: gimbal drive 1"), 10,
+                                 &hb))
+      << "the gateway's last heartbeat: " << hb.message().to_string();
 
   // The operator re-arms: in command again within a few steps (the release and the
   // commands travel on different topics).
@@ -321,13 +318,9 @@ TEST(GatewayFaults, AWrongUnitIdAndAnAbsentEmulatorAreFaultsNamingTheUnitAndTheB
       EXPECT_TRUE(s->fault_bits & kFaultBackend) << c.name;
       for (const auto& e : c.expect) EXPECT_NE(s->safe_reason.find(e), std::string::npos) << c.name << ": " << s->safe_reason;
     }
-    const std::string safe = "SAFE: " + c.expect.front();
-    bool heard = false;
-    const auto hb = heartbeat_when(
-        *run.ctl.peers_table, "gateway",
-        [&](const hil::Heartbeat& h) { return h.message().to_string().find(safe) != std::string::npos; }, &heard);
-    ASSERT_TRUE(heard) << c.name << ": no heartbeat from the gateway";
-    EXPECT_NE(hb.message().to_string().find(safe), std::string::npos) << hb.message().to_string();
+    hil::Heartbeat hb;
+    EXPECT_TRUE(wait_for_heartbeat(*run.ctl.peers_table, "gateway", message_holds("SAFE: " + c.expect.front()), 10, &hb))
+        << c.name << ": the gateway's last heartbeat: " << hb.message().to_string();
     ::kill(pl.pid, SIGTERM);
     ::kill(gw.pid, SIGTERM);
     wait(dir, pl, "pl", 10);

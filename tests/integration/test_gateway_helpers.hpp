@@ -2,6 +2,7 @@
 // 127.0.0.1, its write log, scenario copies, and the test playing the controller.
 #pragma once
 
+#include "bus_probe.hpp"
 #include "harness.hpp"
 
 #include "hil/convert/convert.hpp"
@@ -9,7 +10,6 @@
 #include "hil/dds/participant.hpp"
 #include "hil/dds/service.hpp"
 
-#include <functional>
 #include <map>
 
 namespace hil::test {
@@ -88,20 +88,9 @@ inline std::map<std::string, std::vector<double>> csv_columns(const std::string&
 /// (as "controller"), reads the gateway's states (as "recorder") and pulls the
 /// emergency stop (as "operator"). The processes must be started with `--peers` kPeers
 /// so they wait for the recorder's reader too.
-// The latest heartbeat of `source` in `peers` once it satisfies `until` (waiting up to
-// `timeout_s` for it: a heartbeat is periodic and may come after the steps a test made);
-// else the last one heard, with `heard` false if none came at all.
-inline hil::Heartbeat heartbeat_when(dds::PeerTable& peers, const std::string& source,
-                                     const std::function<bool(const hil::Heartbeat&)>& until, bool* heard,
-                                     double timeout_s = 10.0) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  hil::Heartbeat hb;
-  for (;;) {
-    peers.poll();
-    *heard = peers.get(source, hb);
-    if ((*heard && until(hb)) || std::chrono::steady_clock::now() > end) return hb;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+// A heartbeat whose message holds `text` (for wait_for_heartbeat).
+inline auto message_holds(std::string text) {
+  return [text](const hil::Heartbeat& h) { return h.message().to_string().find(text) != std::string::npos; };
 }
 
 struct FakeController {

@@ -91,12 +91,9 @@ TEST(GatewaySafety, KilledControllerMeansSafeRampToZeroAndARestartTakesOver) {
       EXPECT_EQ(log[i].s.stepper_rate, 0.0) << "stepper holds";
     }
   }
-  bool gateway_heard = false;
-  const auto hb = heartbeat_when(
-      peers, "gateway", [](const hil::Heartbeat& h) { return h.message().to_string().find("SAFE: watchdog") != std::string::npos; },
-      &gateway_heard);
-  ASSERT_TRUE(gateway_heard) << "no heartbeat from the gateway";
-  EXPECT_NE(hb.message().to_string().find("SAFE: watchdog"), std::string::npos) << hb.message().to_string();
+  hil::Heartbeat hb;
+  EXPECT_TRUE(wait_for_heartbeat(peers, "gateway", message_holds("SAFE: watchdog"), 10, &hb))
+      << "the gateway's last heartbeat: " << hb.message().to_string();
   EXPECT_TRUE(hb.fault_bits() & kFaultWatchdog);
 
   // A new controller: heard for the hold-off, then in command again.
@@ -193,12 +190,11 @@ TEST(GatewaySafety, BadCommandsAndEmergencyStopNeverReachTheDrives) {
   const auto rp = wait(dir, pl, "pl", 20), rg = wait(dir, gw, "gw", 20);
   EXPECT_EQ(rp.code, 0) << rp.err;
   EXPECT_EQ(rg.code, 0) << rg.err;
+  // The health topic carries the rejection counts the answers below carry.
   const std::string counts = "not_finite 1, wrong_size 1, over_limit 1, stale 2, unexpected_source 1";
-  bool heard = false;
-  const auto hb = heartbeat_when(
-      *ctl.peers_table, "gateway", [&](const hil::Heartbeat& h) { return h.message().to_string().find(counts) != std::string::npos; },
-      &heard);
-  ASSERT_TRUE(heard) << "no heartbeat from the gateway";
+  hil::Heartbeat hb;
+  EXPECT_TRUE(wait_for_heartbeat(*ctl.peers_table, "gateway", message_holds(counts), 10, &hb))
+      << "the gateway's last heartbeat: " << hb.message().to_string();
   ::kill(drives.pid, SIGTERM);
   wait(dir, drives, "drives", 10);
   const auto got = ctl.drain();
@@ -211,8 +207,6 @@ TEST(GatewaySafety, BadCommandsAndEmergencyStopNeverReachTheDrives) {
   EXPECT_EQ(last.rejected[static_cast<int>(RejectReason::kStale)], 2u);
   EXPECT_EQ(last.rejected[static_cast<int>(RejectReason::kUnexpectedSource)], 1u);
   EXPECT_EQ(last.commands_accepted, 58u);  // 61 steps, 5-7 rejected; the rogue's step 9 is answered by the controller
-  // The health topic says the same.
-  EXPECT_NE(hb.message().to_string().find(counts), std::string::npos) << hb.message().to_string();
 
   // Emergency stop: SAFE at step 12 at once; after the release, the 0.2 s hold-off.
   for (std::uint64_t k = 0; k < 12; ++k) EXPECT_FALSE(got.at(k).safe) << "step " << k;
