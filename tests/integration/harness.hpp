@@ -13,6 +13,7 @@
 #include <chrono>
 #include <regex>
 #include <signal.h>
+#include <sys/wait.h>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -69,9 +70,49 @@ struct Result {
   bool timed_out = false;
 };
 
-/// Starts a process with output in files under `dir`.
+namespace detail {
+inline std::vector<pid_t>& started_by_test() {
+  static std::vector<pid_t> pids;
+  return pids;
+}
+// A test that fails an ASSERT returns before it stops its processes. They would go on
+// running on the test's DDS domain, which the allocator hands to a later test, and fail
+// that one ("another controller is on domain 100"). So every process a test started
+// and left running ends with the test: SIGTERM (a hil run ends its own processes), then
+// SIGKILL. waitpid tells a running child (0) from one the test already reaped (-1),
+// so no other process is ever signalled.
+struct EndLeftoverProcesses : ::testing::EmptyTestEventListener {
+  void OnTestEnd(const ::testing::TestInfo&) override {
+    std::vector<pid_t> running;
+    for (pid_t p : started_by_test())
+      if (::waitpid(p, nullptr, WNOHANG) == 0) running.push_back(p);
+    started_by_test().clear();
+    for (pid_t p : running) ::kill(p, SIGTERM);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+    for (pid_t p : running) {
+      while (::waitpid(p, nullptr, WNOHANG) == 0) {
+        if (std::chrono::steady_clock::now() > deadline) {
+          ::kill(p, SIGKILL);
+          ::waitpid(p, nullptr, 0);
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    }
+  }
+};
+inline const bool end_leftover_processes = [] {
+  ::testing::UnitTest::GetInstance()->listeners().Append(new EndLeftoverProcesses);
+  return true;
+}();
+}  // namespace detail
+
+/// Starts a process with output in files under `dir`; one still running when the test
+/// ends is ended then (detail::EndLeftoverProcesses).
 inline runner::Child start(const TempDir& dir, const std::vector<std::string>& argv, const std::string& tag) {
-  return runner::spawn(argv, tag, dir / (tag + ".out"), dir / (tag + ".err"));
+  runner::Child c = runner::spawn(argv, tag, dir / (tag + ".out"), dir / (tag + ".err"));
+  if (c.pid > 0) detail::started_by_test().push_back(c.pid);
+  return c;
 }
 
 /// Waits for a started process (killing it after `timeout_s`).

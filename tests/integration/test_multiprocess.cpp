@@ -14,6 +14,23 @@ const std::string kScenario = source("scenarios/gcmg_roll90.yaml");
 
 
 
+// What a test started and left running (an ASSERT returned early) ends with the test,
+// one that ignores SIGTERM too; a process the test already reaped is left alone.
+TEST(Harness, ProcessesATestLeftRunningEndWithIt) {
+  TempDir dir;
+  auto polite = start(dir, {"/bin/sleep", "60"}, "polite");
+  auto stubborn = start(dir, {"/bin/sh", "-c", "trap '' TERM; sleep 60"}, "stubborn");
+  auto reaped = run(dir, {"/bin/true"}, 5, "reaped");
+  EXPECT_EQ(reaped.code, 0);
+  ASSERT_EQ(::waitpid(polite.pid, nullptr, WNOHANG), 0) << "running before the test's end";
+  detail::EndLeftoverProcesses().OnTestEnd(*::testing::UnitTest::GetInstance()->current_test_info());
+  for (pid_t p : {polite.pid, stubborn.pid}) {
+    errno = 0;
+    EXPECT_EQ(::waitpid(p, nullptr, WNOHANG), -1) << "pid " << p << " still a child of the test";
+    EXPECT_EQ(errno, ECHILD);
+  }
+}
+
 TEST(Lockstep, ThreeProcessesReproduceP1AndEqualTheInProcessRun) {
   TempDir dir;
   TestDomain domain;
