@@ -10,6 +10,7 @@ add_library(hil_dds
   src/lab_security.cpp
   src/timing.cpp
   src/sim_clock.cpp
+  src/stall_guard.cpp
 )
 add_library(hil::dds ALIAS hil_dds)
 target_include_directories(hil_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -402,6 +402,39 @@ TEST(Monitors, EchoAndStatusSeeEveryProcessAndAKilledOneAsLost) {
   wait(dir, ct, "ct", 5);
 }
 
+// Monitors that come and go never stall a run. A reliable monitor that stopped taking
+// before it left made the plant repair samples for it as it was removed, and Fast DDS
+// 2.9.1 deadlocked the plant's writer within three `hil echo --once` (its flow-controller
+// thread against the reader's removal; docs/fastdds.md#monitor-deadlock). Monitors now
+// read the streams best-effort.
+TEST(Monitors, ToolsComingAndGoingNeverStallALockstepRun) {
+  TempDir dir;
+  TestDomain domain;
+  BusProbe probe(domain.id());
+  const auto file = write_scenario(dir, "long.yaml", {{"duration_s: 20.0", "duration_s: 6000.0"}});
+  ::setenv("HIL_DOMAIN_ID", domain.str().c_str(), 1);
+  std::vector<runner::Child> procs = {start(dir, {bin("hil-plant"), "--config", file}, "pl"),
+                                      start(dir, {bin("hil-controller"), "--config", file}, "ct"),
+                                      start(dir, {bin("hil-gateway"), "--config", file}, "gw")};
+  ::unsetenv("HIL_DOMAIN_ID");
+  ASSERT_TRUE(probe.reached("plant", 50)) << read_file(dir / "pl.err");
+  const std::string d = domain.str();
+  for (int k = 0; k < 10; ++k) {
+    const auto once = run(dir, {bin("hil"), "echo", "hil/plant_state", "--once", "--domain", d}, 20, "once");
+    ASSERT_EQ(once.code, 0) << "echo " << k << ": " << once.err;
+    hil::Heartbeat hb;
+    ASSERT_TRUE(wait_for_heartbeat(probe.table(), "plant", [](const hil::Heartbeat&) { return true; }, 5, &hb));
+    // The plant goes on stepping after the monitor left.
+    ASSERT_TRUE(probe.reached("plant", hb.last_step() + 100, 10))
+        << "the plant stopped at step " << hb.last_step() << " after echo " << k << "\n" << read_file(dir / "pl.err");
+  }
+  runner::terminate_all(procs, 3.0);
+  for (const char* tag : {"pl", "ct", "gw"}) {
+    const std::string err = read_file(dir / (std::string(tag) + ".err"));
+    EXPECT_EQ(err.find("stuck"), std::string::npos) << err;
+  }
+}
+
 TEST(Operator, TargetAndEstopReachTheControllerAndTheGatewayAndAreRecorded) {
   TempDir dir;
   TestDomain domain;

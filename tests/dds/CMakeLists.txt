@@ -1,7 +1,7 @@
 # hil::dds: participants per transport profile, streams, partitions, health, the run topology.
 # Every case takes its own DDS domain from tests/support/test_domain.hpp and uses only 127.0.0.1.
 hil_test(test_dds
-  SOURCES test_participant.cpp test_health.cpp test_loaders.cpp test_topology.cpp test_timing.cpp test_sim_clock.cpp
+  SOURCES test_participant.cpp test_health.cpp test_loaders.cpp test_topology.cpp test_timing.cpp test_sim_clock.cpp test_stall_guard.cpp
   LIBS hil::dds hil::convert
   PROPERTIES TIMEOUT 60)
 target_compile_definitions(test_dds PRIVATE HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

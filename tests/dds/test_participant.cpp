@@ -109,6 +109,28 @@ TEST(ddsParticipant, StreamDelivers1000SamplesInOrderWithoutLoss) {
   EXPECT_FALSE(r->take(got, 100ms)) << "an extra sample, step " << got.header().step();
 }
 
+// A monitor's reader (best effort) matches a stream's reliable keep-all writer and gets
+// its samples; the writer never waits for it. The profile is for readers only.
+TEST(ddsParticipant, AMonitorReadsAStreamBestEffortAndNeverWritesWithThatProfile) {
+  TestDomain domain;
+  Participant a(private_cfg(domain.id()), as("plant", Role::kPlant));
+  Participant m(private_cfg(domain.id()), as("monitor", Role::kMonitor));
+  auto w = a.writer<hil::PlantState>(Qos::kStream);
+  auto r = m.reader<hil::PlantState>(hil::dds::find_topic("hil/plant_state")->monitor());
+  ASSERT_TRUE(wait_until([&] { return w->matched() == 1 && r->matched() == 1; }));
+  for (std::uint64_t k = 0; k < 10; ++k) ASSERT_TRUE(w->write(plant_sample(k)));
+  hil::PlantState got;
+  ASSERT_TRUE(r->take(got, 2s)) << "the monitor got nothing";
+  EXPECT_LT(got.header().step(), 10u);
+  try {
+    auto bad = a.writer<hil::PlantState>(Qos::kMonitor);
+    FAIL() << "a writer with the monitor profile";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("Qos::kMonitor is for readers only (writer on hil/plant_state)"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(ddsParticipant, DifferentPartitionDoesNotReceive) {
   TestDomain domain;
   Participant a(private_cfg(domain.id(), "loopback", "benchA"), as("plant-a", Role::kPlant));

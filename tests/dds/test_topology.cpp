@@ -63,6 +63,19 @@ TEST(ddsTopology, TheLockstepLoopAndWhoMayCommand) {
   EXPECT_EQ(Topic<hil::AttitudeTarget>::info().qos(hil::ClockMode::kRealtime), Qos::kCommand);
 }
 
+TEST(ddsTopology, MonitorsReadStreamsBestEffortAndCommandsAsTheyAre) {
+  using hil::dds::find_topic;
+  for (const auto& t : hil::dds::topics()) {
+    if (t.realtime == Qos::kLatest) EXPECT_EQ(t.monitor(), Qos::kMonitor) << t.name;
+    else EXPECT_EQ(t.monitor(), t.realtime) << t.name;
+    EXPECT_NE(t.lockstep, Qos::kMonitor) << t.name << ": the monitor profile is no topic's own";
+  }
+  EXPECT_EQ(find_topic("hil/plant_state")->monitor(), Qos::kMonitor);
+  EXPECT_EQ(find_topic("hil/emergency_stop")->monitor(), Qos::kCommand) << "a late monitor gets the latched e-stop";
+  EXPECT_EQ(find_topic("hil/heartbeat")->monitor(), Qos::kHeartbeat);
+  EXPECT_STREQ(hil::dds::qos_name(Qos::kMonitor), "monitor");
+}
+
 TEST(ddsTopology, RolesFromProcessNames) {
   EXPECT_EQ(hil::dds::role_of("plant"), Role::kPlant);
   EXPECT_EQ(hil::dds::role_of("recorder-2"), Role::kRecorder);

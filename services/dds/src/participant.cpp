@@ -295,6 +295,11 @@ void common_endpoint_qos(Qos q, bool reader, fdds::ReliabilityQosPolicy& rel, fd
       hist.kind = fdds::KEEP_LAST_HISTORY_QOS;
       hist.depth = 32;
       break;
+    case Qos::kMonitor:
+      rel.kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+      hist.kind = fdds::KEEP_LAST_HISTORY_QOS;
+      hist.depth = 256;
+      break;
   }
 }
 
@@ -421,6 +426,7 @@ Participant::Participant(const DdsConfig& cfg, const Identity& id, ClockMode clo
 Participant::~Participant() {
   // Contained entities first (endpoints are owned and deleted by their holders).
   if (participant_) {
+    const StallScope stall("leaving domain of participant", id_.name.c_str());
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
@@ -445,6 +451,7 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, const TopicInfo& info
   if (!info.writers.has(id_.role))
     throw std::logic_error(std::string("role ") + role_name(id_.role) + " does not write " + info.name +
                            " (writers: " + info.writers.str() + "; services/dds/include/hil/dds/topology.hpp)");
+  if (q == Qos::kMonitor) throw std::logic_error("Qos::kMonitor is for readers only (writer on " + std::string(info.name) + ")");
   // The publisher's default (a user XML profile's, else Fast DDS's) for what is not set here.
   fdds::DataWriterQos wq = publisher_->get_default_datawriter_qos();
   common_endpoint_qos(q, false, wq.reliability(), wq.durability(), wq.history(), wq.resource_limits());
@@ -513,7 +520,8 @@ void Participant::destroy(fdds::DataReader* r) {
 
 double Participant::deadline_s(const TopicInfo& topic, Qos q) const {
   // The loop's streams only (operator commands and heartbeats have no period).
-  if (!run_ || clock_ != ClockMode::kRealtime || q == Qos::kCommand || q == Qos::kHeartbeat) return 0.0;
+  if (!run_ || clock_ != ClockMode::kRealtime || q == Qos::kCommand || q == Qos::kHeartbeat || q == Qos::kMonitor)
+    return 0.0;
   // The writer's period: the plant steps at dt, the controller and the gateway at theirs.
   const std::string name = topic.name;
   const RunConfig& r = *run_;

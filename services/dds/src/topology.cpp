@@ -54,6 +54,7 @@ const char* qos_name(Qos q) {
     case Qos::kLatest: return "latest";
     case Qos::kCommand: return "command";
     case Qos::kHeartbeat: return "heartbeat";
+    case Qos::kMonitor: return "monitor";
   }
   return "?";
 }
@@ -64,6 +65,7 @@ const char* qos_description(Qos q) {
     case Qos::kLatest: return "reliable, volatile, writer keep-last 32, reader keep-all";
     case Qos::kCommand: return "reliable, keep-last 1, transient-local";
     case Qos::kHeartbeat: return "reliable, keep-last 32, volatile";
+    case Qos::kMonitor: return "best-effort, keep-last 256, volatile; readers only";
   }
   return "?";
 }

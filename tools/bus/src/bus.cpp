@@ -162,6 +162,20 @@ std::unique_ptr<AnyReader> make_reader(dds::Participant& p, const dds::TopicInfo
   throw std::logic_error(std::string("no reader for ") + t.name);
 }
 
+StepGaps::StepGaps(const AnyReader& r) : column_(is_stream(r.info()) ? r.schema().column("step") : -1) {}
+
+std::uint64_t StepGaps::add(const Taken& t) {
+  if (column_ < 0) return 0;
+  const auto* k = std::get_if<std::uint64_t>(&t.values[static_cast<std::size_t>(column_)]);
+  if (!k) return 0;
+  std::uint64_t gap = 0;
+  auto it = last_.find(t.from.process);
+  if (it != last_.end() && *k > it->second + 1) gap = *k - it->second - 1;
+  if (it == last_.end() || *k > it->second) last_[t.from.process] = *k;
+  missing_ += gap;
+  return gap;
+}
+
 std::unique_ptr<AnyWriter> make_writer(dds::Participant& p, const dds::TopicInfo& t, dds::Qos q) {
 #define HIL_BUS_WRITER(Type, ...) \
   if (std::string(t.type) == "hil::" #Type) return std::make_unique<TypedWriter<hil::Type>>(p, t, q);

@@ -10,6 +10,7 @@
 #include "hil/run/run_config.hpp"
 
 #include <chrono>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -83,6 +84,23 @@ class AnyReader {
 };
 /// A reader of the topic `t` with profile `q`. Throws std::logic_error when the role may not read it.
 std::unique_ptr<AnyReader> make_reader(dds::Participant& p, const dds::TopicInfo& t, dds::Qos q);
+
+/// Steps a monitor did not see on a per-step stream (its reader is best-effort,
+/// dds::Qos::kMonitor): a gap in a writer's step numbers is that many missing samples.
+class StepGaps {
+ public:
+  explicit StepGaps(const AnyReader& r);
+  /// Counts the gap before `t`; returns the steps missing just before it.
+  std::uint64_t add(const Taken& t);
+  std::uint64_t missing() const { return missing_; }
+  /// False when the topic has no step per sample (nothing to count).
+  bool counts() const { return column_ >= 0; }
+
+ private:
+  int column_ = -1;
+  std::map<std::string, std::uint64_t> last_;  // per writer
+  std::uint64_t missing_ = 0;
+};
 
 class AnyWriter {
  public:

@@ -61,10 +61,17 @@ int echo(const EchoOptions& o) {
   const Settings s = load_settings(o.bus, "monitor");
   install_shutdown_handlers();
   Presence me(s.dds, own_name("monitor"), dds::Role::kMonitor);
-  // A monitor never slows a run: keep-last for the streams (a reliable keep-all reader
-  // that falls behind would block the writers), the table's profile otherwise.
-  auto reader = make_reader(me.participant(), *topic, topic->qos(ClockMode::kRealtime));
+  // A monitor never slows or disturbs a run: best-effort, so it never holds a writer back
+  // nor asks for repairs (docs/fastdds.md#monitor-deadlock). What it did not see is said.
+  auto reader = make_reader(me.participant(), *topic, topic->monitor());
   me.start_heartbeat();
+  StepGaps gaps(*reader);
+  auto done = [&] {
+    if (gaps.missing() > 0)
+      std::fprintf(stderr, "hil echo: %llu steps of %s not seen (a monitor reads best-effort; hil record keeps every sample)\n",
+                   static_cast<unsigned long long>(gaps.missing()), topic->name);
+    return cli::kDone;
+  };
 
   const auto start = steady_clock::now();
   const auto deadline = start + duration_cast<steady_clock::duration>(duration<double>(o.timeout_s));
@@ -77,7 +84,7 @@ int echo(const EchoOptions& o) {
   }
   Taken t;
   for (;;) {
-    if (shutdown_requested()) return cli::kDone;
+    if (shutdown_requested()) return done();
     if (!reader->take(t, milliseconds(100), false)) {
       if (shown == 0 && steady_clock::now() > deadline) {
         const auto writers = matched(me.participant().directory(), reader->matches());
@@ -91,6 +98,7 @@ int echo(const EchoOptions& o) {
       }
       continue;
     }
+    gaps.add(t);
     const std::string writer = t.from.process.empty() ? "?" : t.from.process;
     if (o.csv) {
       std::string line = std::to_string(t.from.received_ns) + "," + fields::csv_cell(writer);
@@ -112,7 +120,7 @@ int echo(const EchoOptions& o) {
       for (const auto& f : schema.fields) std::printf("%-26s %s\n", f.path.c_str(), with_unit(f, fields::field_text(f, t.values)).c_str());
     }
     std::fflush(stdout);
-    if (limit > 0 && ++shown >= limit) return cli::kDone;
+    if (limit > 0 && ++shown >= limit) return done();
     if (limit == 0) ++shown;
   }
 }

@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <map>
 
 namespace hil::tools::bus {
 
@@ -82,17 +81,17 @@ int hz(const HzOptions& o) {
   const Settings s = load_settings(o.bus, "monitor");
   install_shutdown_handlers();
   Presence me(s.dds, own_name("monitor"), dds::Role::kMonitor);
-  auto reader = make_reader(me.participant(), *topic, topic->qos(ClockMode::kRealtime));
+  // A monitor never slows or disturbs a run: best-effort (docs/fastdds.md#monitor-deadlock).
+  auto reader = make_reader(me.participant(), *topic, topic->monitor());
   me.start_heartbeat();
-  const int step_column = reader->schema().column("step");
-  const bool steps = is_stream(*topic);  // one sample per step: a missing step is a lost sample
+  StepGaps gaps(*reader);  // one sample per step: a missing step is a lost sample
+  const bool steps = gaps.counts();
 
   const auto start = steady_clock::now();
   const auto window = duration_cast<steady_clock::duration>(duration<double>(o.window_s));
   auto window_end = start + window;
   std::vector<std::int64_t> in_window, all;
-  std::map<std::string, std::uint64_t> last_step;  // per writer
-  std::uint64_t missing_window = 0, missing_all = 0;
+  std::uint64_t missing_window = 0;
   bool any = false;
   Taken t;
   for (;;) {
@@ -118,20 +117,10 @@ int hz(const HzOptions& o) {
     any = true;
     in_window.push_back(t.from.received_ns);
     all.push_back(t.from.received_ns);
-    if (steps && step_column >= 0) {
-      const auto* k = std::get_if<std::uint64_t>(&t.values[static_cast<std::size_t>(step_column)]);
-      if (k) {
-        auto it = last_step.find(t.from.process);
-        if (it != last_step.end() && *k > it->second + 1) {
-          missing_window += *k - it->second - 1;
-          missing_all += *k - it->second - 1;
-        }
-        if (it == last_step.end() || *k > it->second) last_step[t.from.process] = *k;
-      }
-    }
+    missing_window += gaps.add(t);
   }
   if (o.duration_s > 0 || shutdown_requested())
-    std::printf("%s\n", ("total " + line(topic->name, figures(all, o.gap), missing_all, steps, o.duration_s, o.gap)).c_str());
+    std::printf("%s\n", ("total " + line(topic->name, figures(all, o.gap), gaps.missing(), steps, o.duration_s, o.gap)).c_str());
   return cli::kDone;
 }
 

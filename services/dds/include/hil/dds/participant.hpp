@@ -9,6 +9,7 @@
 #pragma once
 
 #include "hil/dds/directory.hpp"
+#include "hil/dds/stall_guard.hpp"
 #include "hil/dds/topology.hpp"
 #include "hil/run/dds_config.hpp"
 #include "hil/run/run_config.hpp"
@@ -18,6 +19,7 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <atomic>
@@ -117,7 +119,10 @@ class Writer {
   ~Writer();
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
-  bool write(const T& sample) { return w_->write(const_cast<T*>(&sample)); }
+  bool write(const T& sample) {
+    const StallScope stall("writing", topic_);
+    return w_->write(const_cast<T*>(&sample));
+  }
   /// Blocks until every matched reader acknowledged all samples (or timeout).
   bool wait_acked(std::chrono::nanoseconds timeout) {
     eprosima::fastrtps::Duration_t d(static_cast<int32_t>(timeout.count() / 1000000000),
@@ -132,6 +137,7 @@ class Writer {
   Participant& p_;
   std::unique_ptr<detail::WriterMatches> listener_;  // outlives w_ (deleted after it)
   eprosima::fastdds::dds::DataWriter* w_;
+  const char* topic_;  // the topic's name, owned by the participant's topic
 };
 
 /// Typed reader without data callbacks: take() waits on the reader itself.
@@ -286,7 +292,7 @@ class DiscoveryServer {
 
 template <class T>
 Writer<T>::Writer(Participant& p, std::unique_ptr<detail::WriterMatches> l, eprosima::fastdds::dds::DataWriter* w)
-    : p_(p), listener_(std::move(l)), w_(w) {}
+    : p_(p), listener_(std::move(l)), w_(w), topic_(w->get_topic()->get_name().c_str()) {}
 template <class T>
 Writer<T>::~Writer() {
   p_.destroy(w_);

@@ -73,6 +73,11 @@ enum class Qos {
   kCommand,
   /// Heartbeats: reliable, keep-last 32 (unkeyed: every sender shares the history).
   kHeartbeat,
+  /// A monitor's reader of a stream (hil echo, hil hz; TopicInfo::monitor): best effort,
+  /// keep-last 256. It never slows or blocks a writer and never asks for a repair, so a
+  /// monitor coming and going cannot disturb a run (docs/fastdds.md#monitor-deadlock).
+  /// Readers only.
+  kMonitor,
 };
 const char* qos_name(Qos q);
 /// "reliable, keep-all, volatile": what a profile sets, for docs and tools.
@@ -102,6 +107,10 @@ struct TopicInfo {
   const char* meaning;  ///< one line for docs and `hil topics`
 
   Qos qos(ClockMode m) const { return m == ClockMode::kLockstep ? lockstep : realtime; }
+  /// The profile a monitor (hil echo, hil hz) reads it with: best effort for the streams
+  /// and the clock (docs/fastdds.md#monitor-deadlock); operator commands and heartbeats
+  /// keep theirs, so a late monitor still gets the latched e-stop.
+  Qos monitor() const { return realtime == Qos::kLatest ? Qos::kMonitor : realtime; }
 };
 
 // The table. Columns: IDL type, topic name, QoS lockstep, QoS realtime, writer roles,
