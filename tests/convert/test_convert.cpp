@@ -229,6 +229,24 @@ TEST(convert, PlantStateFinalSampleFalseSurvives) {
   EXPECT_FALSE(out.final_sample);
 }
 
+// A reason longer than its IDL bound (string<96>) arrives cut, and says so with "...";
+// one that fits arrives as it was.
+TEST(convert, AReasonPastItsBoundIsCutVisibly) {
+  ActuatorStateData in = make_actuator(4);
+  in.safe = true;
+  in.safe_reason = "modbus tcp 127.0.0.1:15143: cannot connect: Connection refused";
+  ActuatorStateData out;
+  ASSERT_TRUE(from_idl(to_idl(in, "gateway"), out));
+  EXPECT_EQ(out.safe_reason, in.safe_reason);
+  in.safe_reason = std::string(90, 'a') + "0123456789";  // 100 characters
+  ASSERT_TRUE(from_idl(to_idl(in, "gateway"), out));
+  EXPECT_EQ(out.safe_reason, std::string(90, 'a') + "012...");
+  EXPECT_EQ(out.safe_reason.size(), 96u);
+  hil::Heartbeat hb;
+  hil::convert::set_bounded(hb.host(), std::string(64, 'h'));
+  EXPECT_EQ(hb.host().to_string(), std::string(64, 'h')) << "exactly the bound: not cut";
+}
+
 TEST_P(ConvertN, ActuatorCommandRoundTripIsExact) {
   const int n = GetParam();
   ActuatorCommandData in;
@@ -463,16 +481,17 @@ TEST(convert, HeaderCarriesStepSimTimeWallClockAndSource) {
   EXPECT_GT(before, 1577836800LL * 1000000000LL);
 }
 
-TEST(convert, HeaderSourceIsTruncatedTo32Characters) {
+TEST(convert, HeaderSourcePastItsBoundIsCutVisibly) {
   const std::string exact32 = "abcdefghijklmnopqrstuvwxyz012345";
   ASSERT_EQ(exact32.size(), 32u);
   EXPECT_EQ(convert::header(0, 0, exact32).source().to_string(), exact32);
   const std::string long40 = exact32 + "67890XYZ";
-  EXPECT_EQ(convert::header(0, 0, long40).source().to_string(), exact32);
+  const std::string cut = "abcdefghijklmnopqrstuvwxyz012...";  // string<32>, ending in "..."
+  EXPECT_EQ(convert::header(0, 0, long40).source().to_string(), cut);
   // The same through a typed conversion and the wire encoding.
   const PlantState m = to_idl(make_plant(4), long40);
-  EXPECT_EQ(m.header().source().to_string(), exact32);
-  EXPECT_EQ(cdr_round_trip<PlantStatePubSubType>(m).header().source().to_string(), exact32);
+  EXPECT_EQ(m.header().source().to_string(), cut);
+  EXPECT_EQ(cdr_round_trip<PlantStatePubSubType>(m).header().source().to_string(), cut);
   EXPECT_EQ(convert::header(0, 0, "").source().to_string(), "");
 }
 

@@ -96,7 +96,7 @@ TEST(ddsHealth, HeartbeatsAreSeenWithRoleStateAndProgress) {
   health.set_state(ProcessState::kFailed);
   ASSERT_TRUE(heard(table, "plant-hb", [](const hil::Heartbeat& h) { return h.state() == 4u; }));
   ASSERT_TRUE(table.get("plant-hb", hb));
-  EXPECT_EQ(hb.message().to_string(), std::string(128, 'x'));
+  EXPECT_EQ(hb.message().to_string(), std::string(125, 'x') + "...") << "cut visibly";
   EXPECT_FALSE(table.ready("plant-hb"));
 }
 

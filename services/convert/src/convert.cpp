@@ -71,7 +71,7 @@ SampleHeader header(std::uint64_t step, double t_s, const std::string& source) {
   h.step(step);
   h.sim_time_s(t_s);
   h.source_time_ns(wall_time_ns());
-  h.source(source.substr(0, 32));
+  set_bounded(h.source(), source);
   return h;
 }
 
@@ -174,7 +174,7 @@ ActuatorState to_idl(const ActuatorStateData& s, const std::string& source) {
   r.unexpected_source(s.rejected[static_cast<int>(RejectReason::kUnexpectedSource)]);
   r.out_of_sequence(s.rejected[static_cast<int>(RejectReason::kOutOfSequence)]);
   m.rejected(r);
-  m.safe_reason(s.safe_reason.substr(0, 96));
+  set_bounded(m.safe_reason(), s.safe_reason);
   m.gimbal_torque_Nm(vec(s.gimbal_torque));
   return m;
 }

@@ -1,6 +1,7 @@
 #include "hil/dds/health.hpp"
 
 #include "hil/cli/exit_codes.hpp"
+#include "hil/convert/convert.hpp"
 
 #include <algorithm>
 #include <unistd.h>
@@ -47,7 +48,7 @@ void Health::set_state(ProcessState s) {
 
 void Health::set_message(const std::string& m) {
   std::lock_guard<std::mutex> lock(mutex_);
-  message_ = m.substr(0, 128);
+  message_ = m;
 }
 
 namespace {
@@ -69,9 +70,9 @@ void Health::publish() {
   h.source_time_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(
                        std::chrono::system_clock::now().time_since_epoch())
                        .count());
-  h.source(name_.substr(0, 32));
+  convert::set_bounded(h.source(), name_);
   hb.header(h);
-  hb.role(role_.substr(0, 32));
+  convert::set_bounded(hb.role(), role_);
   hb.pid(static_cast<std::uint32_t>(::getpid()));
   hb.state(state_);
   hb.endpoints_matched(matched_);
@@ -79,8 +80,8 @@ void Health::publish() {
   hb.fault_bits(faults_);
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    hb.message(message_);
-    hb.host(host_.substr(0, 64));
+    convert::set_bounded(hb.message(), message_);
+    convert::set_bounded(hb.host(), host_);
     hb.loop_rate_hz(rate_hz_);
     hb.period(timing(fields_.period));
     hb.overruns(fields_.overruns);
@@ -89,7 +90,7 @@ void Health::publish() {
     hb.set_aside(fields_.set_aside);
     hb.refused(fields_.refused);
     hb.safe(fields_.safe);
-    hb.safe_reason(fields_.safe_reason.substr(0, 96));
+    convert::set_bounded(hb.safe_reason(), fields_.safe_reason);
     hb.commands_accepted(fields_.commands_accepted);
     hil::RejectCounts r;
     r.not_finite(fields_.rejected[static_cast<int>(RejectReason::kNotFinite)]);

@@ -19,6 +19,14 @@
 
 namespace hil::convert {
 
+/// Sets an IDL bounded string (idl/hil.idl's string<N>) to `text`. Text longer than N
+/// ends in "..." so a reader sees it was cut; Fast DDS would cut it silently.
+template <std::size_t N>
+void set_bounded(eprosima::fastrtps::fixed_string<N>& field, const std::string& text) {
+  static_assert(N > 3, "a bound that holds the ellipsis");
+  field = text.size() <= N ? text : text.substr(0, N - 3) + "...";
+}
+
 /// Wall clock (CLOCK_REALTIME) in ns, for Header::source_time_ns.
 std::int64_t wall_time_ns();
 SampleHeader header(std::uint64_t step, double t_s, const std::string& source);
