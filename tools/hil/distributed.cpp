@@ -380,7 +380,7 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
     // Started first: it is the run's witness, and the plant waits for it anyway.
     cmds.insert(cmds.begin(), {o.hil_exe, "record", "-o", o.record_file, "--all", "--name", kRecordChild, "--peers", peer_list,
                                "--config", sc.file, "--partition", dcfg.partition, "--clock",
-                               lockstep ? "lockstep" : "realtime"});
+                               clock_name(lockstep ? ClockMode::kLockstep : ClockMode::kRealtime)});
   }
   std::vector<Child> children;
   runner::Relay relay;

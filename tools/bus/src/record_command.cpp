@@ -266,7 +266,7 @@ int record(const RecordOptions& o) {
     meta["scenario_sha256"] = recording::sha256_hex(s.text);
     if (s.has_run) {
       meta["scenario_name"] = s.run.name;
-      meta["clock"] = s.run.clock == ClockMode::kLockstep ? "lockstep" : "realtime";
+      meta["clock"] = clock_name(s.run.clock);
       meta["dt_s"] = std::to_string(s.run.dt_s);
     }
   }
