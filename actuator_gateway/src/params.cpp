@@ -5,6 +5,7 @@
 #include "hil/gateway/params.hpp"
 
 #include "hil/config/config.hpp"
+#include "hil/core/cluster.hpp"
 #include "hil/core/types.hpp"
 #include "hil/gateway/backend_registry.hpp"
 #include "hil/gateway/drive_map.hpp"
@@ -112,7 +113,8 @@ std::vector<Issue> check_rules(const GatewayParams& p) {
   auto bad = [&](const std::string& key, const std::string& expected, const std::string& found) {
     out.push_back({"", key, expected, found});
   };
-  // cluster and initial are declared by the core and the plant; the gateway holds copies.
+  // cluster (read through the core) and initial (declared by the plant): the gateway holds
+  // copies, checked again here for a GatewayParams built in code.
   if (p.count < kMinCmgs || p.count > kMaxCmgs)
     bad("cluster.count", "count in [" + std::to_string(kMinCmgs) + ", " + std::to_string(kMaxCmgs) + "]",
         std::to_string(p.count));
@@ -311,9 +313,11 @@ std::vector<Issue> checkGatewayParams(const GatewayParams& p, const BackendRegis
 GatewayParams loadGatewayParams(const Node& root, const RunConfig& run, const BackendRegistry& backends) {
   GatewayParams p;
 
-  const auto cluster = root.child("cluster");
-  p.count = static_cast<int>(cluster.integer("count", Range{kMinCmgs, static_cast<double>(kMaxCmgs)}));
-  p.wheel_speed_nominal = cluster.number("wheel_speed_rad_s", Range{0.0, kInf}, "rad/s");
+  // The cluster as the core declares it (key, range, unit): the gateway refuses what the
+  // plant and the controller refuse, with the same words.
+  const core::ClusterParams cluster = core::loadClusterParams(root);
+  p.count = cluster.count;
+  p.wheel_speed_nominal = cluster.wheel_speed;
 
   const auto initial = root.optional_child("initial");
   const std::size_t n = p.count >= 1 ? static_cast<std::size_t>(p.count) : 0;

@@ -144,7 +144,7 @@ TEST(gatewayParamsLoad, BadValuesAreRecordedWithTheirKeys) {
       {"  stepper_deg: 0.0\n", "  stepper_deg: 200.0\n", "initial.stepper_deg"},
       {"[-70.0, 0.0, 75.0, 0.0]", "[-70.0, 0.0, 75.0]", "initial.gimbal_deg"},
       {"  count: 4\n", "  count: 0\n", "cluster.count"},
-      {"  wheel_speed_rad_s: 1047.2\n", "", "cluster.wheel_speed_rad_s"},
+      {"  wheel_speed_rad_s: 1047.2\n", "  wheel_speed_rad_s: 0.0\n", "cluster.wheel_speed_rad_s"},  // the core's range
   };
   for (const auto& c : cases) {
     const auto doc = Document::parse(replaced(kMinimal, c.from, c.to), "bad.yaml");
