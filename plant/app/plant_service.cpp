@@ -95,6 +95,9 @@ class LockstepPorts final : public lockstep::ClockPorts {
   // the middle of a write may have reached the plant's reader and not the gateway's:
   // the heartbeat settles that case.)
   std::string silent_peer(std::uint64_t k) override {
+    // A state that Fast DDS never sent (its writer deadlocked, docs/fastdds.md#monitor-deadlock)
+    // also goes unanswered: that is the plant's fault, said by the stall guard, not a peer's.
+    ep_.state->probe();
     observe_commands();
     svc_.peer_table().poll();
     constexpr double kSilent_s = 1.5;  // three heartbeat periods

@@ -32,7 +32,7 @@ TEST(StallGuardDeathTest, CallsThatReturnAreNeverCounted) {
       {
         for (int i = 0; i < 3; ++i) {
           const StallScope outer("writing", "hil/actuator_state");
-          const StallScope nested("leaving domain of participant", "gateway");  // inside the outer one: not its own
+          const StallScope nested("deleting participant", "gateway");  // inside the outer one: not its own
           std::this_thread::sleep_for(std::chrono::milliseconds(100));
         }
         std::thread other([] { const StallScope s("writing", "hil/heartbeat"); });

@@ -426,7 +426,7 @@ Participant::Participant(const DdsConfig& cfg, const Identity& id, ClockMode clo
 Participant::~Participant() {
   // Contained entities first (endpoints are owned and deleted by their holders).
   if (participant_) {
-    const StallScope stall("leaving domain of participant", id_.name.c_str());
+    const StallScope stall("deleting participant", id_.name.c_str());
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
@@ -506,7 +506,9 @@ void Participant::destroy(fdds::DataWriter* w) {
     endpoints_.erase(std::remove_if(endpoints_.begin(), endpoints_.end(), [w](const Endpoint& e) { return e.entity == w; }),
                      endpoints_.end());
   }
-  if (w && publisher_) publisher_->delete_datawriter(w);
+  if (!w || !publisher_) return;
+  const StallScope stall("deleting the writer of", w->get_topic()->get_name().c_str());
+  publisher_->delete_datawriter(w);
 }
 
 void Participant::destroy(fdds::DataReader* r) {
@@ -515,7 +517,9 @@ void Participant::destroy(fdds::DataReader* r) {
     endpoints_.erase(std::remove_if(endpoints_.begin(), endpoints_.end(), [r](const Endpoint& e) { return e.entity == r; }),
                      endpoints_.end());
   }
-  if (r && subscriber_) subscriber_->delete_datareader(r);
+  if (!r || !subscriber_) return;
+  const StallScope stall("deleting the reader of", r->get_topicdescription()->get_name().c_str());
+  subscriber_->delete_datareader(r);
 }
 
 double Participant::deadline_s(const TopicInfo& topic, Qos q) const {

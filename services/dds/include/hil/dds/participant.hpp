@@ -129,6 +129,13 @@ class Writer {
                                      static_cast<uint32_t>(timeout.count() % 1000000000));
     return w_->wait_for_acknowledgments(d) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
+  /// Takes the writer's lock in Fast DDS and returns at once; a writer that Fast DDS
+  /// deadlocked (docs/fastdds.md#monitor-deadlock) never returns, and the stall guard
+  /// then ends the process naming it.
+  void probe() {
+    const StallScope stall("probing the writer of", topic_);
+    (void)w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0));
+  }
   /// Readers currently matched to this writer.
   int matched() const { return listener_->set.count(); }
   const MatchSet& matches() const { return listener_->set; }
