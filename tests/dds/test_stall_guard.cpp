@@ -19,8 +19,12 @@ TEST(StallGuardDeathTest, ACallStuckPastTheLimitEndsTheProcessNamingIt) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(
       {
-        const StallScope stuck("writing", "hil/plant_state");
-        std::this_thread::sleep_for(kPastTheLimit);
+        // More threads than slots came and went first: each gave its slot back.
+        for (int i = 0; i < 40; ++i) std::thread([] { const StallScope s("writing", "hil/heartbeat"); }).join();
+        std::thread([] {
+          const StallScope stuck("writing", "hil/plant_state");
+          std::this_thread::sleep_for(kPastTheLimit);
+        }).join();
         std::_Exit(0);
       },
       testing::ExitedWithCode(2), "stuck [0-9]+ s inside Fast DDS writing hil/plant_state .*monitor-deadlock");

@@ -45,22 +45,29 @@ void watch() {
   }
 }
 
-// This thread's slot, claimed on its first marked call; -1 when all are taken (the
-// call then goes unwatched rather than shared).
+// This thread's slot, claimed on its first marked call and given back when the thread
+// ends; -1 when all are taken (the call then goes unwatched rather than shared).
+struct SlotOwner {
+  int slot = -2;  // -2: not claimed yet
+  ~SlotOwner() {
+    if (slot >= 0) slots[slot].owned.store(false, std::memory_order_release);
+  }
+};
+
 int own_slot() {
-  thread_local int slot = -2;
-  if (slot != -2) return slot;
-  slot = -1;
+  thread_local SlotOwner owner;
+  if (owner.slot != -2) return owner.slot;
+  owner.slot = -1;
   for (int i = 0; i < kSlots; ++i) {
     bool expected = false;
     if (slots[i].owned.compare_exchange_strong(expected, true)) {
-      slot = i;
+      owner.slot = i;
       break;
     }
   }
   static std::once_flag started;
   std::call_once(started, [] { std::thread(watch).detach(); });
-  return slot;
+  return owner.slot;
 }
 
 }  // namespace

@@ -16,7 +16,7 @@ inline constexpr double kStallLimit_s = 5.0;
 class StallScope {
  public:
   /// `what` and `name` ("writing", "hil/plant_state"; "deleting the reader of",
-/// "hil/heartbeat") must outlive the scope.
+  /// "hil/heartbeat") must outlive the scope.
   StallScope(const char* what, const char* name);
   ~StallScope();
   StallScope(const StallScope&) = delete;
