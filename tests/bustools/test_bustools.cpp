@@ -269,10 +269,8 @@ TEST(Recorder, KilledWithSigkillMidRunLeavesAReadableFileMissingAtMostItsLastSec
   ::setenv("HIL_DOMAIN_ID", domain.str().c_str(), 1);
   auto rec = start(dir, {bin("hil"), "record", "-o", dir / "k.db", "--all", "--name", "recorder-kill"}, "rec");
   ASSERT_TRUE(probe.heard("recorder-kill")) << read_file(dir / "rec.err");
-  std::vector<runner::Child> run_procs = {start(dir, {bin("hil-plant"), "--config", file}, "pl"),
-                                          start(dir, {bin("hil-controller"), "--config", file}, "ct"),
-                                          start(dir, {bin("hil-gateway"), "--config", file}, "gw")};
   ::unsetenv("HIL_DOMAIN_ID");
+  std::vector<runner::Child> run_procs = start_bench(dir, file, domain);
   // A step the plant reached (its heartbeat says) well over a second before the kill.
   ASSERT_TRUE(probe.reached("plant", 300)) << read_file(dir / "pl.err");
   hil::Heartbeat hb;
@@ -412,11 +410,7 @@ TEST(Monitors, ToolsComingAndGoingNeverStallALockstepRun) {
   TestDomain domain;
   BusProbe probe(domain.id());
   const auto file = write_scenario(dir, "long.yaml", {{"duration_s: 20.0", "duration_s: 6000.0"}});
-  ::setenv("HIL_DOMAIN_ID", domain.str().c_str(), 1);
-  std::vector<runner::Child> procs = {start(dir, {bin("hil-plant"), "--config", file}, "pl"),
-                                      start(dir, {bin("hil-controller"), "--config", file}, "ct"),
-                                      start(dir, {bin("hil-gateway"), "--config", file}, "gw")};
-  ::unsetenv("HIL_DOMAIN_ID");
+  std::vector<runner::Child> procs = start_bench(dir, file, domain);
   ASSERT_TRUE(probe.reached("plant", 50)) << read_file(dir / "pl.err");
   const std::string d = domain.str();
   for (int k = 0; k < 10; ++k) {
@@ -444,11 +438,7 @@ TEST(Operator, TargetAndEstopReachTheControllerAndTheGatewayAndAreRecorded) {
   auto rec = start(dir, {bin("hil"), "record", "-o", dir / "op.db", "hil/attitude_target", "hil/emergency_stop", "--name",
                          "recorder-op", "--domain", d},
                    "rec");
-  ::setenv("HIL_DOMAIN_ID", d.c_str(), 1);
-  std::vector<runner::Child> procs = {start(dir, {bin("hil-plant"), "--config", file}, "pl"),
-                                      start(dir, {bin("hil-controller"), "--config", file}, "ct"),
-                                      start(dir, {bin("hil-gateway"), "--config", file}, "gw")};
-  ::unsetenv("HIL_DOMAIN_ID");
+  std::vector<runner::Child> procs = start_bench(dir, file, domain);
   ASSERT_TRUE(probe.reached("plant", 50)) << read_file(dir / "pl.err");
   ASSERT_TRUE(probe.heard("recorder-op")) << read_file(dir / "rec.err");
 

@@ -135,6 +135,17 @@ inline Result wait(const TempDir& dir, runner::Child& c, const std::string& tag,
   return r;
 }
 
+/// hil-plant, hil-controller and hil-gateway, each from `file`, on `domain` (HIL_DOMAIN_ID
+/// set for them only); output in pl, ct and gw (.out, .err) under `dir`.
+inline std::vector<runner::Child> start_bench(const TempDir& dir, const std::string& file, const TestDomain& domain) {
+  ::setenv("HIL_DOMAIN_ID", domain.str().c_str(), 1);
+  std::vector<runner::Child> procs = {start(dir, {bin("hil-plant"), "--config", file}, "pl"),
+                                      start(dir, {bin("hil-controller"), "--config", file}, "ct"),
+                                      start(dir, {bin("hil-gateway"), "--config", file}, "gw")};
+  ::unsetenv("HIL_DOMAIN_ID");
+  return procs;
+}
+
 /// Runs a command to completion.
 inline Result run(const TempDir& dir, const std::vector<std::string>& argv, double timeout_s,
                   const std::string& tag = "cmd") {
