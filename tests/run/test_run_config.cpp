@@ -58,6 +58,25 @@ TEST_F(ddsSection, DdsDefaultsWithoutSection) {
   EXPECT_TRUE(doc.issues().empty()) << all_issues(doc);
 }
 
+// With DDS-Security, shared memory beside UDP stalled handshakes in Fast DDS 2.9.1
+// (docs/fastdds.md#security-handshake-stall): loopback and network leave it out then.
+TEST(ddsTransport, SecuredLoopbackAndNetworkLeaveSharedMemoryOut) {
+  hil::dds::DdsConfig c;
+  const auto shm = [&](const char* transport, bool secured) {
+    c.transport = transport;
+    c.security.given = secured;
+    return hil::dds::uses_shared_memory(c);
+  };
+  EXPECT_TRUE(shm("loopback", false));
+  EXPECT_FALSE(shm("loopback", true));
+  EXPECT_TRUE(shm("network", false));
+  EXPECT_FALSE(shm("network", true));
+  EXPECT_TRUE(shm("shm", false));
+  EXPECT_TRUE(shm("shm", true));  // asked for by name
+  EXPECT_FALSE(shm("udp_loopback", false));
+  EXPECT_FALSE(shm("udp_loopback", true));
+}
+
 TEST_F(ddsSection, DdsSectionIsRead) {
   const auto doc = Document::parse(
       "dds:\n  domain_id: 7\n  partition: rigB\n  transport: network\n"

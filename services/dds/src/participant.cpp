@@ -173,14 +173,13 @@ void apply_profile(const DdsConfig& cfg, fdds::DomainParticipantQos& qos) {
   b.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE;
   const std::string& p = cfg.transport;
   const bool network = p == "network";
+  if (uses_shared_memory(cfg)) t.user_transports.push_back(shm());
   if (p == "loopback" || p == "shm" || p == "udp_loopback") {
-    if (p != "udp_loopback") t.user_transports.push_back(shm());
     if (p != "shm") {
       t.user_transports.push_back(udp({"127.0.0.1"}));
       if (cfg.discovery == "unicast") add_peer(qos, "127.0.0.1");
     }
   } else if (network) {
-    t.user_transports.push_back(shm());
     t.user_transports.push_back(udp(cfg.interfaces));
     if (cfg.discovery == "unicast") {
       // No multicast is sent once initial peers are given; this host's own addresses

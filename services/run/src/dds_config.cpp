@@ -21,6 +21,11 @@ const std::vector<std::string>& discovery_modes() {
   return m;
 }
 
+bool uses_shared_memory(const DdsConfig& c) {
+  if (c.transport == "shm") return true;
+  return c.transport != "udp_loopback" && !c.security.given;
+}
+
 bool is_ipv4(const std::string& text) {
   int parts = 0;
   std::size_t i = 0;
@@ -59,7 +64,7 @@ void visit(config::Visitor& v, DdsConfig& c) {
     v.text("partition", c.partition, "one partition per bench keeps two rigs apart");
     v.choice("transport", c.transport, transports(),
              "loopback: shared memory + UDPv4 on 127.0.0.1; shm; udp_loopback; network: UDPv4 on `interfaces` "
-             "+ shared memory");
+             "+ shared memory; with security, loopback and network leave shared memory out");
     v.texts("interfaces", c.interfaces, "transport network: the local interface addresses to use");
     v.choice("discovery", c.discovery, discovery_modes(),
              "unicast: to `peers` only, no multicast (loopback profiles: 127.0.0.1); multicast: on `interfaces` "

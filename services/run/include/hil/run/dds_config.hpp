@@ -22,10 +22,12 @@ struct DdsConfig {
   int domain_id = 42;                 ///< DDS domain, 0..232; tests use private ids
   std::string partition = "bench0";   ///< one partition per bench keeps two rigs apart
   /// Network profile:
-  ///  loopback      shared memory + UDPv4 on 127.0.0.1 only (default: nothing leaves the host)
+  ///  loopback      shared memory + UDPv4 on 127.0.0.1 only (default: nothing leaves the host;
+  ///                with DDS-Security UDPv4 alone, see uses_shared_memory)
   ///  shm           shared memory only
   ///  udp_loopback  UDPv4 on 127.0.0.1 only (what another vendor on this host can join)
-  ///  network       UDPv4 on `interfaces` (a lab deployment opts in explicitly) + SHM
+  ///  network       UDPv4 on `interfaces` (a lab deployment opts in explicitly) + SHM (not
+  ///                with DDS-Security)
   std::string transport = "loopback";
   std::vector<std::string> interfaces;  ///< network profile: local interface addresses to use
   /// How participants find each other (docs/fastdds.md#discovery-modes):
@@ -46,6 +48,11 @@ struct DdsConfig {
 const std::vector<std::string>& transports();
 /// The discovery modes dds.discovery accepts.
 const std::vector<std::string>& discovery_modes();
+/// Whether the participants of `c` carry shared memory beside UDP: `shm` always,
+/// `loopback` and `network` only without DDS-Security (with it, shared memory beside UDP
+/// stalled handshakes in Fast DDS 2.9.1: docs/fastdds.md#security-handshake-stall),
+/// `udp_loopback` never.
+bool uses_shared_memory(const DdsConfig& c);
 
 /// Port of a discovery server when an address gives none (Fast DDS's and ROS 2's default).
 constexpr int kDiscoveryServerPort = 11811;
