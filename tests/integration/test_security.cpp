@@ -15,8 +15,10 @@
 
 #include <sys/stat.h>
 
+#include <chrono>
 #include <filesystem>
 #include <set>
+#include <thread>
 
 namespace hil::test {
 namespace {
@@ -135,6 +137,18 @@ TEST(Security, IntrudersAndWrongRolesReachNoDrive) {
     dds::Participant mon_as_ctl(config(domain, keys, "monitor"), {"monitor-as-controller", dds::Role::kController});
     EXPECT_THROW(mon_as_ctl.writer<hil::ActuatorCommand>(dds::Qos::kStream), std::runtime_error);
   }
+
+  // The operator's e-stop must reach the gateway: its writer matched with the gateway's
+  // reader (with no reader matched, wait_acked below would return at once).
+  const auto estop_reaches_gateway = [&] {
+    for (const auto& peer : ops.directory().participants())
+      if (peer.name == "gateway" && estop->matches().has_participant(peer.prefix)) return true;
+    return false;
+  };
+  for (const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+       !estop_reaches_gateway() && std::chrono::steady_clock::now() < until;)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(estop_reaches_gateway()) << "the operator's e-stop writer never matched the gateway";
 
   const Eigen::Vector4d good(0.1, -0.05, 0.02, 0.0);
   bool release_refused = false;
