@@ -1,8 +1,10 @@
 // hil-bench-security: what DDS-Security costs, in one run, as ratios to security off.
 //
-// Three settings: off (no keystore), signed (a lab keystore made with payloads of the
-// command topics signed, `hil security init --protection sign`) and encrypted (the
-// default, `--protection encrypt`); both keystores are made here with the lab's grants.
+// Four settings: off (no keystore) on loopback and on udp_loopback, signed (a lab keystore
+// made with payloads of the command topics signed, `hil security init --protection sign`)
+// and encrypted (the default, `--protection encrypt`); both keystores are made here with
+// the lab's grants. Secured participants on loopback carry UDP only, so the ratios are to
+// off on udp_loopback.
 // 1. Round trip between two processes on loopback: this process writes a PlantState
 //    (as the plant) and waits for the ActuatorCommand (as the controller, a child
 //    process of this executable) that answers it; the two samples of a lockstep step.
@@ -52,7 +54,9 @@ void make_keystore(const std::string& dir, hil::security::Protection p) {
 /// of hil run, start-up and authentication excluded; the fastest of three runs); < 0 on failure.
 double step_cost_us(const std::string& bin, const std::string& dir, int domain, const hil::bench::Link& l) {
   std::vector<std::pair<std::string, std::string>> sec;
-  if (!l.keystore.empty()) sec.push_back({"  transport: loopback", "  transport: loopback\n  security: {keystore: " + l.keystore + "}"});
+  std::string dds = "  transport: " + l.transport;
+  if (!l.keystore.empty()) dds += "\n  security: {keystore: " + l.keystore + "}";
+  if (dds != "  transport: loopback") sec.push_back({"  transport: loopback", dds});
   double best = 1e9;
   for (int rep = 0; rep < 3; ++rep) {
     int status = 0;
@@ -75,32 +79,41 @@ namespace {
 int bench(const std::string& self, const std::string& bin, int domain, std::size_t n) {
   char tmpl[] = "/tmp/hil-bench-security-XXXXXX";
   const std::string dir = ::mkdtemp(tmpl);
-  const std::vector<hil::bench::Link> settings = {
-      {"off", "loopback", ""}, {"signed", "loopback", dir + "/keys-signed"}, {"encrypted", "loopback", dir + "/keys-encrypted"}};
-  make_keystore(settings[1].keystore, hil::security::Protection::kSign);
-  make_keystore(settings[2].keystore, hil::security::Protection::kEncrypt);
+  // A secured participant on loopback carries UDP only (docs/fastdds.md#security-handshake-stall),
+  // so the ratios are to security off over UDP alone, the same transport; off on loopback
+  // (shared memory + UDP) is shown beside it.
+  const std::vector<hil::bench::Link> settings = {{"off", "loopback", ""},
+                                                  {"off-udp", "udp_loopback", ""},
+                                                  {"signed", "loopback", dir + "/keys-signed"},
+                                                  {"encrypted", "loopback", dir + "/keys-encrypted"}};
+  const std::size_t base = 1;
+  make_keystore(settings[2].keystore, hil::security::Protection::kSign);
+  make_keystore(settings[3].keystore, hil::security::Protection::kEncrypt);
 
-  std::printf("hil-bench-security: DDS-Security off, signed, encrypted; loopback (shared memory + UDP on 127.0.0.1), domain %d\n",
-              domain);
+  std::printf("hil-bench-security: DDS-Security off, signed, encrypted, domain %d\n", domain);
+  std::printf("  off: loopback (shared memory + UDP on 127.0.0.1); off-udp: udp_loopback; signed and encrypted:\n"
+              "  loopback, which with security carries UDP only. Ratios are to off-udp.\n");
   std::printf("\n1. round trip: PlantState out, ActuatorCommand back, two processes, %zu samples\n", n);
-  std::printf("  %-10s %10s %10s %10s %12s %12s\n", "security", "p50 us", "p99 us", "max us", "p50 / off", "p99 / off");
+  std::printf("  %-10s %10s %10s %10s %12s %12s\n", "security", "p50 us", "p99 us", "max us", "p50 / base", "p99 / base");
   std::vector<hil::bench::RoundTrip> rt;
   for (const auto& s : settings) {
     rt.push_back(hil::bench::round_trip(self, domain, s, n));
-    const auto& f = rt.back();
-    if (!f.ok) return hil::cli::kProcessFailed;
-    std::printf("  %-10s %10.0f %10.0f %10.0f %12.2f %12.2f\n", s.name.c_str(), f.p50_us, f.p99_us, f.max_us, f.p50_us / rt[0].p50_us,
-                f.p99_us / rt[0].p99_us);
+    if (!rt.back().ok) return hil::cli::kProcessFailed;
+  }
+  for (std::size_t i = 0; i < settings.size(); ++i) {
+    const auto& f = rt[i];
+    std::printf("  %-10s %10.0f %10.0f %10.0f %12.2f %12.2f\n", settings[i].name.c_str(), f.p50_us, f.p99_us, f.max_us,
+                f.p50_us / rt[base].p50_us, f.p99_us / rt[base].p99_us);
   }
   std::printf("\n2. lockstep step cost: hil run of the P1 scenario (2000 steps), stepping phase, fastest of 3\n");
-  std::printf("  %-10s %14s %12s\n", "security", "us per step", "step / off");
-  double off_step = 0;
+  std::printf("  %-10s %14s %12s\n", "security", "us per step", "step / base");
+  std::vector<double> steps;
   for (const auto& s : settings) {
-    const double step_us = step_cost_us(bin, dir, domain, s);
-    if (step_us < 0) return hil::cli::kProcessFailed;
-    if (off_step == 0) off_step = step_us;
-    std::printf("  %-10s %14.0f %12.2f\n", s.name.c_str(), step_us, step_us / off_step);
+    steps.push_back(step_cost_us(bin, dir, domain, s));
+    if (steps.back() < 0) return hil::cli::kProcessFailed;
   }
+  for (std::size_t i = 0; i < settings.size(); ++i)
+    std::printf("  %-10s %14.0f %12.2f\n", settings[i].name.c_str(), steps[i], steps[i] / steps[base]);
   fs::remove_all(dir);
   return 0;
 }

@@ -154,7 +154,7 @@ TEST(Security, IntrudersAndWrongRolesReachNoDrive) {
   bool release_refused = false;
   for (;;) {
     hil::PlantState m;
-    ASSERT_TRUE(states->take(m, std::chrono::seconds(10))) << "plant stopped publishing";
+    ASSERT_TRUE(states->take(m, std::chrono::seconds(10))) << "plant stopped publishing: " << read_file(dir / "pl.err");
     const std::uint64_t k = m.header().step();
     ActuatorCommandData c;
     c.step = k;
