@@ -319,21 +319,14 @@ GatewayParams loadGatewayParams(const Node& root, const RunConfig& run, const Ba
   p.count = cluster.count;
   p.wheel_speed_nominal = cluster.wheel_speed;
 
-  const auto initial = root.optional_child("initial");
+  // The actuators at t = 0 as the core declares them, the plant's own declaration.
   const std::size_t n = p.count >= 1 ? static_cast<std::size_t>(p.count) : 0;
-  const std::vector<double> g0 = initial.numbers("gimbal_deg", std::vector<double>(n, 0.0), n, n,
-                                                 Range{-kInf, kInf}, "deg");
-  p.gimbal_angle_init = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
-  for (std::size_t i = 0; i < g0.size() && i < n; ++i)
-    p.gimbal_angle_init(static_cast<Eigen::Index>(i)) = g0[i] * kDeg;
-  if (initial.has("gimbal_rate_deg_s")) {
-    const std::vector<double> r0 = initial.numbers("gimbal_rate_deg_s", n, n, Range{-kInf, kInf}, "deg/s");
-    if (r0.size() == n) {
-      p.gimbal_rate_init = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
-      for (std::size_t i = 0; i < n; ++i) p.gimbal_rate_init(static_cast<Eigen::Index>(i)) = r0[i] * kDeg;
-    }
-  }
-  p.stepper_angle_init = initial.number("stepper_deg", 0.0, Range{-kInf, kInf}, "deg") * kDeg;
+  const core::InitialActuators initial = core::loadInitialActuators(root, n);
+  p.gimbal_angle_init = initial.gimbal_angle.size() == static_cast<Eigen::Index>(n)
+                            ? initial.gimbal_angle
+                            : Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  if (initial.gimbal_rate.size() == static_cast<Eigen::Index>(n) && n > 0) p.gimbal_rate_init = initial.gimbal_rate;
+  p.stepper_angle_init = initial.stepper_angle;
 
   // Lockstep: the drives move with the gateway's cycles (e.g. the emulator's cycle registers).
   p.lockstep = run.clock == ClockMode::kLockstep;
@@ -345,7 +338,7 @@ GatewayParams loadGatewayParams(const Node& root, const RunConfig& run, const Ba
   // The initial stepper angle within the limits, reported in the user's degrees.
   const StepperParams& s = p.stepper;
   if (s.angle_min < s.angle_max && (p.stepper_angle_init < s.angle_min || p.stepper_angle_init > s.angle_max))
-    initial.fail("stepper_deg",
+    root.optional_child("initial").fail("stepper_deg",
                  "an angle within gateway.stepper.angle_limits_deg [" + num(s.angle_min / kDeg) + ", " +
                      num(s.angle_max / kDeg) + "] deg",
                  num(p.stepper_angle_init / kDeg));

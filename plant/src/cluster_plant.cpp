@@ -30,10 +30,10 @@ ClusterPlant::ClusterPlant(const PlantParams& p) : p_(checked(p)), cluster_(p.cl
   full_ = p_.fidelity == Fidelity::kFullOrder;
   torque_ = p_.gimbal_input == GimbalInput::kTorque;
   q_ = att::normalized(p_.q0_BN);
-  y_.d = p_.gimbal_angle0;
-  y_.d_dot = p_.gimbal_rate0.size() == n ? p_.gimbal_rate0 : Eigen::VectorXd::Zero(n);  // in H (I_g delta_dot g)
+  y_.d = p_.initial.gimbal_angle;
+  y_.d_dot = p_.initial.gimbal_rate.size() == n ? p_.initial.gimbal_rate : Eigen::VectorXd::Zero(n);  // in H (I_g delta_dot g)
   y_.Om = Eigen::VectorXd::Constant(n, p_.cluster.wheel_speed);
-  y_.th = stepper_ ? p_.stepper_angle0 : 0.0;
+  y_.th = stepper_ ? p_.initial.stepper_angle : 0.0;
   y_.th_dot = 0.0;
   Om_dot_ = Eigen::VectorXd::Zero(n);
   Eigen::Matrix3d I_cmg;

@@ -35,10 +35,10 @@ GcmgPlant::GcmgPlant(const PlantParams& p) : p_(checked(p)), cluster_(p.cluster)
   has_disturbance_ = p_.disturbance_torque_N != Eigen::Vector3d::Zero();
   x_.q = att::normalized(p_.q0_BN);
   x_.w = p_.omega0_B;
-  x_.d = p_.gimbal_angle0;
-  x_.th = p_.stepper_angle0;
+  x_.d = p_.initial.gimbal_angle;
+  x_.th = p_.initial.stepper_angle;
   // Reported until the first step; the reduced model's momentum does not depend on it.
-  gimbal_rate_ = p_.gimbal_rate0.size() == cluster_.count() ? p_.gimbal_rate0 : Eigen::VectorXd::Zero(cluster_.count());
+  gimbal_rate_ = p_.initial.gimbal_rate.size() == cluster_.count() ? p_.initial.gimbal_rate : Eigen::VectorXd::Zero(cluster_.count());
   stepper_rate_ = 0.0;
   if (p_.duration_s > 0.0) k_final_ = static_cast<std::uint64_t>(std::llround(p_.duration_s / p_.dt_s));
   refresh();

@@ -37,13 +37,7 @@ void visit(config::Visitor& v, PlantParams& p) {
     v.vector("disturbance_torque_Nm", p.disturbance_torque_N, Size::exactly(3), {-1e3, 1e3}, "N m",
              "constant external torque, INERTIAL frame N");
   });
-  v.section("initial", "the actuators at t = 0, read by the plant and the gateway", [&] {
-    v.vector("gimbal_deg", p.gimbal_angle0, Size::named(n, "N"), {-1e4, 1e4}, deg,
-             "gimbal angles delta at t = 0 (P1 Table 1)", Opt::req());
-    v.vector("gimbal_rate_deg_s", p.gimbal_rate0, Size::named(n, "N").or_empty(), {-1e5, 1e5}, deg_s,
-             "gimbal rates at t = 0; the sim drives start moving at them (P2 Table 2)", Opt::shown_as("at rest"));
-    v.number("stepper_deg", p.stepper_angle0, {-1e4, 1e4}, deg, "stepper angle theta_z at t = 0 (gcmg only)");
-  });
+  core::visit_initial(v, p.initial, n);
   v.optional_section("plant", "the plant model, read by the plant", [&] {
     v.choice("integrator", p.integrator, kIntegrators,
              "rk4: classic RK4, q renormalised; euler_exp: P1's explicit Euler with P1 eq. 86 on q");
@@ -83,9 +77,9 @@ std::vector<config::Issue> check(const PlantParams& p) {
   if (auto i = core::inertia_issue(p.inertia_B, "spacecraft.inertia_kgm2")) out.push_back(*i);
   if (!(p.dt_s > 0.0) || !std::isfinite(p.dt_s)) fail("run.dt_s", "a plant step > 0 s", num(p.dt_s));
   if (!std::isfinite(p.duration_s)) fail("run.duration_s", "a finite run length (<= 0: no final step)", num(p.duration_s));
-  if (!p.cluster.has_stepper() && p.stepper_angle0 != 0.0)
+  if (!p.cluster.has_stepper() && p.initial.stepper_angle != 0.0)
     fail("initial.stepper_deg", std::string("0 (cluster.type ") + core::to_string(p.cluster.type) + " has no stepper)",
-         num(p.stepper_angle0 / att::kDeg));
+         num(p.initial.stepper_angle / att::kDeg));
   if (p.gimbal_input == GimbalInput::kTorque) {
     if (p.fidelity != Fidelity::kFullOrder)
       fail("plant.gimbal_input", "rate unless plant.fidelity is full_order (torque needs the gimbal inertias)",

@@ -74,8 +74,8 @@ hil::plant::PlantParams p2_plant(ClusterType type) {
   p.inertia_B = p2_J();
   p.q0_BN = hil::att::from_axis_angle(Eigen::Vector3d(1, -2, 0.5), 0.4);
   p.omega0_B = Eigen::Vector3d(0.3, -0.2, 0.25);  // large enough for every gyroscopic term to count
-  p.gimbal_angle0 = deg4(20, -35, 50, 10);
-  p.stepper_angle0 = type == ClusterType::kGcmg ? 0.4 : 0.0;
+  p.initial.gimbal_angle = deg4(20, -35, 50, 10);
+  p.initial.stepper_angle = type == ClusterType::kGcmg ? 0.4 : 0.0;
   p.duration_s = 0.0;
   return p;
 }
@@ -443,7 +443,7 @@ TEST(Acceleration, Eq57TorquesDriveTheTorquePlantAlongTheRatePlant) {
   // differently, which is physics, not the equations under test.
   for (ClusterType type : {ClusterType::kSgcmg, ClusterType::kGcmg}) {
     hil::plant::PlantParams pr = p2_plant(type);
-    pr.gimbal_rate0 = deg4(5, -8, 3, 6);
+    pr.initial.gimbal_rate = deg4(5, -8, 3, 6);
     hil::plant::PlantParams pt = pr;
     pt.gimbal_input = hil::plant::GimbalInput::kTorque;
     const GcmgCluster c(pr.cluster);
@@ -454,7 +454,7 @@ TEST(Acceleration, Eq57TorquesDriveTheTorquePlantAlongTheRatePlant) {
         const auto& x = torque.state();
         const ActuatorMotion m{x.gimbal_angle, x.gimbal_rate, Eigen::VectorXd::Zero(4), x.stepper_angle, 0.0, 0.0};
         torque.advance_torque(gimbal_torque(c, m, x.omega_B, body_acceleration(c, p2_J(), m, x.omega_B)), 0.0, h);
-        rate.advance(pr.gimbal_rate0, 0.0, h);
+        rate.advance(pr.initial.gimbal_rate, 0.0, h);
       }
       return (torque.state().gimbal_rate - rate.state().gimbal_rate).norm() +
              (torque.state().omega_B - rate.state().omega_B).norm();

@@ -1,5 +1,6 @@
 // loadGatewayParams against the strict config reader and the shipped P1 scenario.
 #include "hil/config/config.hpp"
+#include "hil/core/cluster.hpp"
 #include "hil/gateway/backends.hpp"
 #include "hil/gateway/gateway.hpp"
 #include "hil/gateway/modbus/params.hpp"
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <string>
+#include <vector>
 
 using hil::config::Document;
 using hil::gateway::GatewayParams;
@@ -67,6 +69,30 @@ std::string replaced(std::string text, const std::string& from, const std::strin
 }
 
 }  // namespace
+
+// The gateway reads `initial` through the core's declaration, the one the plant reads:
+// the same document gives the same issues, word for word.
+TEST(gatewayParamsLoad, InitialIsReadThroughTheCoresDeclaration) {
+  const std::string bad = replaced(kMinimal, "[-70.0, 0.0, 75.0, 0.0]", "[-70.0, 0.0, 20000.0, 0.0]");
+  const auto gw = Document::parse(bad, "bad.yaml");
+  loadGatewayParams(gw.root(), kLockstep);
+  const auto core = Document::parse(bad, "bad.yaml");
+  hil::core::loadInitialActuators(core.root(), 4);
+  std::vector<std::string> from_core, from_gateway;
+  for (const auto& i : core.issues())
+    if (i.key.rfind("initial", 0) == 0) from_core.push_back(i.str());  // (its other sections are unknown to it)
+  for (const auto& i : gw.issues())
+    if (i.key.rfind("initial", 0) == 0) from_gateway.push_back(i.str());
+  ASSERT_EQ(from_core.size(), 1u) << ::testing::PrintToString(from_core);
+  EXPECT_EQ(from_gateway, from_core);
+  EXPECT_NE(from_core[0].find("initial.gimbal_deg"), std::string::npos) << from_core[0];
+  // A good file gives the angles in radians, as the plant has them.
+  const auto good = Document::parse(kMinimal, "min.yaml");
+  const GatewayParams q = loadGatewayParams(good.root(), kLockstep);
+  const auto same = Document::parse(kMinimal, "min.yaml");
+  const auto init = hil::core::loadInitialActuators(same.root(), 4);
+  EXPECT_TRUE(q.gimbal_angle_init.isApprox(init.gimbal_angle));
+}
 
 TEST(gatewayParamsLoad, ShippedScenario) {
   const auto doc = Document::load(std::string(HIL_SOURCE_DIR) + "/scenarios/gcmg_roll90.yaml");

@@ -155,7 +155,7 @@ TEST(P1Vscmg, ScenarioFilesAreTheSameRuns) {
     EXPECT_DOUBLE_EQ(pp.cluster.wheel_inertia, code.cluster.wheel_inertia) << file;
     EXPECT_DOUBLE_EQ(pp.cluster.transverse_inertia, code.cluster.transverse_inertia) << file;
     EXPECT_DOUBLE_EQ(pp.cluster.gimbal_inertia, code.cluster.gimbal_inertia) << file;
-    EXPECT_LT((pp.gimbal_angle0 - code.gimbal_angle0).norm(), 1e-15) << file;
+    EXPECT_LT((pp.initial.gimbal_angle - code.initial.gimbal_angle).norm(), 1e-15) << file;
     EXPECT_EQ(cp.steering, hil::controller::Steering::kVscmgWeighted) << file;
     EXPECT_EQ(cp.vscmg.compensate_omega_x_h, wheels != WheelModel::kPaperReplication) << file;
     EXPECT_EQ(pp.inertia_B, code.inertia_B) << file;

@@ -63,8 +63,8 @@ PlantParams tumbling(const Model& m) {
   p.inertia_B << 1.2, 0.05, -0.02, 0.05, 0.9, 0.03, -0.02, 0.03, 1.1;
   p.omega0_B = Eigen::Vector3d(0.1, -0.2, 0.15);
   p.q0_BN = hil::att::from_axis_angle(Eigen::Vector3d(1, 2, 3), 0.7);
-  p.gimbal_angle0 = Eigen::VectorXd::LinSpaced(m.count, -1.0, 1.2);
-  p.stepper_angle0 = m.type == ClusterType::kGcmg ? 0.4 : 0.0;
+  p.initial.gimbal_angle = Eigen::VectorXd::LinSpaced(m.count, -1.0, 1.2);
+  p.initial.stepper_angle = m.type == ClusterType::kGcmg ? 0.4 : 0.0;
   return p;
 }
 
@@ -234,7 +234,7 @@ TEST(Models, RateAndSpeedChangesAreImpulsesThatKeepMomentum) {
   p.cluster.type = ClusterType::kVscmg;
   p.cluster.gimbal_inertia = 0.03;
   p.fidelity = Fidelity::kFullOrder;
-  p.gimbal_angle0 = Eigen::VectorXd::Zero(4);
+  p.initial.gimbal_angle = Eigen::VectorXd::Zero(4);
   hil::plant::ClusterPlant plant(p);
   const Eigen::Vector3d H0 = plant.inertial_momentum();
   Eigen::VectorXd rate = Eigen::VectorXd::Zero(4);
@@ -265,7 +265,7 @@ TEST(Models, PaperReplicationRestartsTheWheelsFromOmegaDesAndLosesTheirMomentum)
   PlantParams p;
   p.cluster.type = ClusterType::kVscmg;
   p.vscmg_wheel_model = hil::plant::WheelModel::kPaperReplication;
-  p.gimbal_angle0 = Eigen::VectorXd::Zero(4);
+  p.initial.gimbal_angle = Eigen::VectorXd::Zero(4);
   p.duration_s = 0.0;
   auto paper = hil::plant::make_plant(p);
   p.vscmg_wheel_model = hil::plant::WheelModel::kPhysical;
@@ -483,7 +483,7 @@ TEST(ModelsConfig, ConstructorsRefuseWithTheFieldAndTheNumber) {
   EXPECT_NE(refusal(p).find("positive definite"), std::string::npos) << refusal(p);
   p = PlantParams{};
   p.cluster.type = ClusterType::kSgcmg;
-  p.stepper_angle0 = 0.1;
+  p.initial.stepper_angle = 0.1;
   EXPECT_NE(refusal(p).find("expected 0 (cluster.type sgcmg has no stepper), got 5.729577951 (initial.stepper_deg)"),
             std::string::npos)
       << refusal(p);
@@ -514,7 +514,7 @@ TEST(Models, FullOrderSatisfiesP2Eq33WithTheTable1Data) {
   p.cluster.gimbal_inertia = 0.03;
   p.fidelity = Fidelity::kFullOrder;
   p.inertia_B = Eigen::Vector3d(86.2, 85.1, 113.6).asDiagonal();
-  p.gimbal_angle0 = (Eigen::VectorXd(4) << 13.5, -13.5, -54.3, 54.3).finished() * kDeg;
+  p.initial.gimbal_angle = (Eigen::VectorXd(4) << 13.5, -13.5, -54.3, 54.3).finished() * kDeg;
   p.omega0_B = Eigen::Vector3d(0.01, -0.02, 0.03);
   hil::plant::ClusterPlant plant(p);
   const Eigen::VectorXd d_dot = (Eigen::VectorXd(4) << 5.54, 9.20, 10.82, -1.98).finished() * kDeg;

@@ -20,7 +20,7 @@ PlantParams tumbling() {
   p.inertia_B << 1.2, 0.05, -0.02, 0.05, 0.9, 0.03, -0.02, 0.03, 1.1;
   p.omega0_B = Eigen::Vector3d(0.1, -0.2, 0.15);
   p.q0_BN = hil::att::from_axis_angle(Eigen::Vector3d(1, 2, 3), 0.7);
-  p.stepper_angle0 = 0.4;
+  p.initial.stepper_angle = 0.4;
   return p;
 }
 
@@ -72,7 +72,7 @@ TEST(Plant, InitialStateAndClusterMomentumOfP1Eq32) {
   EXPECT_EQ(s.gimbal_angle.size(), 4);
   EXPECT_EQ(s.wheel_speed.size(), 4);
   EXPECT_DOUBLE_EQ(s.wheel_speed[2], 1047.2);
-  EXPECT_LT((s.h_cluster_B - plant.cluster().momentum(p.gimbal_angle0)).norm(), 1e-15);
+  EXPECT_LT((s.h_cluster_B - plant.cluster().momentum(p.initial.gimbal_angle)).norm(), 1e-15);
   EXPECT_FALSE(s.final_sample);
 }
 
@@ -141,11 +141,11 @@ TEST(Plant, EulerExpUsesTheUpdatedOmegaInEq86) {
   PlantParams p;
   p.integrator = Integrator::kEulerExp;
   p.omega0_B = Eigen::Vector3d(0.3, 0, 0);
-  p.gimbal_angle0 = Eigen::VectorXd::Zero(4);  // h = 0: no gyroscopic coupling
+  p.initial.gimbal_angle = Eigen::VectorXd::Zero(4);  // h = 0: no gyroscopic coupling
   GcmgPlant plant(p);
   Eigen::VectorXd rate = Eigen::VectorXd::Zero(4);
   rate[1] = 0.5;
-  const Eigen::Vector3d torque = -plant.cluster().jacobian(p.gimbal_angle0) * rate;  // J omega_dot
+  const Eigen::Vector3d torque = -plant.cluster().jacobian(p.initial.gimbal_angle) * rate;  // J omega_dot
   plant.advance(rate, 0.0, 0.01);
   const Eigen::Vector3d w1 = p.omega0_B + 0.01 * torque;
   EXPECT_LT((plant.state().omega_B - w1).norm(), 1e-15);
@@ -256,7 +256,7 @@ TEST(Plant, RefusesBadParamsWithNumbers) {
   p.inertia_B = Eigen::Vector3d(1, 1, 3).asDiagonal();
   EXPECT_NE(refusal(p).find("triangle"), std::string::npos) << refusal(p);
   p = PlantParams{};
-  p.gimbal_angle0 = Eigen::VectorXd::Zero(3);
+  p.initial.gimbal_angle = Eigen::VectorXd::Zero(3);
   EXPECT_NE(refusal(p).find("expected 4 numbers in [-10000, 10000] deg, got 3 numbers (initial.gimbal_deg)"),
             std::string::npos)
       << refusal(p);

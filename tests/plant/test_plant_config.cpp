@@ -23,8 +23,8 @@ TEST(PlantConfig, ReadsTheP1Scenario) {
   EXPECT_DOUBLE_EQ(p.cluster.skew_angle, 54.73 * kDeg);
   EXPECT_EQ(p.inertia_B, Eigen::Matrix3d::Identity());
   EXPECT_EQ(p.q0_BN, Eigen::Vector4d(1, 0, 0, 0));
-  EXPECT_NEAR(p.gimbal_angle0[0], -70 * kDeg, 1e-15);
-  EXPECT_NEAR(p.gimbal_angle0[2], 75 * kDeg, 1e-15);
+  EXPECT_NEAR(p.initial.gimbal_angle[0], -70 * kDeg, 1e-15);
+  EXPECT_NEAR(p.initial.gimbal_angle[2], 75 * kDeg, 1e-15);
   EXPECT_EQ(p.integrator, hil::plant::Integrator::kRk4);
   EXPECT_EQ(p.substeps, 1);
   EXPECT_NO_THROW(hil::plant::GcmgPlant{p});
@@ -43,8 +43,8 @@ TEST(PlantConfig, FullInertiaAndEulerExp) {
   EXPECT_DOUBLE_EQ(p.inertia_B(2, 2), 4.0);
   EXPECT_EQ(p.q0_BN, Eigen::Vector4d(0, 1, 0, 0));
   EXPECT_NEAR(p.omega0_B.z(), 3 * kDeg, 1e-15);
-  EXPECT_NEAR(p.gimbal_angle0[3], 4 * kDeg, 1e-15);
-  EXPECT_NEAR(p.stepper_angle0, 10 * kDeg, 1e-15);
+  EXPECT_NEAR(p.initial.gimbal_angle[3], 4 * kDeg, 1e-15);
+  EXPECT_NEAR(p.initial.stepper_angle, 10 * kDeg, 1e-15);
   EXPECT_EQ(p.integrator, hil::plant::Integrator::kEulerExp);
   EXPECT_EQ(p.substeps, 2);
   EXPECT_DOUBLE_EQ(p.dt_s, 0.005);

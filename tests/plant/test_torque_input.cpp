@@ -35,9 +35,9 @@ PlantParams torque_driven(ClusterType type) {
   p.inertia_B << 86.2, 1.0, -0.5, 1.0, 85.1, 0.7, -0.5, 0.7, 113.6;
   p.omega0_B = Eigen::Vector3d(0.02, -0.03, 0.01);
   p.q0_BN = hil::att::from_axis_angle(Eigen::Vector3d(1, 2, 3), 0.7);
-  p.gimbal_angle0 = Eigen::Vector4d(13.5, -13.5, -54.3, 54.3) * kDeg;
-  p.gimbal_rate0 = Eigen::Vector4d(5.5, 9.2, 10.8, -2.0) * kDeg;
-  p.stepper_angle0 = type == ClusterType::kGcmg ? 0.3 : 0.0;
+  p.initial.gimbal_angle = Eigen::Vector4d(13.5, -13.5, -54.3, 54.3) * kDeg;
+  p.initial.gimbal_rate = Eigen::Vector4d(5.5, 9.2, 10.8, -2.0) * kDeg;
+  p.initial.stepper_angle = type == ClusterType::kGcmg ? 0.3 : 0.0;
   return p;
 }
 
@@ -48,8 +48,8 @@ TEST(TorqueInput, StartsFromTheGivenRatesAndBodyRate) {
     const PlantParams p = torque_driven(type);
     ClusterPlant plant(p);
     EXPECT_LT((plant.state().omega_B - p.omega0_B).norm(), 1e-15);
-    EXPECT_LT((plant.state().gimbal_rate - p.gimbal_rate0).norm(), 1e-15);
-    EXPECT_LT((plant.state().gimbal_angle - p.gimbal_angle0).norm(), 1e-15);
+    EXPECT_LT((plant.state().gimbal_rate - p.initial.gimbal_rate).norm(), 1e-15);
+    EXPECT_LT((plant.state().gimbal_angle - p.initial.gimbal_angle).norm(), 1e-15);
   }
 }
 
@@ -74,7 +74,7 @@ TEST(TorqueInput, Rk4ConservesInertialMomentumWithArbitraryGimbalTorquesAndTheSt
     EXPECT_LT(worst, 1e-10);
     EXPECT_LT(worst_q, 1e-9);
     // The torques did move the gimbals away from their initial rates.
-    EXPECT_GT((plant.state().gimbal_rate - torque_driven(type).gimbal_rate0).norm(), 1e-3);
+    EXPECT_GT((plant.state().gimbal_rate - torque_driven(type).initial.gimbal_rate).norm(), 1e-3);
   }
 }
 
@@ -83,7 +83,7 @@ TEST(TorqueInput, AGimbalTorqueAcceleratesItsGimbalByTauOverIgAtRest) {
   // delta_ddot_1 = tau / I_g minus what the body's reaction takes (I_g g g^T omega_dot).
   PlantParams p = torque_driven(ClusterType::kSgcmg);
   p.omega0_B.setZero();
-  p.gimbal_rate0.setZero();
+  p.initial.gimbal_rate.setZero();
   ClusterPlant plant(p);
   const Eigen::Vector3d H0 = plant.inertial_momentum();  // the wheels' (they spin)
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(4);

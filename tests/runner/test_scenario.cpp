@@ -69,10 +69,10 @@ TEST_F(runnerScenario, LoadsTheShippedP1Scenario) {
   EXPECT_TRUE(s.plant.inertia_B.isApprox(Eigen::Matrix3d::Identity()));
   EXPECT_EQ(s.plant.q0_BN, Eigen::Vector4d(1, 0, 0, 0));
   EXPECT_EQ(s.plant.omega0_B, Eigen::Vector3d::Zero());
-  ASSERT_EQ(s.plant.gimbal_angle0.size(), 4);
-  EXPECT_NEAR(s.plant.gimbal_angle0[0], -70.0 * kDeg, 1e-15);
-  EXPECT_EQ(s.plant.gimbal_angle0[1], 0.0);
-  EXPECT_NEAR(s.plant.gimbal_angle0[2], 75.0 * kDeg, 1e-15);
+  ASSERT_EQ(s.plant.initial.gimbal_angle.size(), 4);
+  EXPECT_NEAR(s.plant.initial.gimbal_angle[0], -70.0 * kDeg, 1e-15);
+  EXPECT_EQ(s.plant.initial.gimbal_angle[1], 0.0);
+  EXPECT_NEAR(s.plant.initial.gimbal_angle[2], 75.0 * kDeg, 1e-15);
   EXPECT_EQ(s.plant.integrator, hil::plant::Integrator::kRk4);
   EXPECT_EQ(s.plant.substeps, 1);
   EXPECT_EQ(s.plant.dt_s, 0.01);

@@ -96,6 +96,24 @@ std::vector<config::Issue> check(const ClusterParams& p) {
   return out;
 }
 
+void visit_initial(config::Visitor& v, InitialActuators& a, std::size_t n) {
+  using config::units::deg;
+  using config::units::deg_s;
+  v.section("initial", "the actuators at t = 0, read by the plant and the gateway", [&] {
+    v.vector("gimbal_deg", a.gimbal_angle, Size::named(n, "N"), {-1e4, 1e4}, deg,
+             "gimbal angles delta at t = 0 (P1 Table 1)", Opt::req());
+    v.vector("gimbal_rate_deg_s", a.gimbal_rate, Size::named(n, "N").or_empty(), {-1e5, 1e5}, deg_s,
+             "gimbal rates at t = 0; the sim drives start moving at them (P2 Table 2)", Opt::shown_as("at rest"));
+    v.number("stepper_deg", a.stepper_angle, {-1e4, 1e4}, deg, "stepper angle theta_z at t = 0 (gcmg only)");
+  });
+}
+
+InitialActuators loadInitialActuators(const hil::config::Node& root, std::size_t n) {
+  InitialActuators a;
+  config::read(root, [&](config::Visitor& v) { visit_initial(v, a, n); });
+  return a;
+}
+
 ClusterParams loadClusterParams(const hil::config::Node& root) {
   ClusterParams p;
   if (root.optional_child("cluster").has("gimbals")) p.geometry = Geometry::kCustom;  // unless geometry says otherwise

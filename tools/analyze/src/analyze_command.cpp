@@ -163,7 +163,7 @@ int analyze(const Options& o) {
     return cli::kConfigRefused;
   }
   const int n = s.plant.cluster.count;
-  Eigen::VectorXd delta = s.plant.gimbal_angle0;
+  Eigen::VectorXd delta = s.plant.initial.gimbal_angle;
   if (!o.gimbal_deg.empty()) {
     if (static_cast<int>(o.gimbal_deg.size()) != n) {
       std::fprintf(stderr, "hil analyze: --gimbal-deg needs %d angles (cluster.count), got %zu\n", n,
@@ -172,7 +172,7 @@ int analyze(const Options& o) {
     }
     delta = Eigen::Map<const Eigen::VectorXd>(o.gimbal_deg.data(), n) * kDeg;
   }
-  const double theta = o.theta_deg ? *o.theta_deg * kDeg : s.plant.stepper_angle0;
+  const double theta = o.theta_deg ? *o.theta_deg * kDeg : s.plant.initial.stepper_angle;
   try {
     const core::GcmgCluster cluster(s.plant.cluster);
     const auto a = controller::analyze_configuration(cluster, delta, theta, s.plant.inertia_B);

@@ -87,10 +87,7 @@ struct PlantParams {
   Eigen::Matrix3d inertia_B = Eigen::Matrix3d::Identity();      ///< spacecraft inertia J in B without the CMGs' own central inertias, kg m^2 (P1: diag 1)
   Eigen::Vector4d q0_BN{1, 0, 0, 0};                            ///< initial attitude, scalar-first (P1 q_ini)
   Eigen::Vector3d omega0_B = Eigen::Vector3d::Zero();           ///< initial body rate, rad/s
-  Eigen::VectorXd gimbal_angle0 =                               ///< initial gimbal angles delta, rad (size N)
-      (Eigen::VectorXd(4) << -70.0, 0.0, 75.0, 0.0).finished() * att::kDeg;  // P1 Table 1
-  Eigen::VectorXd gimbal_rate0;                                 ///< initial gimbal rates, rad/s (size N; empty: at rest) (P2 Table 2 delta_dot_0)
-  double stepper_angle0 = 0.0;                                  ///< initial theta_z, rad (gcmg only)
+  core::InitialActuators initial;                               ///< gimbal angles, rates and stepper angle at t = 0 (section initial)
   Integrator integrator = Integrator::kRk4;                     ///< integration scheme
   int substeps = 1;                                             ///< integration substeps per plant step, -
   double dt_s = 0.01;                                           ///< plant step, s (P1 Table 1)

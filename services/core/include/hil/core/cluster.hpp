@@ -14,7 +14,8 @@
 // Roof arrays and configured axes (any g_i, s0_i) use the same formulas. The torque
 // direction g x s is P1's transverse axis g_t (eq. 14); P2's a_t = a_s x a_g is its
 // negative (P2 eq. 34-35, docs/design.md#erratum-p2-geometry).
-// No I/O, no DDS; only loadClusterParams() touches the configuration reader.
+// No I/O, no DDS; only loadClusterParams() and loadInitialActuators() touch the
+// configuration reader.
 #pragma once
 
 #include "hil/config/params.hpp"
@@ -88,6 +89,19 @@ std::vector<config::Issue> check(const ClusterParams& p);
 /// orthogonal). Problems are recorded on the document with the key and the numbers
 /// (Document::finish() throws them).
 ClusterParams loadClusterParams(const hil::config::Node& root);
+
+/// The actuators at t = 0 (section `initial`), read by the plant and the gateway from
+/// this one declaration.
+struct InitialActuators {
+  Eigen::VectorXd gimbal_angle =  ///< rad, gimbal angles delta at t = 0; N, required in a file
+      (Eigen::VectorXd(4) << -70.0, 0.0, 75.0, 0.0).finished() * att::kDeg;  // P1 Table 1
+  Eigen::VectorXd gimbal_rate;   ///< rad/s at t = 0 (P2 Table 2); empty = at rest
+  double stepper_angle = 0.0;    ///< rad, stepper angle theta_z at t = 0 (gcmg only)
+};
+/// Declares section `initial` for a cluster of `n` CMGs.
+void visit_initial(config::Visitor& v, InitialActuators& a, std::size_t n);
+/// Reads section `initial` for `n` CMGs; problems are recorded on the document.
+InitialActuators loadInitialActuators(const hil::config::Node& root, std::size_t n);
 
 /// Rotation of the cluster frame into the body frame by theta_z about z (P1 eq. 32).
 Eigen::Matrix3d Rz(double theta_z);
