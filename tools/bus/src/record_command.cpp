@@ -57,6 +57,8 @@ std::string git_commit() {
 
 class Recorder {
  public:
+  static constexpr std::chrono::milliseconds kDrainPeriod{2};  ///< a taker's sleep once its reader is empty
+  static constexpr std::chrono::milliseconds kWritePeriod{20};  ///< the writer's batches
   struct Source {
     std::unique_ptr<AnyReader> reader;
     int table;  ///< index in the recording, -1: read for the handshake only
@@ -110,9 +112,14 @@ class Recorder {
     const bool stream = is_stream(s.reader->info());
     const int step_col = s.reader->schema().column("step");
     Taken t;
-    // After stop: everything the reader holds now, then out.
-    while (s.reader->take(t, taking_ ? milliseconds(100) : milliseconds(0), true) || taking_) {
-      if (t.bytes.empty()) continue;  // the wait ended without a sample
+    // Drain the reader, then sleep kDrainPeriod: a taker woken for each sample (and the
+    // writer with it) cost a lockstep run's chain a CPU wake-up per sample on 2 vCPUs
+    // (docs/fastdds.md#recorder-drain). After stop: everything the reader holds now, then out.
+    while (s.reader->take(t, milliseconds(0), true) || taking_) {
+      if (t.bytes.empty()) {  // drained
+        std::this_thread::sleep_for(kDrainPeriod);
+        continue;
+      }
       if (s.table < 0) {
         t.bytes.clear();
         continue;
@@ -138,7 +145,6 @@ class Recorder {
         p.row.seq = ++seq_;  // the order samples were taken in, over every topic
         queue_.push_back(std::move(p));
       }
-      cv_.notify_one();
       t.bytes.clear();
     }
   }
@@ -152,7 +158,8 @@ class Recorder {
       bool more;
       {
         std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait_for(lock, milliseconds(100), [this] { return !queue_.empty() || !writing_; });
+        // Woken at stop; otherwise every kWritePeriod, taking what the takers queued.
+        cv_.wait_for(lock, kWritePeriod, [this] { return !writing_; });
         batch.swap(queue_);
         more = writing_ || !batch.empty();
       }
