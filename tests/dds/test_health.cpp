@@ -1,6 +1,7 @@
 // Health (heartbeat publisher) and PeerTable (heartbeat reader) across two
 // participants.
 #include "dds_test_util.hpp"
+#include "../support/wait_for_heartbeat.hpp"
 
 #include "hil/core/types.hpp"
 #include "hil/dds/health.hpp"
@@ -27,13 +28,10 @@ using hil::dds::test::private_cfg;
 using hil::test::TestDomain;
 using hil::dds::test::wait_until;
 
-/// Polls the table until the latest heartbeat of `src` satisfies `pred`.
-bool heard(PeerTable& t, const std::string& src, const std::function<bool(const hil::Heartbeat&)>& pred) {
-  return wait_until([&] {
-    t.poll();
-    hil::Heartbeat hb;
-    return t.get(src, hb) && pred(hb);
-  });
+/// Until the latest heartbeat of `src` satisfies `pred` (the suite's one helper).
+template <class Pred>
+bool heard(PeerTable& t, const std::string& src, Pred pred) {
+  return hil::test::wait_for_heartbeat(t, src, pred, 10.0);
 }
 
 TEST(ddsHealth, StateNames) {

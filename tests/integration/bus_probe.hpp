@@ -2,6 +2,7 @@
 // heard, a step reached) from the heartbeats, instead of sleeping and hoping.
 #pragma once
 
+#include "../support/wait_for_heartbeat.hpp"
 #include "hil/dds/health.hpp"
 #include "hil/dds/participant.hpp"
 
@@ -10,23 +11,6 @@
 #include <thread>
 
 namespace hil::test {
-
-/// Until `process`'s heartbeat in `table` says `pred`, at most `timeout_s`. `last`, if
-/// given, holds the latest heartbeat heard from it (a default one if none came).
-template <class Pred>
-bool wait_for_heartbeat(dds::PeerTable& table, const std::string& process, Pred pred, double timeout_s = 20.0,
-                        hil::Heartbeat* last = nullptr) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  for (;;) {
-    table.poll();
-    hil::Heartbeat hb;
-    const bool got = table.get(process, hb);
-    if (got && last) *last = hb;
-    if (got && pred(hb)) return true;
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-}
 
 class BusProbe {
  public:
