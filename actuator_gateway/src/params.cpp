@@ -113,7 +113,7 @@ std::vector<Issue> check_rules(const GatewayParams& p) {
   auto bad = [&](const std::string& key, const std::string& expected, const std::string& found) {
     out.push_back({"", key, expected, found});
   };
-  // cluster (read through the core) and initial (declared by the plant): the gateway holds
+  // cluster and initial (both read through the core's declarations): the gateway holds
   // copies, checked again here for a GatewayParams built in code.
   if (p.count < kMinCmgs || p.count > kMaxCmgs)
     bad("cluster.count", "count in [" + std::to_string(kMinCmgs) + ", " + std::to_string(kMaxCmgs) + "]",

@@ -26,13 +26,7 @@ using hil::dds::Role;
 using hil::dds::test::as;
 using hil::dds::test::private_cfg;
 using hil::test::TestDomain;
-using hil::dds::test::wait_until;
-
-/// Until the latest heartbeat of `src` satisfies `pred` (the suite's one helper).
-template <class Pred>
-bool heard(PeerTable& t, const std::string& src, Pred pred) {
-  return hil::test::wait_for_heartbeat(t, src, pred, 10.0);
-}
+using hil::test::wait_for_heartbeat;
 
 TEST(ddsHealth, StateNames) {
   EXPECT_STREQ(hil::dds::to_string(ProcessState::kStarting), "starting");
@@ -54,7 +48,7 @@ TEST(ddsHealth, HeartbeatsAreSeenWithRoleStateAndProgress) {
 
   Health health(a, 0.05);
   // Periodic heartbeats arrive without any state change.
-  ASSERT_TRUE(heard(table, "plant-hb", [](const hil::Heartbeat&) { return true; }))
+  ASSERT_TRUE(wait_for_heartbeat(table, "plant-hb", [](const hil::Heartbeat&) { return true; }))
       << "no heartbeat from plant-hb";
   ASSERT_TRUE(table.get("plant-hb", hb));
   EXPECT_EQ(hb.header().source().to_string(), "plant-hb");
@@ -69,7 +63,7 @@ TEST(ddsHealth, HeartbeatsAreSeenWithRoleStateAndProgress) {
 
   // Ready but not matched: not ready for the run.
   health.set_state(ProcessState::kReady);
-  ASSERT_TRUE(heard(table, "plant-hb", [](const hil::Heartbeat& h) { return h.state() == 1u; }));
+  ASSERT_TRUE(wait_for_heartbeat(table, "plant-hb", [](const hil::Heartbeat& h) { return h.state() == 1u; }));
   EXPECT_FALSE(table.ready("plant-hb"));
 
   health.set_matched(true);
@@ -77,7 +71,7 @@ TEST(ddsHealth, HeartbeatsAreSeenWithRoleStateAndProgress) {
   health.set_faults(hil::kFaultWatchdog | hil::kFaultBackend);
   health.set_message("stepping");
   health.set_state(ProcessState::kRunning);
-  ASSERT_TRUE(heard(table, "plant-hb", [](const hil::Heartbeat& h) { return h.state() == 2u; }));
+  ASSERT_TRUE(wait_for_heartbeat(table, "plant-hb", [](const hil::Heartbeat& h) { return h.state() == 2u; }));
   ASSERT_TRUE(table.get("plant-hb", hb));
   EXPECT_TRUE(hb.endpoints_matched());
   EXPECT_EQ(hb.last_step(), 42u);
@@ -87,12 +81,12 @@ TEST(ddsHealth, HeartbeatsAreSeenWithRoleStateAndProgress) {
   EXPECT_TRUE(table.ready("plant-hb"));
 
   health.set_state(ProcessState::kFinished);
-  ASSERT_TRUE(heard(table, "plant-hb", [](const hil::Heartbeat& h) { return h.state() == 3u; }));
+  ASSERT_TRUE(wait_for_heartbeat(table, "plant-hb", [](const hil::Heartbeat& h) { return h.state() == 3u; }));
   EXPECT_FALSE(table.ready("plant-hb"));
 
   health.set_message(std::string(200, 'x'));  // longer than string<128>
   health.set_state(ProcessState::kFailed);
-  ASSERT_TRUE(heard(table, "plant-hb", [](const hil::Heartbeat& h) { return h.state() == 4u; }));
+  ASSERT_TRUE(wait_for_heartbeat(table, "plant-hb", [](const hil::Heartbeat& h) { return h.state() == 4u; }));
   ASSERT_TRUE(table.get("plant-hb", hb));
   EXPECT_EQ(hb.message().to_string(), std::string(125, 'x') + "...") << "cut visibly";
   EXPECT_FALSE(table.ready("plant-hb"));
@@ -104,7 +98,7 @@ TEST(ddsHealth, SilenceGrowsAfterTheHealthObjectIsDestroyed) {
   Participant b(private_cfg(domain.id()), as("monitor-sil", Role::kMonitor));
   PeerTable table(b);
   auto health = std::make_unique<Health>(a, 0.05);
-  ASSERT_TRUE(heard(table, "gateway-sil", [](const hil::Heartbeat& h) { return h.role().to_string() == "gateway"; }));
+  ASSERT_TRUE(wait_for_heartbeat(table, "gateway-sil", [](const hil::Heartbeat& h) { return h.role().to_string() == "gateway"; }));
   // Alive: heard again and again, the silence stays far below the waiting time.
   std::this_thread::sleep_for(600ms);
   table.poll();
