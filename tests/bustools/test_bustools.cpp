@@ -248,10 +248,15 @@ TEST(RecordPlay, RecordedCommandsPlayedToAFreshGatewayGiveItsRecordedStatesBack)
   TempDir dir;
   TestDomain domain;
   const std::string db = record_lockstep_run(dir, domain, kScenario, "run.db");
+  // The replay over UDP alone: `--as controller` runs two participants in one process (the
+  // played controller and the plant, the run's clock), and on the loopback profile the
+  // plant's once never heard the controller's heartbeat (1 run in 22 alone, twice in CI);
+  // not traced, the rejoin test does the same (docs/fastdds.md#shm-restart).
+  const std::string udp = write_scenario(dir, "udp.yaml", {{"transport: loopback ", "transport: udp_loopback "}});
   TestDomain replay_domain;
   ::setenv("HIL_DOMAIN_ID", replay_domain.str().c_str(), 1);
-  auto gw = start(dir, {bin("hil-gateway"), "--config", kScenario}, "gw");
-  const auto play = run(dir, {bin("hil"), "play", db, "--as", "controller", "--config", kScenario}, 90, "play");
+  auto gw = start(dir, {bin("hil-gateway"), "--config", udp}, "gw");
+  const auto play = run(dir, {bin("hil"), "play", db, "--as", "controller", "--config", udp}, 90, "play");
   ::unsetenv("HIL_DOMAIN_ID");
   const auto rg = wait(dir, gw, "gw", 30);
   ASSERT_EQ(play.code, 0) << play.err;
