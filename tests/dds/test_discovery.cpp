@@ -301,6 +301,25 @@ TEST(DiscoveryServer, RefusesAnAddressInUse) {
   EXPECT_THROW(hil::dds::DiscoveryServer(domain.id(), 0, {"127.0.0.1", port}), std::runtime_error);
 }
 
+TEST(Lease, EachParticipantAnnouncesItsOwnLease) {
+  // dds.lease_duration_s is what a participant announces: its peers drop it after that long
+  // silent, and a lease check of theirs fires that long after they discovered it
+  // (docs/fastdds.md#lease-check-abort).
+  TestDomain domain;
+  auto long_lease = private_cfg(domain.id());
+  long_lease.lease_duration_s = 45.5;
+  Participant plant(private_cfg(domain.id()), as("plant", Role::kPlant));
+  Participant ctl(long_lease, as("controller", Role::kController));
+  std::optional<PeerInfo> seen_by_plant, seen_by_ctl;
+  ASSERT_TRUE(wait_until([&] {
+    seen_by_plant = plant.directory().find(ctl.prefix());
+    seen_by_ctl = ctl.directory().find(plant.prefix());
+    return seen_by_plant && seen_by_ctl;
+  }));
+  EXPECT_DOUBLE_EQ(seen_by_plant->lease_s, 45.5);
+  EXPECT_DOUBLE_EQ(seen_by_ctl->lease_s, hil::dds::kDefaultLeaseDurationS);
+}
+
 TEST(Handshake, PartitionMismatchIsExplainedByName) {
   TestDomain domain;
   Participant plant(private_cfg(domain.id(), "loopback", "bench-a"), as("plant", Role::kPlant));

@@ -124,6 +124,20 @@ TEST_F(ddsSection, DdsDomainOutOfRangeIsRefused) {
   }
 }
 
+TEST_F(ddsSection, LeaseBelowThreeAnnouncementsIsRefused) {
+  for (const char* v : {"2.9", "0", "-1", "3601"}) {
+    const auto doc = Document::parse(std::string("dds:\n  lease_duration_s: ") + v + "\n", "bad.yaml");
+    hil::dds::loadDdsConfig(doc.root());
+    const auto i = issue_at(doc, "dds.lease_duration_s");
+    ASSERT_TRUE(i) << v << "\n" << all_issues(doc);
+    EXPECT_EQ(i->found, v);
+  }
+  const auto doc = Document::parse("dds:\n  lease_duration_s: 60\n");
+  EXPECT_EQ(hil::dds::loadDdsConfig(doc.root()).lease_duration_s, 60.0);
+  EXPECT_TRUE(doc.issues().empty()) << all_issues(doc);
+  EXPECT_EQ(hil::dds::loadDdsConfig(Document::parse("dds: {}\n").root()).lease_duration_s, 10.0);
+}
+
 TEST_F(ddsSection, DdsNetworkWithoutInterfacesIsRefused) {
   const auto doc = Document::parse("dds:\n  transport: network\n", "net.yaml");
   hil::dds::loadDdsConfig(doc.root());

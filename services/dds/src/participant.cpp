@@ -199,8 +199,8 @@ void apply_profile(const DdsConfig& cfg, fdds::DomainParticipantQos& qos) {
   // Announce quickly so processes started in any order meet at once (docs/fastdds.md#transport-profiles).
   b.discovery_config.initial_announcements.count = 5;
   b.discovery_config.initial_announcements.period = {0, 100000000};
-  b.discovery_config.leaseDuration = {10, 0};
-  b.discovery_config.leaseDuration_announcementperiod = {1, 0};
+  b.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(cfg.lease_duration_s);
+  b.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(kAnnouncementPeriodS);
   // A client pings its servers this often until they answer.
   b.discovery_config.discoveryServer_client_syncperiod = {0, 250000000};
 }
@@ -320,6 +320,8 @@ class Participant::Listener : public fdds::DomainParticipantListener {
     PeerInfo p;
     p.prefix = prefix;
     p.name = info.info.m_participantName.to_string();
+    const auto& lease = info.info.m_leaseDuration;
+    p.lease_s = static_cast<double>(lease.seconds) + 1e-9 * static_cast<double>(lease.nanosec);
     for (const auto& prop : info.info.m_properties) {
       const std::string k = prop.first();
       if (k == kPropRole) p.role = prop.second();
@@ -606,8 +608,8 @@ DiscoveryServer::DiscoveryServer(int domain, int id, const ServerAddress& listen
   b.initialPeersList.clear();
   b.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::SERVER;
   b.discovery_config.m_DiscoveryServers.clear();
-  b.discovery_config.leaseDuration = {10, 0};
-  b.discovery_config.leaseDuration_announcementperiod = {1, 0};
+  b.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(kDefaultLeaseDurationS);
+  b.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(kAnnouncementPeriodS);
   b.metatrafficUnicastLocatorList.clear();
   b.metatrafficUnicastLocatorList.push_back(udp_locator(listen.ip, listen.port));
   rtps::get_server_client_default_guidPrefix(id, qos.wire_protocol().prefix);

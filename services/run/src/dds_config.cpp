@@ -72,6 +72,9 @@ void visit(config::Visitor& v, DdsConfig& c) {
     v.texts("peers", c.peers, "discovery unicast, transport network: the other hosts' addresses");
     v.texts("discovery_server", c.discovery_server,
             "discovery server: the servers as ADDRESS[:PORT] (port 11811), entry i is server id i");
+    v.number("lease_duration_s", c.lease_duration_s, {3 * kAnnouncementPeriodS, 3600.0}, "s",
+             "a peer silent this long is dropped from discovery (participants announce every second); "
+             "docs/fastdds.md#lease-check-abort");
     v.text("profiles", c.profiles,
            "a Fast DDS XML profiles file (relative to this YAML file): the base of every QoS; these keys win",
            config::Opt::shown_as("none"));

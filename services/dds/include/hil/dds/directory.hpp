@@ -39,6 +39,7 @@ struct PeerInfo {
   std::uint32_t pid = 0;  ///< hil.pid
   std::string partition;  ///< hil.partition: the partition its endpoints use
   std::string run;        ///< hil.run: the run id it belongs to ("" when started by hand)
+  double lease_s = 0;     ///< s; its announced lease (dds.lease_duration_s): how long it stays known once silent
   /// DDS-Security: the CN and OU (role) of the certificate it authenticated with, from
   /// its identity token; "" without security. Fast DDS reports a secured participant only
   /// once authenticated, and access control vouches for what its endpoints may do.

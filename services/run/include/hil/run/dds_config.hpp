@@ -8,6 +8,11 @@
 
 namespace hil::dds {
 
+/// s; the default participant lease (dds.lease_duration_s), also the discovery server's.
+constexpr double kDefaultLeaseDurationS = 10.0;
+/// s; how often every participant announces itself; a lease holds at least three.
+constexpr double kAnnouncementPeriodS = 1.0;
+
 /// DDS-Security of one process (docs/security.md): the lab keystore and the identity in
 /// it. Absent: no security, refused with transport network unless written out as
 /// `dds.security: off`.
@@ -37,6 +42,9 @@ struct DdsConfig {
   std::string discovery = "unicast";
   std::vector<std::string> peers;             ///< discovery unicast, transport network: peer addresses
   std::vector<std::string> discovery_server;  ///< discovery server: "ADDRESS[:PORT]", entry i is server id i
+  /// s; a participant silent this long is dropped by its peers (the DDS participant lease,
+  /// announced by each participant; it announces itself every kAnnouncementPeriodS).
+  double lease_duration_s = kDefaultLeaseDurationS;
   /// A Fast DDS XML profiles file whose default profiles are the base of every QoS;
   /// what this section and the topology set wins (docs/fastdds.md#profile-loading).
   /// Relative to the YAML file it is given in; "" = none.
