@@ -82,8 +82,9 @@ class GatewayService::Io {
     }
   }
 
-  void publish(const ActuatorStateData& s) {
-    ep_.state->write(convert::to_idl(s, svc_.participant().name()));
+  /// False with *why when the state was not written.
+  bool publish(const ActuatorStateData& s, std::string* why = nullptr) {
+    const bool sent = ep_.state->write(convert::to_idl(s, svc_.participant().name()), why);
     svc_.health().set_step(s.step);
     svc_.health().set_faults(s.fault_bits);
     svc_.health().update([&s](dds::HealthFields& f) {
@@ -99,6 +100,7 @@ class GatewayService::Io {
       svc_.health().set_message(m);
       svc_.health().publish();
     }
+    return sent;
   }
 
  private:
@@ -123,10 +125,10 @@ class LockstepPorts final : public lockstep::ResponderPorts {
     *final = false;  // commands carry no end mark: the plant's heartbeat ends the run
     return true;
   }
-  void answer() override {
+  bool answer(std::string* why) override {
     ActuatorStateData s;
     // A command the core refuses as stale answers nothing: the drives must not move twice.
-    if (execute_lockstep(gw_, cmd_, dt_, s)) io_.publish(s);
+    return !execute_lockstep(gw_, cmd_, dt_, s) || io_.publish(s, why);
   }
   void set_aside(std::uint64_t, lockstep::Order why) override {
     gw_.refuse(why == lockstep::Order::kAhead ? RejectReason::kOutOfSequence : RejectReason::kStale);
@@ -215,7 +217,7 @@ int GatewayService::run_realtime(Io& io, dds::Service& svc) {
     ActuatorStateData s = gw_.advance(moved_s, now);
     s.step = gw_.has_command() ? gw_.active_command().step : 0;
     s.t_s = gw_.has_command() ? gw_.active_command().t_s : 0.0;
-    io.publish(s);
+    if (std::string why; !io.publish(s, &why)) return svc.fail(why);  // as the plant's: never silent
     bool finished = false;
     const std::string ended = svc.clock_ended(&finished);
     if (!ended.empty()) return finished ? 0 : svc.fail(ended);

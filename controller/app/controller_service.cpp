@@ -73,13 +73,15 @@ class ControllerService::Inputs {
     }
   }
 
-  /// Computes and publishes the answer to `s`.
-  void answer(const PlantStateData& s) {
+  /// Computes and publishes the answer to `s`; false with *why when a sample of it was
+  /// not written.
+  bool answer(const PlantStateData& s, std::string* why = nullptr) {
     ControllerStatusData st;
     const ActuatorCommandData cmd = ctrl_.compute(s, &st);
-    ep_.command->write(convert::to_idl(cmd, svc_.participant().name()));
-    ep_.status->write(convert::to_idl(st, svc_.participant().name()));
+    const bool sent = ep_.command->write(convert::to_idl(cmd, svc_.participant().name()), why) &&
+                      ep_.status->write(convert::to_idl(st, svc_.participant().name()), why);
     svc_.health().set_step(s.step);
+    return sent;
   }
 
   void report(const std::string& m) { svc_.health().set_message(m); }
@@ -107,7 +109,7 @@ class LockstepPorts final : public lockstep::ResponderPorts {
     *final = s_.final_sample;
     return true;
   }
-  void answer() override { in_.answer(s_); }
+  bool answer(std::string* why) override { return in_.answer(s_, why); }
   void set_aside(std::uint64_t step, lockstep::Order why) override {
     ++aside_;
     const std::uint64_t n = aside_;
@@ -187,7 +189,7 @@ int ControllerService::run_realtime(Inputs& in, dds::Service& svc) {
     while (have && in.next_state(steady_clock::now(), s)) newest = s;
     in.take_targets();
     if (have) {
-      in.answer(newest);
+      if (std::string why; !in.answer(newest, &why)) return svc.fail(why);  // as the plant's: never silent
       if (newest.final_sample) return 0;
     }
     bool finished = false;

@@ -36,11 +36,12 @@ class LockstepPorts final : public lockstep::ClockPorts {
  public:
   LockstepPorts(Plant& plant, PlantService::Endpoints& ep, dds::Service& svc) : plant_(plant), ep_(ep), svc_(svc) {}
 
-  void publish(std::uint64_t k, bool final) override {
+  bool publish(std::uint64_t k, bool final, std::string* why) override {
     PlantStateData s = plant_.state();
     s.final_sample = final;
-    ep_.state->write(convert::to_idl(s, svc_.participant().name()));
+    if (!ep_.state->write(convert::to_idl(s, svc_.participant().name()), why)) return false;
     svc_.health().set_step(k);
+    return true;
   }
 
   bool receive(lockstep::TimePoint deadline, std::uint64_t* step) override {
@@ -215,8 +216,11 @@ int PlantService::run_realtime(dds::Service& svc) {
     PlantStateData s = plant_.state();
     s.final_sample = (k == n);
     sent[static_cast<std::size_t>(k) % kSent] = {k, realtime_ns()};
-    ep.state->write(convert::to_idl(s, p_.name()));
-    ep.clock->write(convert::to_idl(SimClockData{s.step, s.t_s, run_.time_scale}, p_.name()));
+    // A write fails only if Fast DDS cannot take it (the realtime writers keep the last
+    // samples and never wait for a reader); a step that never left is never silent.
+    if (std::string why; !ep.state->write(convert::to_idl(s, p_.name()), &why) ||
+                         !ep.clock->write(convert::to_idl(SimClockData{s.step, s.t_s, run_.time_scale}, p_.name()), &why))
+      return svc.fail(why);
     svc.health().set_step(static_cast<std::uint64_t>(k));
     if (s.final_sample) break;
     hil::ActuatorCommand cmd;

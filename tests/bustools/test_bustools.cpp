@@ -405,6 +405,14 @@ TEST(Monitors, EchoAndStatusSeeEveryProcessAndAKilledOneAsLost) {
   wait(dir, ct, "ct", 5);
 }
 
+// The three processes on a 6000 s P1 in lockstep, stepping (the plant heard past step 50).
+std::vector<runner::Child> start_stepping_bench(const TempDir& dir, const TestDomain& domain, BusProbe& probe) {
+  const auto file = write_scenario(dir, "long.yaml", {{"duration_s: 20.0", "duration_s: 6000.0"}});
+  std::vector<runner::Child> procs = start_bench(dir, file, domain);
+  EXPECT_TRUE(probe.reached("plant", 50)) << read_file(dir / "pl.err");
+  return procs;
+}
+
 // Monitors that come and go never stall a run. A reliable monitor that stopped taking
 // before it left made the plant repair samples for it as it was removed, and Fast DDS
 // 2.9.1 deadlocked the plant's writer within three `hil echo --once` (its flow-controller
@@ -414,9 +422,8 @@ TEST(Monitors, ToolsComingAndGoingNeverStallALockstepRun) {
   TempDir dir;
   TestDomain domain;
   BusProbe probe(domain.id());
-  const auto file = write_scenario(dir, "long.yaml", {{"duration_s: 20.0", "duration_s: 6000.0"}});
-  std::vector<runner::Child> procs = start_bench(dir, file, domain);
-  ASSERT_TRUE(probe.reached("plant", 50)) << read_file(dir / "pl.err");
+  std::vector<runner::Child> procs = start_stepping_bench(dir, domain, probe);
+  ASSERT_FALSE(HasFailure());
   const std::string d = domain.str();
   for (int k = 0; k < 10; ++k) {
     const auto once = run(dir, {bin("hil"), "echo", "hil/plant_state", "--once", "--domain", d}, 20, "once");
@@ -432,6 +439,37 @@ TEST(Monitors, ToolsComingAndGoingNeverStallALockstepRun) {
     const std::string err = read_file(dir / (std::string(tag) + ".err"));
     EXPECT_EQ(err.find("stuck"), std::string::npos) << err;
   }
+}
+
+// A recorder killed beside a lockstep run: its reliable readers acknowledge nothing more,
+// and every stream writer's 4096 samples fill within about a second of lockstep. Its peers
+// forget a recorder after 1.5 s (its lease), so the writes that waited for it go on within
+// their 2 s; with the 10 s lease of every other process the run stopped at the first full
+// history (docs/fastdds.md#dead-reader).
+TEST(Recorder, KilledWithSigkillBesideALockstepRunNeverStopsIt) {
+  TempDir dir;
+  TestDomain domain;
+  BusProbe probe(domain.id());
+  std::vector<runner::Child> procs = start_stepping_bench(dir, domain, probe);
+  ASSERT_FALSE(HasFailure());
+  ::setenv("HIL_DOMAIN_ID", domain.str().c_str(), 1);
+  auto rec = start(dir, {bin("hil"), "record", "-o", dir / "k.db", "--all", "--name", "recorder-kill"}, "rec");
+  ::unsetenv("HIL_DOMAIN_ID");
+  ASSERT_TRUE(probe.heard("recorder-kill")) << read_file(dir / "rec.err");
+  hil::Heartbeat hb;
+  ASSERT_TRUE(probe.table().get("plant", hb));
+  // Recording for a while first: its readers are matched with every writer.
+  ASSERT_TRUE(probe.reached("plant", hb.last_step() + 2000, 20)) << read_file(dir / "pl.err");
+  ::kill(rec.pid, SIGKILL);
+  EXPECT_EQ(wait(dir, rec, "rec", 10).code, 128 + SIGKILL);
+  ASSERT_TRUE(probe.table().get("plant", hb));
+  // Three full histories past the kill: the writers went on after the recorder was gone.
+  const std::uint64_t killed_at = hb.last_step();
+  EXPECT_TRUE(probe.reached("plant", killed_at + 3 * 4096, 30))
+      << "the plant stopped near step " << killed_at << " + 4096 after the recorder's kill\n"
+      << read_file(dir / "pl.err") << read_file(dir / "ct.err") << read_file(dir / "gw.err");
+  runner::terminate_all(procs, 3.0);
+  for (const char* tag : {"pl", "ct", "gw"}) EXPECT_EQ(read_file(dir / (std::string(tag) + ".err")).find("not written"), std::string::npos);
 }
 
 TEST(Operator, TargetAndEstopReachTheControllerAndTheGatewayAndAreRecorded) {

@@ -39,13 +39,19 @@ struct FakeClockPorts : ClockPorts {
   std::vector<std::uint64_t> applied;
   std::vector<std::pair<std::uint64_t, Order>> aside;
   std::uint64_t refuse_at = UINT64_MAX;
+  std::uint64_t fail_write_at = UINT64_MAX;  // the state of this step is not written
   int interrupt_after_publishes = -1;
   std::string silent = "controller";
 
-  void publish(std::uint64_t k, bool final) override {
+  bool publish(std::uint64_t k, bool final, std::string* why) override {
+    if (k == fail_write_at) {
+      *why = "hil/plant_state not written: no room";
+      return false;
+    }
     published.emplace_back(k, final);
     if (k < script.size())
       for (auto a : script[k]) inbox.push_back(a);
+    return true;
   }
   bool receive(TimePoint deadline, std::uint64_t* step) override {
     if (inbox.empty()) {
@@ -152,6 +158,21 @@ TEST(lockstepClock, UnusableAnswerEndsTheRunWithTheReason) {
   EXPECT_EQ(p.applied, iota(3));
 }
 
+TEST(lockstepClock, AStateNotWrittenEndsTheRunAtOnceWithTheReason) {
+  // No peer can answer a step that never left: the clock does not wait out its timeout
+  // to blame one of them.
+  FakeClockPorts p;
+  for (std::uint64_t k = 0; k < 5; ++k) p.script.push_back({k});
+  p.fail_write_at = 2;
+  const auto t0 = p.time.now();
+  const Result r = run_clock(p, settings(5));
+  EXPECT_EQ(r.end, Result::End::kWriteFailed);
+  EXPECT_EQ(r.step, 2u);
+  EXPECT_EQ(r.reason, "hil/plant_state not written: no room");
+  EXPECT_EQ(p.applied, iota(2));
+  EXPECT_EQ(p.time.now(), t0) << "no step timeout waited";
+}
+
 TEST(lockstepClock, InterruptStopsWhileWaiting) {
   FakeClockPorts p;
   p.script = {{0}, {}};
@@ -180,6 +201,7 @@ struct FakeResponderPorts : ResponderPorts {
   std::string ended;  // what clock_ended() says once the inputs ran out
   bool finished = false;
   int polls_without_input = 0;
+  std::uint64_t fail_write_at = UINT64_MAX;  // the answer to this step is not written
 
   bool receive(TimePoint deadline, std::uint64_t* step, bool* final) override {
     if (inputs.empty()) {
@@ -193,7 +215,14 @@ struct FakeResponderPorts : ResponderPorts {
     *final = current.second;
     return true;
   }
-  void answer() override { answered.push_back(current.first); }
+  bool answer(std::string* why) override {
+    if (current.first == fail_write_at) {
+      *why = "hil/actuator_command not written: no room";
+      return false;
+    }
+    answered.push_back(current.first);
+    return true;
+  }
   void set_aside(std::uint64_t step, Order why) override { aside.emplace_back(step, why); }
   std::string clock_ended() override { return polls_without_input > 3 ? ended : ""; }
   bool clock_finished() override { return finished; }
@@ -242,6 +271,17 @@ TEST(lockstepResponder, TheClockFailingEndsTheRunWithItsReason) {
   EXPECT_EQ(r.end, Result::End::kClockEnded);
   EXPECT_EQ(r.reason, p.ended);
   EXPECT_EQ(r.step, 1u);
+}
+
+TEST(lockstepResponder, AnAnswerNotWrittenEndsTheRunWithTheReason) {
+  FakeResponderPorts p;
+  p.inputs = {{0, false}, {1, false}, {2, true}};
+  p.fail_write_at = 1;
+  const Result r = run_responder(p);
+  EXPECT_EQ(r.end, Result::End::kWriteFailed);
+  EXPECT_EQ(r.reason, "hil/actuator_command not written: no room");
+  EXPECT_EQ(r.step, 1u);
+  EXPECT_EQ(p.answered, iota(1));
 }
 
 }  // namespace

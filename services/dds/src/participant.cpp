@@ -71,6 +71,11 @@ int MatchSet::count() const {
   return static_cast<int>(remote_.size());
 }
 
+std::vector<Guid> MatchSet::remotes() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return {remote_.begin(), remote_.end()};
+}
+
 bool MatchSet::has_participant(const GuidPrefix& prefix) const {
   std::lock_guard<std::mutex> lock(mutex_);
   for (const Guid& g : remote_)
@@ -155,6 +160,9 @@ rtps::RemoteServerList_t remote_servers(const DdsConfig& cfg) {
   }
   return out;
 }
+
+/// s; a recorder's lease (announced every quarter of it): see the constructor.
+constexpr double kRecorderLeaseS = 1.5;
 
 /// Transport and discovery of each network profile and discovery mode; whatever a user
 /// XML profile said about them is replaced. Builtin transports bind every interface and
@@ -260,7 +268,7 @@ void note_environment_profiles(const std::string& who) {
 void common_endpoint_qos(Qos q, bool reader, fdds::ReliabilityQosPolicy& rel, fdds::DurabilityQosPolicy& dur,
                          fdds::HistoryQosPolicy& hist, fdds::ResourceLimitsQosPolicy& res) {
   rel.kind = fdds::RELIABLE_RELIABILITY_QOS;
-  rel.max_blocking_time = {1, 0};
+  rel.max_blocking_time = eprosima::fastrtps::Duration_t(static_cast<long double>(kMaxBlockingS));
   dur.kind = fdds::VOLATILE_DURABILITY_QOS;
   switch (q) {
     case Qos::kStream:
@@ -397,6 +405,15 @@ Participant::Participant(const DdsConfig& cfg, const Identity& id, ClockMode clo
   props.emplace_back(kPropPid, std::to_string(::getpid()), true);
   props.emplace_back(kPropPartition, cfg.partition, true);
   apply_profile(cfg, qos);
+  if (id.role == Role::kRecorder) {
+    // A recorder reads the lockstep streams reliably but is no step of the loop: once it
+    // dies, its peers must forget it within a write's max blocking time after the writers'
+    // 4096 unacknowledged samples filled (about a second of lockstep), or the write fails
+    // (docs/fastdds.md#dead-reader).
+    auto& d = qos.wire_protocol().builtin.discovery_config;
+    d.leaseDuration = eprosima::fastrtps::Duration_t(kRecorderLeaseS);
+    d.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(kRecorderLeaseS / 4);
+  }
   const std::string identity = identity_name();
   if (cfg.security.given) add_security(qos, cfg.security, identity);
   directory_.set_secured(cfg.security.given);
@@ -422,6 +439,28 @@ Participant::Participant(const DdsConfig& cfg, const Identity& id, ClockMode clo
   subscriber_ = participant_->create_subscriber(sq);
   if (!publisher_ || !subscriber_)
     throw std::runtime_error("cannot create DDS publisher/subscriber for partition '" + cfg.partition + "'");
+}
+
+std::string Participant::write_failure(const char* topic, std::uint32_t rc, const MatchSet& matched) const {
+  using RC = eprosima::fastrtps::types::ReturnCode_t;
+  std::string why;
+  if (rc == RC::RETCODE_TIMEOUT)
+    why = "no room within twice the max blocking time (2 x " + std::to_string(kMaxBlockingS) +
+          " s): a reliable reader acknowledged none of the writer's last samples (it hangs, or died and is not "
+          "forgotten yet)";
+  else if (rc == RC::RETCODE_OUT_OF_RESOURCES)
+    why = "Fast DDS is out of resources for it";
+  else
+    why = "Fast DDS refused it (return code " + std::to_string(rc) + ")";
+  std::vector<std::string> names;
+  for (const Guid& g : matched.remotes()) {
+    const std::string n = directory_.name_of(g);
+    names.push_back(n.empty() ? "participant " + to_string(prefix_of(g)) : n);
+  }
+  std::sort(names.begin(), names.end());
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  return std::string(topic) + " not written: " + why + " (matched readers: " + (list.empty() ? "none" : list) + ")";
 }
 
 Participant::~Participant() {

@@ -52,7 +52,7 @@ Result run_clock(ClockPorts& p, const ClockSettings& s) {
   };
   for (;;) {
     const std::uint64_t k = clock.step();
-    p.publish(k, clock.is_final());
+    if (std::string why; !p.publish(k, clock.is_final(), &why)) return end(Result::End::kWriteFailed, why);
     if (clock.is_final()) return end(Result::End::kFinished, "");
     // Nothing skipped, nothing reused: wait for the answer to k itself.
     const TimePoint deadline = p.now() + s.step_timeout;
@@ -99,7 +99,7 @@ Result run_responder(ResponderPorts& p, Duration poll) {
         p.set_aside(step, o);
         continue;
       }
-      p.answer();
+      if (std::string why; !p.answer(&why)) return end(Result::End::kWriteFailed, why);
       resp.answered(final);
       if (resp.done()) return end(Result::End::kFinished, "");
       if (p.interrupted()) return end(Result::End::kInterrupted, "");

@@ -19,7 +19,7 @@ class InProcessPorts final : public lockstep::ClockPorts {
                  const RowSink& sink)
       : plant_(plant), ctrl_(ctrl), gw_(gw), dt_(dt), rec_(rec), sink_(sink) {}
 
-  void publish(std::uint64_t, bool final) override {
+  bool publish(std::uint64_t, bool final, std::string*) override {
     Row row;
     row.state = plant_.state();
     row.state.final_sample = final;
@@ -31,6 +31,7 @@ class InProcessPorts final : public lockstep::ClockPorts {
     row.has_act = !final && answered_;
     rec_.rows.push_back(row);
     if (sink_) sink_(row);
+    return true;  // nothing to write: the three cores run in this process
   }
   bool receive(lockstep::TimePoint, std::uint64_t* step) override {
     if (!answered_) return false;

@@ -47,6 +47,11 @@ namespace hil::dds {
 /// whose ports stay inside one domain's 250-port block (docs/fastdds.md#max-initial-peers).
 constexpr std::uint32_t kMaxInitialPeersRange = 120;
 
+/// s; the longest a reliable writer waits for room in its history (only keep-all stream
+/// writers ever wait: for a reader 4096 samples behind); Writer::write waits twice at most,
+/// within the stall guard's limit.
+constexpr int kMaxBlockingS = 2;
+
 /// Realtime deadline of the loop's streams, in periods of their writer.
 constexpr double kDeadlinePeriods = 5.0;
 
@@ -63,6 +68,8 @@ class MatchSet {
   int count() const;
   /// True when one of the matched endpoints belongs to the participant `prefix`.
   bool has_participant(const GuidPrefix& prefix) const;
+  /// The matched endpoints now.
+  std::vector<Guid> remotes() const;
 
  private:
   mutable std::mutex mutex_;
@@ -119,10 +126,11 @@ class Writer {
   ~Writer();
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
-  bool write(const T& sample) {
-    const StallScope stall("writing", topic_);
-    return w_->write(const_cast<T*>(&sample));
-  }
+  /// Writes `sample`; false when Fast DDS did not take it, with *why (when given) saying
+  /// why and naming the matched readers. A reliable keep-all writer waits up to the max
+  /// blocking time for room; a reader that stopped acknowledging (hung, or died and not
+  /// yet forgotten: docs/fastdds.md#dead-reader) can take that room.
+  bool write(const T& sample, std::string* why = nullptr);
   /// Blocks until every matched reader acknowledged all samples (or timeout).
   bool wait_acked(std::chrono::nanoseconds timeout) {
     eprosima::fastrtps::Duration_t d(static_cast<int32_t>(timeout.count() / 1000000000),
@@ -229,6 +237,10 @@ class Participant {
   /// empty when complete. Peers are recognised by identity (discovery), never by count.
   std::vector<std::string> unmatched(const std::vector<std::string>& peers) const;
 
+  /// Why a write of `topic` failed with Fast DDS return code `rc`, naming the readers
+  /// matched then: "hil/plant_state not written: ... (matched readers: controller, ...)".
+  std::string write_failure(const char* topic, std::uint32_t rc, const MatchSet& matched) const;
+
   // Used by Writer/Reader destructors.
   void destroy(eprosima::fastdds::dds::DataWriter* w);
   void destroy(eprosima::fastdds::dds::DataReader* r);
@@ -303,6 +315,19 @@ Writer<T>::Writer(Participant& p, std::unique_ptr<detail::WriterMatches> l, epro
 template <class T>
 Writer<T>::~Writer() {
   p_.destroy(w_);
+}
+template <class T>
+bool Writer<T>::write(const T& sample, std::string* why) {
+  const StallScope stall("writing", topic_);
+  using RC = eprosima::fastrtps::types::ReturnCode_t;
+  auto rc = w_->write(const_cast<T*>(&sample), eprosima::fastdds::dds::HANDLE_NIL);
+  // A reader forgotten while the write waited for room (a dead one, at its lease) did
+  // not always wake it in Fast DDS 2.9.1, and a lease can end late: once more after a
+  // timeout, so a write waits at most twice kMaxBlockingS (docs/fastdds.md#dead-reader).
+  if (rc == RC::RETCODE_TIMEOUT) rc = w_->write(const_cast<T*>(&sample), eprosima::fastdds::dds::HANDLE_NIL);
+  if (rc == RC::RETCODE_OK) return true;
+  if (why) *why = p_.write_failure(topic_, rc(), listener_->set);
+  return false;
 }
 template <class T>
 Reader<T>::Reader(Participant& p, std::unique_ptr<detail::ReaderMatches> l, eprosima::fastdds::dds::DataReader* r)

@@ -1,5 +1,5 @@
 // A call into Fast DDS that returns within DDS's own blocking limit (a reliable write
-// waits at most max_blocking_time, 1 s) unless Fast DDS itself hangs. Fast DDS 2.9.1
+// waits at most twice its max_blocking_time, kMaxBlockingS = 2 s) unless Fast DDS itself hangs. Fast DDS 2.9.1
 // can: a lock-order deadlock between its flow-controller thread and a reader's removal
 // (docs/fastdds.md#monitor-deadlock). A process hung there says nothing and ignores
 // SIGTERM, and its peers see only a silence. A StallScope marks such a call; a watcher
@@ -9,9 +9,9 @@
 
 namespace hil::dds {
 
-/// How long a marked call may last before the process gives up on it, s (5x the 1 s
-/// blocking limit of a write).
-inline constexpr double kStallLimit_s = 5.0;
+/// How long a marked call may last before the process gives up on it, s (a write waits
+/// up to twice the 2 s blocking limit, kMaxBlockingS).
+inline constexpr double kStallLimit_s = 8.0;
 
 class StallScope {
  public:

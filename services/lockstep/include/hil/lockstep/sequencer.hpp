@@ -88,6 +88,7 @@ struct Result {
     kTimeout,      ///< a peer did not answer within the step timeout (reason names it)
     kRefused,      ///< an answer could not be used (reason says why)
     kClockEnded,   ///< responder: the clock finished the run, or failed, or fell silent (reason)
+    kWriteFailed,  ///< this process could not publish its sample of the step (reason names the topic)
     kInterrupted,  ///< a signal asked to stop
   };
   End end = End::kFinished;
@@ -100,8 +101,9 @@ struct Result {
 class ClockPorts {
  public:
   virtual ~ClockPorts() = default;
-  /// Publish the state of step k (`final`: the last step of the run).
-  virtual void publish(std::uint64_t k, bool final) = 0;
+  /// Publish the state of step k (`final`: the last step of the run). False with *why when
+  /// it could not be written: no peer can answer a step that never left.
+  virtual bool publish(std::uint64_t k, bool final, std::string* why) = 0;
   /// The next answer that arrives before `deadline`, from the writer the protocol expects;
   /// its step in *step. False when none arrived in time.
   virtual bool receive(TimePoint deadline, std::uint64_t* step) = 0;
@@ -133,8 +135,9 @@ class ResponderPorts {
   /// The next input from the writer the protocol expects that arrives before
   /// `deadline`; its step in *step and whether it is the run's last in *final.
   virtual bool receive(TimePoint deadline, std::uint64_t* step, bool* final) = 0;
-  /// Answer the input just received (it is due).
-  virtual void answer() = 0;
+  /// Answer the input just received (it is due). False with *why when the answer could
+  /// not be written.
+  virtual bool answer(std::string* why) = 0;
   /// The input just received was set aside (not due); it has been counted.
   virtual void set_aside(std::uint64_t step, Order why) = 0;
   /// Whether the clock is still running: "" while it runs, else why it ended
