@@ -310,14 +310,18 @@ TEST(Lease, EachParticipantAnnouncesItsOwnLease) {
   long_lease.lease_duration_s = 45.5;
   Participant plant(private_cfg(domain.id()), as("plant", Role::kPlant));
   Participant ctl(long_lease, as("controller", Role::kController));
-  std::optional<PeerInfo> seen_by_plant, seen_by_ctl;
+  // A recorder announces dds.recorder_lease_s instead (docs/fastdds.md#dead-reader).
+  Participant rec(long_lease, as("recorder", Role::kRecorder));
+  std::optional<PeerInfo> seen_by_plant, seen_by_ctl, rec_seen;
   ASSERT_TRUE(wait_until([&] {
     seen_by_plant = plant.directory().find(ctl.prefix());
     seen_by_ctl = ctl.directory().find(plant.prefix());
-    return seen_by_plant && seen_by_ctl;
+    rec_seen = plant.directory().find(rec.prefix());
+    return seen_by_plant && seen_by_ctl && rec_seen;
   }));
   EXPECT_DOUBLE_EQ(seen_by_plant->lease_s, 45.5);
   EXPECT_DOUBLE_EQ(seen_by_ctl->lease_s, hil::dds::kDefaultLeaseDurationS);
+  EXPECT_DOUBLE_EQ(rec_seen->lease_s, hil::dds::kDefaultRecorderLeaseS);
 }
 
 TEST(Handshake, PartitionMismatchIsExplainedByName) {

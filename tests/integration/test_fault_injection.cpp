@@ -177,14 +177,14 @@ TEST(BenchesApart, ASecondRunOnTheSamePartitionIsRefusedNamingTheOther) {
 // partition of its own, all 64 participants start (the discovery peer range is large
 // enough) and each result equals its solo run to the last digit. A 3 s P1 keeps the test
 // short. (Twenty-four, 96 participants on 2 cores, do not: docs/fastdds.md#many-participants.)
-// A lease longer than any run here: no lease check of a peer fires while the 64 come and go
+// Leases longer than any run here: no lease check of a peer fires while the 64 come and go
 // (Fast DDS 2.9.1 can abort on one that meets the peer's exit: docs/fastdds.md#lease-check-abort).
 TEST(BenchesApart, SixteenConcurrentRunsOnOneDomainEachEqualTheSoloRun) {
   TempDir dir;
   // 90 s to start: ctest runs other suites beside this one on the same two cores.
   const auto file = write_scenario(dir, "short.yaml", {{"duration_s: 20.0", "duration_s: 3.0"},
                                                        {"start_timeout_s: 30.0", "start_timeout_s: 90.0"},
-                                                       {"  transport: loopback ", "  lease_duration_s: 600\n  transport: loopback "}});
+                                                       {"  transport: loopback ", "  lease_duration_s: 600\n  recorder_lease_s: 600\n  transport: loopback "}});
   TestDomain domain;
   // --no-check: P1's figures are for the 20 s run.
   const auto solo = run(dir, {bin("hil"), "run", file, "--in-process", "--no-check", "--out", dir / "solo"}, 60, "solo");

@@ -136,6 +136,10 @@ TEST_F(ddsSection, LeaseBelowThreeAnnouncementsIsRefused) {
   EXPECT_EQ(hil::dds::loadDdsConfig(doc.root()).lease_duration_s, 60.0);
   EXPECT_TRUE(doc.issues().empty()) << all_issues(doc);
   EXPECT_EQ(hil::dds::loadDdsConfig(Document::parse("dds: {}\n").root()).lease_duration_s, 10.0);
+  EXPECT_EQ(hil::dds::loadDdsConfig(Document::parse("dds: {}\n").root()).recorder_lease_s, 3.0);
+  const auto bad = Document::parse("dds:\n  recorder_lease_s: 0.5\n", "bad.yaml");
+  hil::dds::loadDdsConfig(bad.root());
+  ASSERT_TRUE(issue_at(bad, "dds.recorder_lease_s")) << all_issues(bad);
 }
 
 TEST_F(ddsSection, DdsNetworkWithoutInterfacesIsRefused) {

@@ -161,9 +161,6 @@ rtps::RemoteServerList_t remote_servers(const DdsConfig& cfg) {
   return out;
 }
 
-/// s; a recorder's lease (announced every quarter of it): see the constructor.
-constexpr double kRecorderLeaseS = 1.5;
-
 /// Transport and discovery of each network profile and discovery mode; whatever a user
 /// XML profile said about them is replaced. Builtin transports bind every interface and
 /// multicast on all of them (eth0 included), so they are never used.
@@ -407,12 +404,11 @@ Participant::Participant(const DdsConfig& cfg, const Identity& id, ClockMode clo
   apply_profile(cfg, qos);
   if (id.role == Role::kRecorder) {
     // A recorder reads the lockstep streams reliably but is no step of the loop: once it
-    // dies, its peers must forget it within a write's max blocking time after the writers'
-    // 4096 unacknowledged samples filled (about a second of lockstep), or the write fails
-    // (docs/fastdds.md#dead-reader).
+    // dies, its peers must forget it before a write that waits for it gives up (4 s at
+    // most), about a second after the writers' 4096 samples filled (docs/fastdds.md#dead-reader).
     auto& d = qos.wire_protocol().builtin.discovery_config;
-    d.leaseDuration = eprosima::fastrtps::Duration_t(kRecorderLeaseS);
-    d.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(kRecorderLeaseS / 4);
+    d.leaseDuration = eprosima::fastrtps::Duration_t(cfg.recorder_lease_s);
+    d.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(cfg.recorder_lease_s / 4);
   }
   const std::string identity = identity_name();
   if (cfg.security.given) add_security(qos, cfg.security, identity);

@@ -75,6 +75,9 @@ void visit(config::Visitor& v, DdsConfig& c) {
     v.number("lease_duration_s", c.lease_duration_s, {3 * kAnnouncementPeriodS, 3600.0}, "s",
              "a peer silent this long is dropped from discovery (participants announce every second); "
              "docs/fastdds.md#lease-check-abort");
+    v.number("recorder_lease_s", c.recorder_lease_s, {1.0, 3600.0}, "s",
+             "a recorder's lease instead: a killed recorder holds a lockstep run's writers until it is dropped, "
+             "and they wait at most 4 s (docs/fastdds.md#dead-reader)");
     v.text("profiles", c.profiles,
            "a Fast DDS XML profiles file (relative to this YAML file): the base of every QoS; these keys win",
            config::Opt::shown_as("none"));

@@ -12,6 +12,8 @@ namespace hil::dds {
 constexpr double kDefaultLeaseDurationS = 10.0;
 /// s; how often every participant announces itself; a lease holds at least three.
 constexpr double kAnnouncementPeriodS = 1.0;
+/// s; the default lease of a recorder (dds.recorder_lease_s), announced every quarter of it.
+constexpr double kDefaultRecorderLeaseS = 3.0;
 
 /// DDS-Security of one process (docs/security.md): the lab keystore and the identity in
 /// it. Absent: no security, refused with transport network unless written out as
@@ -45,6 +47,10 @@ struct DdsConfig {
   /// s; a participant silent this long is dropped by its peers (the DDS participant lease,
   /// announced by each participant; it announces itself every kAnnouncementPeriodS).
   double lease_duration_s = kDefaultLeaseDurationS;
+  /// s; the lease of a recorder participant instead (announced every quarter of it): a
+  /// killed recorder holds the lockstep writers until its peers forget it
+  /// (docs/fastdds.md#dead-reader).
+  double recorder_lease_s = kDefaultRecorderLeaseS;
   /// A Fast DDS XML profiles file whose default profiles are the base of every QoS;
   /// what this section and the topology set wins (docs/fastdds.md#profile-loading).
   /// Relative to the YAML file it is given in; "" = none.
