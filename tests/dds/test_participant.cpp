@@ -109,6 +109,30 @@ TEST(ddsParticipant, StreamDelivers1000SamplesInOrderWithoutLoss) {
   EXPECT_FALSE(r->take(got, 100ms)) << "an extra sample, step " << got.header().step();
 }
 
+// A reader that stops taking fills its 4096 and then acknowledges nothing more; the
+// keep-all writer then finds no room, waits twice the max blocking time and says so,
+// naming the readers matched (docs/fastdds.md#dead-reader). Lockstep ends on it.
+TEST(ddsParticipant, AWriteWithNoRoomFailsSayingWhyAndNamingTheMatchedReaders) {
+  TestDomain domain;
+  Participant a(private_cfg(domain.id()), as("plant", Role::kPlant));
+  Participant b(private_cfg(domain.id()), as("controller", Role::kController));
+  auto w = a.writer<hil::PlantState>(Qos::kStream);
+  auto r = b.reader<hil::PlantState>(Qos::kStream);  // never taken
+  ASSERT_TRUE(wait_until([&] { return w->matched() == 1 && r->matched() == 1; }));
+  ASSERT_TRUE(wait_until([&] { return !a.directory().name_of(w->matches().remotes().front()).empty(); }));
+  std::string why;
+  std::uint64_t k = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (k < 3 * 4096 && w->write(plant_sample(k), &why)) ++k;
+  const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GE(k, 4096u) << "the reader's own history takes 4096 first";
+  EXPECT_LT(k, 3u * 4096u) << "a write failed";
+  EXPECT_EQ(why, "hil/plant_state not written: no room within twice the max blocking time (2 x 2 s): a reliable "
+                 "reader acknowledged none of the writer's last samples (it hangs, or died and is not forgotten "
+                 "yet) (matched readers: controller)");
+  EXPECT_GE(waited_s, 2.0 * hil::dds::kMaxBlockingS - 0.1) << "the failed write waited twice";
+}
+
 // A monitor's reader (best effort) matches a stream's reliable keep-all writer and gets
 // its samples; the writer never waits for it. The profile is for readers only.
 TEST(ddsParticipant, AMonitorReadsAStreamBestEffortAndNeverWritesWithThatProfile) {

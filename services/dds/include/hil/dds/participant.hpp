@@ -127,9 +127,9 @@ class Writer {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
   /// Writes `sample`; false when Fast DDS did not take it, with *why (when given) saying
-  /// why and naming the matched readers. A reliable keep-all writer waits up to the max
-  /// blocking time for room; a reader that stopped acknowledging (hung, or died and not
-  /// yet forgotten: docs/fastdds.md#dead-reader) can take that room.
+  /// why and naming the matched readers. A reliable keep-all writer waits up to twice the
+  /// max blocking time for room; a reader that stopped acknowledging (hung, or died and
+  /// not yet forgotten: docs/fastdds.md#dead-reader) can take that room.
   bool write(const T& sample, std::string* why = nullptr);
   /// Blocks until every matched reader acknowledged all samples (or timeout).
   bool wait_acked(std::chrono::nanoseconds timeout) {
