@@ -218,8 +218,9 @@ int PlantService::run_realtime(dds::Service& svc) {
     sent[static_cast<std::size_t>(k) % kSent] = {k, realtime_ns()};
     // A write fails only if Fast DDS cannot take it (the realtime writers keep the last
     // samples and never wait for a reader); a step that never left is never silent.
+    const SimClockData clock{s.step, s.t_s, run_.time_scale};
     if (std::string why; !ep.state->write(convert::to_idl(s, p_.name()), &why) ||
-                         !ep.clock->write(convert::to_idl(SimClockData{s.step, s.t_s, run_.time_scale}, p_.name()), &why))
+                         !ep.clock->write(convert::to_idl(clock, p_.name()), &why))
       return svc.fail(why);
     svc.health().set_step(static_cast<std::uint64_t>(k));
     if (s.final_sample) break;

@@ -469,7 +469,8 @@ TEST(Recorder, KilledWithSigkillBesideALockstepRunNeverStopsIt) {
       << "the plant stopped near step " << killed_at << " + 4096 after the recorder's kill\n"
       << read_file(dir / "pl.err") << read_file(dir / "ct.err") << read_file(dir / "gw.err");
   runner::terminate_all(procs, 3.0);
-  for (const char* tag : {"pl", "ct", "gw"}) EXPECT_EQ(read_file(dir / (std::string(tag) + ".err")).find("not written"), std::string::npos);
+  for (const char* tag : {"pl", "ct", "gw"})
+    EXPECT_EQ(read_file(dir / (std::string(tag) + ".err")).find("not written"), std::string::npos) << tag;
 }
 
 TEST(Operator, TargetAndEstopReachTheControllerAndTheGatewayAndAreRecorded) {

@@ -98,7 +98,8 @@ TEST(ddsHealth, SilenceGrowsAfterTheHealthObjectIsDestroyed) {
   Participant b(private_cfg(domain.id()), as("monitor-sil", Role::kMonitor));
   PeerTable table(b);
   auto health = std::make_unique<Health>(a, 0.05);
-  ASSERT_TRUE(wait_for_heartbeat(table, "gateway-sil", [](const hil::Heartbeat& h) { return h.role().to_string() == "gateway"; }));
+  ASSERT_TRUE(wait_for_heartbeat(table, "gateway-sil",
+                                 [](const hil::Heartbeat& h) { return h.role().to_string() == "gateway"; }));
   // Alive: heard again and again, the silence stays far below the waiting time.
   std::this_thread::sleep_for(600ms);
   table.poll();

@@ -184,7 +184,8 @@ TEST(BenchesApart, SixteenConcurrentRunsOnOneDomainEachEqualTheSoloRun) {
   // 90 s to start: ctest runs other suites beside this one on the same two cores.
   const auto file = write_scenario(dir, "short.yaml", {{"duration_s: 20.0", "duration_s: 3.0"},
                                                        {"start_timeout_s: 30.0", "start_timeout_s: 90.0"},
-                                                       {"  transport: loopback ", "  lease_duration_s: 600\n  recorder_lease_s: 600\n  transport: loopback "}});
+                                                       {"  transport: loopback ",
+                                                        "  lease_duration_s: 600\n  recorder_lease_s: 600\n  transport: loopback "}});
   TestDomain domain;
   // --no-check: P1's figures are for the 20 s run.
   const auto solo = run(dir, {bin("hil"), "run", file, "--in-process", "--no-check", "--out", dir / "solo"}, 60, "solo");
