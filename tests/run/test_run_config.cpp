@@ -6,7 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <sched.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <optional>
 #include <string>
@@ -324,11 +329,13 @@ TEST(runSection, BadValuesAreRefused) {
 // run.scheduling: read and range-checked; applied to the calling thread when the system
 // allows, otherwise a warning that names the key, the reason and what the loop does instead.
 TEST(runScheduling, IsReadAndAppliedOrRefusedWithTheReason) {
-  const auto doc = Document::parse("run:\n  dt_s: 0.01\n  duration_s: 1\n  scheduling: {priority: 10, lock_memory: false, cpu_plant: 0, cpu_gateway: 1000}\n",
+  const auto doc = Document::parse("run:\n  dt_s: 0.01\n  duration_s: 1\n  scheduling: {priority: 10, dds_threads: false, lock_memory: false, cpu_plant: 0, cpu_gateway: 1000}\n",
                                    "s.yaml");
   const auto r = hil::loadRunConfig(doc.root());
   EXPECT_NO_THROW(doc.finish()) << all_issues(doc);
   EXPECT_EQ(r.scheduling.priority, 10);
+  EXPECT_FALSE(r.scheduling.dds_threads);
+  EXPECT_TRUE(hil::Scheduling{}.dds_threads);
   EXPECT_EQ(r.scheduling.cpu_of("plant"), 0);
   EXPECT_EQ(r.scheduling.cpu_of("controller"), -1);
   EXPECT_EQ(r.scheduling.cpu_of("monitor"), -1);
@@ -358,4 +365,44 @@ TEST(runScheduling, IsReadAndAppliedOrRefusedWithTheReason) {
     EXPECT_EQ(::sched_getcpu(), 0);
     (void)policy_before;
   }).join();
+}
+
+// With a priority, the process's other threads (Fast DDS's receive and event threads,
+// started before the loop asks) go to SCHED_FIFO one below the loop: checked in a child
+// process that starts a thread and then applies the schedule, so this process keeps its own.
+TEST(runScheduling, TheOtherThreadsGoOneBelowTheLoop) {
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::atomic<pid_t> helper{0};
+    std::atomic<bool> stop{false};
+    std::thread t([&] {
+      helper = static_cast<pid_t>(::syscall(SYS_gettid));
+      while (!stop) ::usleep(1000);
+    });
+    while (helper == 0) ::usleep(100);
+    hil::Scheduling s;
+    s.priority = 10;
+    std::string applied;
+    const auto w = hil::apply_scheduling(s, "plant", &applied);
+    int code = 0;
+    sched_param p{};
+    if (::sched_getscheduler(0) == SCHED_FIFO) {
+      // Applied: the other thread is at 9, and *applied says so.
+      if (::sched_getscheduler(helper) != SCHED_FIFO || ::sched_getparam(helper, &p) != 0 || p.sched_priority != 9) code = 1;
+      else if (applied != "SCHED_FIFO 10, 1 other thread SCHED_FIFO 9") code = 2;
+    } else if (w.empty() || w.front().find("SCHED_FIFO refused") == std::string::npos) {
+      code = 3;  // neither applied nor refused with the reason
+    } else if (::sched_getscheduler(helper) == SCHED_FIFO) {
+      code = 4;  // the loop was refused, its helpers must not be raised
+    }
+    if (code) std::fprintf(stderr, "applied '%s', %zu warnings\n", applied.c_str(), w.size());
+    stop = true;
+    t.join();
+    std::_Exit(code);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "1: the other thread not at SCHED_FIFO 9; 2: not said so; 3: silent; 4: raised alone";
 }

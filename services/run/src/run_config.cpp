@@ -4,12 +4,16 @@
 
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <string>
 
 namespace hil {
@@ -48,6 +52,9 @@ void visit(config::Visitor& v, RunConfig& r) {
              "gateway follow the plant's clock (hil/clock)");
     v.optional_section("scheduling", "realtime: how each process's loop thread is scheduled (applied when the system allows, a warning otherwise)", [&] {
       v.integer("priority", r.scheduling.priority, {0, 99}, "SCHED_FIFO priority of the loop thread; 0 = the default scheduler");
+      v.boolean("dds_threads", r.scheduling.dds_threads,
+                "with a priority: the process's other threads (Fast DDS's receive and event threads, which bring the "
+                "loop its inputs) at SCHED_FIFO one below it");
       v.boolean("lock_memory", r.scheduling.lock_memory, "lock the process's memory (mlockall): no page faults in the loop");
       v.integer("cpu_plant", r.scheduling.cpu_plant, {-1, 1023}, "CPU the plant's loop is pinned to; -1 = any");
       v.integer("cpu_controller", r.scheduling.cpu_controller, {-1, 1023}, "CPU the controller's loop is pinned to; -1 = any");
@@ -62,6 +69,35 @@ int Scheduling::cpu_of(const std::string& role) const {
   if (role == "gateway") return cpu_gateway;
   return -1;
 }
+
+namespace {
+
+// The threads of this process other than the caller: Fast DDS starts its receive and
+// event threads with the participant, before the loop asks for a priority, so they do
+// not inherit it; a loop at SCHED_FIFO whose input waits behind a receive thread on the
+// default scheduler drops periods (docs/fastdds.md#dds-threads).
+template <class Add>
+void other_threads_fifo(int priority, Add add, std::vector<std::string>* warn) {
+  const auto self = static_cast<pid_t>(::syscall(SYS_gettid));
+  sched_param p{};
+  p.sched_priority = priority;
+  int done = 0;
+  std::string refused;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    const auto tid = static_cast<pid_t>(std::strtol(e.path().filename().c_str(), nullptr, 10));
+    if (tid <= 0 || tid == self) continue;
+    if (::sched_setscheduler(tid, SCHED_FIFO, &p) == 0) ++done;
+    else if (errno != ESRCH && refused.empty()) refused = std::strerror(errno);  // ESRCH: it ended meanwhile
+  }
+  if (ec) refused = "cannot list /proc/self/task: " + ec.message();
+  if (!refused.empty())
+    warn->push_back("run.scheduling.dds_threads: SCHED_FIFO " + std::to_string(priority) + " refused for a thread: " +
+                    refused + "; the loop's inputs may wait behind the default scheduler");
+  if (done > 0) add(std::to_string(done) + " other thread" + (done == 1 ? "" : "s") + " SCHED_FIFO " + std::to_string(priority));
+}
+
+}  // namespace
 
 std::vector<std::string> apply_scheduling(const Scheduling& s, const std::string& role, std::string* applied) {
   std::vector<std::string> warn;
@@ -97,8 +133,10 @@ std::vector<std::string> apply_scheduling(const Scheduling& s, const std::string
                      std::strerror(errno) +
                      " (needs CAP_SYS_NICE or an rtprio limit, e.g. LimitRTPRIO=99 in the unit); the loop runs on the "
                      "default scheduler");
-    else
+    else {
       add("SCHED_FIFO " + std::to_string(s.priority));
+      if (s.dds_threads) other_threads_fifo(std::max(1, s.priority - 1), add, &warn);
+    }
   }
   if (applied) *applied = done;
   return warn;

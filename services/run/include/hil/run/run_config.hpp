@@ -23,6 +23,9 @@ inline const char* clock_name(ClockMode c) { return kClockModes.name(c); }
 /// when the system allows, a warning naming the reason when it does not.
 struct Scheduling {
   int priority = 0;          ///< SCHED_FIFO priority of the loop thread, 1..99; 0 = the default scheduler
+  /// With a priority: the process's other threads (Fast DDS's receive and event threads,
+  /// through which the loop's inputs arrive) at SCHED_FIFO one below it.
+  bool dds_threads = true;
   bool lock_memory = false;  ///< mlockall(current and future): no page faults in the loop
   int cpu_plant = -1;        ///< CPU the plant's loop thread is pinned to; -1 = any
   int cpu_controller = -1;   ///< likewise the controller's
@@ -31,10 +34,11 @@ struct Scheduling {
   int cpu_of(const std::string& role) const;
 };
 
-/// Applies `s` to the calling thread (the loop) of process `role`. Returns one warning
-/// line per request the system refused ("SCHED_FIFO priority 80 refused: Operation not
-/// permitted (needs CAP_SYS_NICE or an rtprio limit, e.g. LimitRTPRIO=99 in the unit)"),
-/// and what was applied in *applied ("SCHED_FIFO 80, memory locked, CPU 1").
+/// Applies `s` to the calling thread (the loop) of process `role`, and with dds_threads
+/// to the threads the process has then. Returns one warning line per request the system
+/// refused ("SCHED_FIFO priority 80 refused: Operation not permitted (needs CAP_SYS_NICE
+/// or an rtprio limit, e.g. LimitRTPRIO=99 in the unit)"), and what was applied in
+/// *applied ("CPU 1, memory locked, SCHED_FIFO 80, 9 other threads SCHED_FIFO 79").
 std::vector<std::string> apply_scheduling(const Scheduling& s, const std::string& role, std::string* applied = nullptr);
 
 struct RunConfig {
