@@ -7,7 +7,9 @@
 //    1 kHz for --seconds each, and at 1 kHz again with run.scheduling (SCHED_FIFO, locked
 //    memory) where the system allows: the plant's closed-loop latency (state k written to the
 //    actuator state for step k received; p50, p99, max), periods dropped per process,
-//    missed deadlines, lost samples, and the p99 against the raw round trip's p99.
+//    missed deadlines, lost samples, and the p99 against the raw round trip's p99. Beside
+//    them the machine's own floor: three processes that only keep a 1 kHz schedule (the
+//    loops' Pacer, no DDS, no work), on the default scheduler and at SCHED_FIFO.
 // 3. Lockstep: the 20 s P1 scenario across three processes against the in-process run
 //    (steps per second, times faster than real time), and the cost of one lockstep step
 //    (hil run's stepping phase, start-up excluded, fastest of three) against the floor of
@@ -16,12 +18,16 @@
 // Usage: hil-bench-dds [--samples N] [--seconds S] [--bin DIR] [--domain N] (--help)
 #include "hil/cli/exit_codes.hpp"
 #include "hil/cli/program.hpp"
+#include "hil/dds/pacer.hpp"
+#include "hil/run/run_config.hpp"
+#include "hil/runner/process.hpp"
 #include "pingpong.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -35,6 +41,40 @@ namespace {
 nlohmann::json summary(const std::string& dir) {
   std::ifstream in(dir + "/summary.json");
   return nlohmann::json::parse(in, nullptr, false);
+}
+
+/// The idle loop of one process: a 1 kHz Pacer for `seconds`, no work; prints the periods
+/// it dropped. `priority` > 0: SCHED_FIFO and locked memory first, as run.scheduling does.
+int idle_loop(double seconds, int priority) {
+  hil::Scheduling s;
+  s.priority = priority;
+  s.lock_memory = priority > 0;
+  for (const auto& w : hil::apply_scheduling(s, "bench")) std::fprintf(stderr, "hil-bench-dds: warning: %s\n", w.c_str());
+  hil::Pacer pacer(0.001);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) pacer.wait();
+  std::printf("%llu\n", static_cast<unsigned long long>(pacer.overruns()));
+  return 0;
+}
+
+/// Periods dropped by three idle loops at once ("3/0/1"), "" when one failed.
+std::string idle_dropped(const std::string& self, const std::string& dir, double seconds, int priority) {
+  std::vector<hil::runner::Child> loops;
+  for (int i = 0; i < 3; ++i) {
+    const std::string out = dir + "/idle-" + std::to_string(priority) + "-" + std::to_string(i);
+    loops.push_back(hil::runner::spawn({self, "--idle-loop", std::to_string(seconds), "--idle-priority",
+                                        std::to_string(priority)},
+                                       "idle", out + ".out", out + ".err"));
+  }
+  std::string dropped;
+  for (int i = 0; i < 3; ++i) {
+    while (!hil::runner::poll(loops[i])) ::usleep(10000);
+    std::ifstream in(dir + "/idle-" + std::to_string(priority) + "-" + std::to_string(i) + ".out");
+    unsigned long long n = 0;
+    if (loops[i].status != 0 || !(in >> n)) return "";
+    dropped += (dropped.empty() ? "" : "/") + std::to_string(n);
+  }
+  return dropped;
 }
 
 double ms(const nlohmann::json& d, const char* key) { return d.is_object() ? d.value(key, 0.0) * 1e3 : 0.0; }
@@ -101,7 +141,17 @@ int bench(const std::string& self, const std::string& bin, int domain, std::size
     if (*c.run_keys && err.find("refused") != std::string::npos)
       std::printf("  %-8s (run.scheduling refused here: the loops ran on the default scheduler)\n", "");
   }
-  std::printf("  (RT: run.scheduling SCHED_FIFO 50 and locked memory for each loop thread)\n");
+  for (const int priority : {0, 50}) {
+    const std::string dropped = idle_dropped(self, dir, seconds, priority);
+    if (dropped.empty()) {
+      std::fprintf(stderr, "hil-bench-dds: an idle loop failed (%s/idle-%d-*.err)\n", dir.c_str(), priority);
+      return hil::cli::kProcessFailed;
+    }
+    std::printf("  %-8s %8s %8s %8s %10s %14s %10s %6s\n", priority ? "idle RT" : "idle", "-", "-", "-", "-",
+                dropped.c_str(), "-", "-");
+  }
+  std::printf("  (RT: run.scheduling SCHED_FIFO 50 and locked memory for each loop thread, and its other threads at\n"
+              "   SCHED_FIFO 49; idle: three processes that only keep a 1 kHz schedule, the floor of 'dropped')\n");
 
   std::printf("\n3. lockstep, P1 20 s (2000 steps of 10 ms), fastest of three runs each\n");
   double three = 1e9, step = 1e9, inproc = 1e9;
@@ -133,7 +183,8 @@ int bench(const std::string& self, const std::string& bin, int domain, std::size
 
 int main(int argc, char** argv) {
   std::size_t n = 2000;
-  double seconds = 60;
+  double seconds = 60, idle_s = 0;
+  int idle_priority = 0;
   int domain = 200 + static_cast<int>(::getpid() % 30);
   std::string bin = fs::path(argv[0]).parent_path().string(), echo_as, keystore, transport = "loopback";
   hil::cli::Program p("hil-bench-dds", "hil-bench-dds: round trips, realtime closed loop and lockstep speed on this machine");
@@ -144,9 +195,12 @@ int main(int argc, char** argv) {
   p.app().add_option("--echo", echo_as, "internal: be the answering process of a round trip");
   p.app().add_option("--echo-transport", transport, "internal: the transport of --echo");
   p.app().add_option("--keystore", keystore, "internal: the keystore of --echo ('-' = off)");
+  p.app().add_option("--idle-loop", idle_s, "internal: keep a 1 kHz schedule for this many s, print the periods dropped");
+  p.app().add_option("--idle-priority", idle_priority, "internal: SCHED_FIFO priority of --idle-loop (0 = default)");
   if (auto code = p.parse(argc, argv)) return *code;
   const std::string self = fs::canonical("/proc/self/exe").string();
   return hil::cli::guarded("hil-bench-dds", [&] {
+    if (idle_s > 0) return idle_loop(idle_s, idle_priority);
     if (!echo_as.empty()) return hil::bench::echo(domain, {echo_as, transport, keystore == "-" ? "" : keystore}, n);
     return bench(self, bin, domain, n, seconds);
   });
