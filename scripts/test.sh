@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds, and runs the whole test suite: the full build in
+# Installs the dependencies (and the tests' own tools), builds, and runs the whole test suite: the full build in
 # build/, then the cores alone without Fast DDS (-DHIL_WITH_DDS=OFF) in build-nodds/.
 # Arguments go to both ctest runs (e.g. -R Lockstep).
 # Both builds compile without debug info (-g; same -O2 code, HIL_DEBUG_INFO=OFF) and through
@@ -8,6 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
+./scripts/install-test-tools.sh
 export HIL_DEBUG_INFO="${HIL_DEBUG_INFO:-OFF}"
 if [ -z "${CMAKE_CXX_COMPILER_LAUNCHER:-}" ] && command -v ccache >/dev/null; then
   export CMAKE_CXX_COMPILER_LAUNCHER=ccache

@@ -2,8 +2,7 @@
 # play it back (free and in lockstep to a fresh controller and gateway), a recorder killed
 # with SIGKILL, echo and status seeing every process and a killed one as lost, target and
 # estop, export read back (CSV; MCAP by npm's @mcap/core), bad input and damaged files.
-set(HIL_BT_DEFS HIL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    HIL_BUILD_DIR="${CMAKE_BINARY_DIR}")
+set(HIL_BT_DEFS HIL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" HIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 hil_test(test_bustools SOURCES test_bustools.cpp
   LIBS hil::runner hil::dds hil::fields hil::recording hil::review hil::controller hil::cli yaml-cpp nlohmann_json::nlohmann_json
   PROPERTIES TIMEOUT 180 LABELS integration COST 7)

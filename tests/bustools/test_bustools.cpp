@@ -600,7 +600,7 @@ TEST(Export, CsvPerTopicReadsBackWithEveryValue) {
 
 TEST(Export, McapReadsBackWithTheReferenceReader) {
   std::string why;
-  const std::string modules = mcap_reader_dir(HIL_BUILD_DIR, &why);
+  const std::string modules = mcap_reader_dir(HIL_SOURCE_DIR, &why);
   if (modules.empty()) GTEST_SKIP() << why;
   TempDir dir;
   TestDomain domain;

@@ -32,7 +32,7 @@ TEST(Mcap, Crc32IsTheIeeeOne) {
 
 TEST(Mcap, FilesReadBackWithTheReferenceReader) {
   std::string why;
-  const std::string modules = hil::test::mcap_reader_dir(HIL_BUILD_DIR, &why);
+  const std::string modules = hil::test::mcap_reader_dir(HIL_SOURCE_DIR, &why);
   if (modules.empty()) GTEST_SKIP() << why;
   const fs::path file = fs::temp_directory_path() / ("hil-test-" + std::to_string(::getpid()) + ".mcap");
   const std::string schema = R"({"type":"object","properties":{"step":{"type":"integer"},"x_rad":{"type":"number"}}})";
@@ -89,7 +89,7 @@ TEST(Mcap, FilesReadBackWithTheReferenceReader) {
 
 TEST(Mcap, AnEmptyFileIsValid) {
   std::string why;
-  const std::string modules = hil::test::mcap_reader_dir(HIL_BUILD_DIR, &why);
+  const std::string modules = hil::test::mcap_reader_dir(HIL_SOURCE_DIR, &why);
   if (modules.empty()) GTEST_SKIP() << why;
   const fs::path file = fs::temp_directory_path() / ("hil-test-empty-" + std::to_string(::getpid()) + ".mcap");
   {
