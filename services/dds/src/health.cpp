@@ -101,7 +101,15 @@ void Health::publish() {
     r.out_of_sequence(fields_.rejected[static_cast<int>(RejectReason::kOutOfSequence)]);
     hb.rejected(r);
   }
-  writer_->write(hb);
+  // Keep-last: a write never waits for room, so a failure is Fast DDS refusing; the peers
+  // then see this process fall silent, and stderr says why.
+  std::string why;
+  if (!writer_->write(hb, &why)) {
+    if (failed_++ == 0) std::fprintf(stderr, "hil-%s: warning: %s\n", name_.c_str(), why.c_str());
+  } else if (const auto n = failed_.exchange(0)) {
+    std::fprintf(stderr, "hil-%s: heartbeat written again after %llu that were not\n", name_.c_str(),
+                 static_cast<unsigned long long>(n));
+  }
 }
 
 void Health::loop() {

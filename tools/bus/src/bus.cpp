@@ -140,9 +140,7 @@ class TypedWriter final : public AnyWriter {
   TypedWriter(dds::Participant& p, const dds::TopicInfo& t, dds::Qos q) : w_(p.writer<T>(q)) { info_ = &t; }
   bool write(const std::vector<std::uint8_t>& bytes, std::string* why) override {
     if (!fields::deserialize(bytes.data(), bytes.size(), s_, why)) return false;
-    if (w_->write(s_)) return true;
-    *why = std::string("DDS refused the write on ") + info_->name + " (a reader 4096 samples behind for 1 s?)";
-    return false;
+    return w_->write(s_, why);  // *why names the topic, the reason and the matched readers
   }
   bool wait_acked(std::chrono::nanoseconds timeout) override { return w_->wait_acked(timeout); }
   const dds::MatchSet& matches() const override { return w_->matches(); }

@@ -144,7 +144,11 @@ int target(const TargetOptions& o) {
   AttitudeTargetData t;
   t.t_from_s = o.at_s;
   t.q_des = q;
-  w->write(convert::to_idl(t, name));
+  std::string why;
+  if (!w->write(convert::to_idl(t, name), &why)) {
+    std::fprintf(stderr, "hil target: nothing sent: %s\n", why.c_str());
+    return cli::kProcessFailed;
+  }
   if (!w->wait_acked(duration_cast<nanoseconds>(duration<double>(o.timeout_s)))) {
     std::fprintf(stderr, "hil target: sent, but not acknowledged by every reader within %g s\n", o.timeout_s);
     return cli::kProcessFailed;
@@ -183,7 +187,11 @@ int estop(const EstopOptions& o) {
   e.header(convert::header(0, 0.0, name));
   e.engaged(!o.release);
   e.reason(o.reason);
-  w->write(e);
+  std::string why;
+  if (!w->write(e, &why)) {
+    std::fprintf(stderr, "hil estop: nothing sent: %s\n", why.c_str());
+    return cli::kProcessFailed;
+  }
   if (!w->wait_acked(duration_cast<nanoseconds>(duration<double>(o.timeout_s)))) {
     std::fprintf(stderr, "hil estop: sent, but not acknowledged by every reader within %g s\n", o.timeout_s);
     return cli::kProcessFailed;

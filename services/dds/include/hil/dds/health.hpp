@@ -62,6 +62,9 @@ class Health {
   bool flush(std::chrono::nanoseconds timeout) { return writer_->wait_acked(timeout); }
   /// The participant it speaks for.
   Participant& participant() { return p_; }
+  /// Heartbeats not written since the last one that was (each run of failures is said on
+  /// stderr once, with the reason, and again when a heartbeat is written after it).
+  std::uint64_t write_failures() const { return failed_; }
 
  private:
   void loop();
@@ -73,6 +76,7 @@ class Health {
   std::atomic<bool> matched_{false};
   std::atomic<std::uint64_t> step_{0};
   std::atomic<std::uint32_t> faults_{0};
+  std::atomic<std::uint64_t> failed_{0};
   std::mutex mutex_;
   std::string message_;
   HealthFields fields_;
