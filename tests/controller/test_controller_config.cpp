@@ -200,7 +200,7 @@ TEST(ControllerConfig, GimbalCommandTorqueNeedsTheAccelerationLoop) {
   q.gimbal_loop = hil::controller::GimbalLoop::kRate;
   EXPECT_THROW(hil::controller::make_controller(q), std::invalid_argument);
   // A VSCMG controller refuses every P2 option instead of ignoring it.
-  auto v = hil::controller::ControllerParams{};
+  hil::controller::ControllerParams v;
   v.cluster.type = hil::core::ClusterType::kVscmg;
   v.steering = hil::controller::Steering::kVscmgWeighted;
   v.gimbal_loop = hil::controller::GimbalLoop::kAcceleration;
