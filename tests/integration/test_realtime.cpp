@@ -113,5 +113,31 @@ TEST(Realtime, ATimeScaleWithDrivesOnABusIsRefused) {
   EXPECT_NE(r.err.find("gateway.backend modbus"), std::string::npos) << r.err;
 }
 
+// run.scheduling with a priority: each process's loop thread at SCHED_FIFO, and its other
+// threads (Fast DDS's receive and event threads) one below it, each said on the process's
+// line; where the system refuses, a warning names the key instead (never silence).
+TEST(Realtime, AScheduledLoopRaisesItsFastDdsThreadsOrSaysWhyNot) {
+  TempDir dir;
+  TestDomain domain;
+  const std::string file =
+      write_scenario(dir, "fifo.yaml", {{"  clock: lockstep            # lockstep | realtime",
+                                         "  clock: realtime\n  scheduling: {priority: 10}"},
+                                        {"duration_s: 20.0 ", "duration_s: 1.0 "}});
+  const auto r = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "fifo", "--no-check"}, 60, "fifo");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  for (const std::string who : {"plant", "controller", "gateway"}) {
+    const std::string line = "hil-" + who + ": realtime loop: SCHED_FIFO 10, ";
+    const auto at = r.err.find(line);
+    const bool refused = r.err.find("hil-" + who + ": warning: run.scheduling.priority 10: SCHED_FIFO refused") !=
+                         std::string::npos;
+    ASSERT_TRUE(at != std::string::npos || refused) << who << ":\n" << r.err;
+    if (at == std::string::npos) continue;
+    // "N other threads SCHED_FIFO 9": Fast DDS started some before the loop asked.
+    const std::string rest = r.err.substr(at + line.size(), r.err.find('\n', at) - at - line.size());
+    EXPECT_NE(rest.find(" other threads SCHED_FIFO 9"), std::string::npos) << who << ": " << rest;
+    EXPECT_GE(std::atoi(rest.c_str()), 2) << who << ": " << rest;
+  }
+}
+
 }  // namespace
 }  // namespace hil::test
