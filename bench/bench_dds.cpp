@@ -31,6 +31,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -149,6 +150,10 @@ int bench(const std::string& self, const std::string& bin, int domain, std::size
     }
     std::printf("  %-8s %8s %8s %8s %10s %14s %10s %6s\n", priority ? "idle RT" : "idle", "-", "-", "-", "-",
                 dropped.c_str(), "-", "-");
+    std::ifstream err(dir + "/idle-" + std::to_string(priority) + "-0.err");
+    const std::string said((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+    if (said.find("refused") != std::string::npos)
+      std::printf("  %-8s (SCHED_FIFO or locked memory refused here: %s)\n", "", said.substr(0, said.find('\n')).c_str());
   }
   std::printf("  (RT: run.scheduling SCHED_FIFO 50 and locked memory for each loop thread, and its other threads at\n"
               "   SCHED_FIFO 49; idle: three processes that only keep a 1 kHz schedule, the floor of 'dropped')\n");
