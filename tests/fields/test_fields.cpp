@@ -359,6 +359,7 @@ TEST(Fields, EveryHeartbeatMemberLandsInItsColumn) {
   m.safe_reason("watchdog: no valid command for 0.1 s");
   m.commands_accepted(n.uint());
   rejects(m.rejected(), n, e);
+  m.scheduling("memory locked, SCHED_FIFO 50, 11 other threads SCHED_FIFO 49");
   e["role"] = std::string("gateway");
   e["pid"] = std::uint64_t{4711};
   e["state"] = std::uint64_t{2};
@@ -375,6 +376,7 @@ TEST(Fields, EveryHeartbeatMemberLandsInItsColumn) {
   e["safe"] = true;
   e["safe_reason"] = std::string("watchdog: no valid command for 0.1 s");
   e["commands_accepted"] = m.commands_accepted();
+  e["scheduling"] = std::string("memory locked, SCHED_FIFO 50, 11 other threads SCHED_FIFO 49");
   expect_columns(m, e);
 }
 

@@ -137,6 +137,17 @@ TEST(Realtime, AScheduledLoopRaisesItsFastDdsThreadsOrSaysWhyNot) {
     EXPECT_NE(rest.find(" other threads SCHED_FIFO 9"), std::string::npos) << who << ": " << rest;
     EXPECT_GE(std::atoi(rest.c_str()), 2) << who << ": " << rest;
   }
+  // The summary says what each loop got (from its heartbeat), the same text or the refusal.
+  const auto timing = summary(dir / "fifo")["health"]["timing"];
+  ASSERT_EQ(timing.size(), 3u);
+  for (const auto& t : timing) {
+    const std::string got = t["scheduling"].as<std::string>();
+    const bool applied = got.rfind("SCHED_FIFO 10, ", 0) == 0 && got.find(" other threads SCHED_FIFO 9") != std::string::npos;
+    const bool refused = got.find("refused (see the log): ") != std::string::npos &&
+                         got.find("run.scheduling.priority 10") != std::string::npos;
+    EXPECT_TRUE(applied || refused) << t["process"].as<std::string>() << ": " << got;
+  }
+  EXPECT_NE(r.out.find("  scheduling"), std::string::npos) << r.out;
 }
 
 }  // namespace

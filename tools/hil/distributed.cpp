@@ -569,7 +569,7 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
       return runner::TimeDistribution{t.p50_s(), t.p99_s(), t.max_s(), t.count()};
     };
     res.timing.push_back({p, hb.overruns(), hb.missed_deadlines(), hb.set_aside(), hb.refused(), dist(hb.period()),
-                          dist(hb.latency())});
+                          dist(hb.latency()), hb.scheduling().to_string()});
   }
   res.lost = rows.lost(&res.lost_detail);
   res.stalls = stalls.finish();

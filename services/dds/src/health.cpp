@@ -62,6 +62,14 @@ hil::Timing timing(const TimingStats& t) {
 }
 }  // namespace
 
+void Health::set_scheduling(const std::string& s) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    scheduling_ = s;
+  }
+  publish();
+}
+
 void Health::publish() {
   hil::Heartbeat hb;
   hil::SampleHeader h;
@@ -81,6 +89,7 @@ void Health::publish() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     convert::set_bounded(hb.message(), message_);
+    convert::set_bounded(hb.scheduling(), scheduling_);
     convert::set_bounded(hb.host(), host_);
     hb.loop_rate_hz(rate_hz_);
     hb.period(timing(fields_.period));

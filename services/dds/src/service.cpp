@@ -179,6 +179,15 @@ void Service::schedule_loop() {
   if (!applied.empty()) say("realtime loop: " + applied);
   for (const auto& w : warnings) say("warning: " + w);
   if (!warnings.empty()) health().set_message("warning: " + warnings.front());
+  // The run's result and summary say what each loop got and which keys were refused (each
+  // warning starts with its key: "run.scheduling.priority 20: SCHED_FIFO refused: ...").
+  std::string got = applied;
+  for (std::size_t i = 0; i < warnings.size(); ++i) {
+    const std::string& w = warnings[i];
+    const std::string key = w.substr(0, std::min(w.find(':'), w.find(" refused")));
+    got += (i ? ", " : std::string(got.empty() ? "" : "; ") + "refused (see the log): ") + key;
+  }
+  health().set_scheduling(got);
 }
 
 }  // namespace hil::dds

@@ -162,6 +162,7 @@ void walk(V& v, const hil::Heartbeat& m) {
   v.scalar("safe_reason", "string<96>", m.safe_reason());
   v.scalar("commands_accepted", "unsigned long long", m.commands_accepted());
   v.nested("rejected", "RejectCounts", true, [&](V& w) { walk(w, m.rejected()); });
+  v.scalar("scheduling", "string<128>", m.scheduling());
 }
 
 // ---- C++ member types -> kinds and values

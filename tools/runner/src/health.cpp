@@ -210,6 +210,7 @@ std::string format_health(const BenchHealth& h) {
     line(t.process, v);
     if (t.period.count) line("  period", ms(t.period) + " (" + std::to_string(t.period.count) + " periods)");
     if (t.latency.count) line("  closed loop", ms(t.latency) + " (state to the actuator state answering it)");
+    if (!t.scheduling.empty()) line("  scheduling", t.scheduling);
   }
   return o.str();
 }

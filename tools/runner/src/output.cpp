@@ -55,7 +55,8 @@ nlohmann::ordered_json health_json(const BenchHealth& h) {
                       {"set_aside", t.set_aside},
                       {"refused", t.refused},
                       {"period", dist(t.period)},
-                      {"closed_loop_latency", dist(t.latency)}});
+                      {"closed_loop_latency", dist(t.latency)},
+                      {"scheduling", t.scheduling}});
   j["timing"] = timing;
   if (h.stepping_s > 0)
     j["wall"] = {{"start_s", h.start_s}, {"stepping_s", h.stepping_s}, {"steps", h.steps},

@@ -49,6 +49,9 @@ class Health {
   void set_step(std::uint64_t k) { step_ = k; }
   void set_faults(std::uint32_t f) { faults_ = f; }
   void set_message(const std::string& m);
+  /// What run.scheduling applied to the loop ("memory locked, SCHED_FIFO 50, 11 other
+  /// threads SCHED_FIFO 49") and the keys refused; sent on every heartbeat.
+  void set_scheduling(const std::string& s);
   /// Changes the reported fields under the heartbeat's lock: `f(fields)`.
   template <class F>
   void update(F&& f) {
@@ -79,6 +82,7 @@ class Health {
   std::atomic<std::uint64_t> failed_{0};
   std::mutex mutex_;
   std::string message_;
+  std::string scheduling_;
   HealthFields fields_;
   std::string host_;
   // The loop rate: steps over the time between two periodic heartbeats.

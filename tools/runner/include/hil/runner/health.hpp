@@ -41,6 +41,8 @@ struct ProcessTiming {
   std::uint64_t refused = 0;
   TimeDistribution period;   ///< realtime: the loop's measured period
   TimeDistribution latency;  ///< realtime plant: a state sample to the actuator state answering it
+  /// realtime: what run.scheduling applied and the keys refused (its heartbeat); "" none asked
+  std::string scheduling;
 };
 
 /// A realtime process that fell silent while the run went on (stopped, hung, starved):
