@@ -60,17 +60,16 @@ int idle_loop(double seconds, int priority) {
 
 /// Periods dropped by three idle loops at once ("3/0/1"), "" when one failed.
 std::string idle_dropped(const std::string& self, const std::string& dir, double seconds, int priority) {
+  const auto file = [&](int i) { return dir + "/idle-" + std::to_string(priority) + "-" + std::to_string(i); };
   std::vector<hil::runner::Child> loops;
-  for (int i = 0; i < 3; ++i) {
-    const std::string out = dir + "/idle-" + std::to_string(priority) + "-" + std::to_string(i);
+  for (int i = 0; i < 3; ++i)
     loops.push_back(hil::runner::spawn({self, "--idle-loop", std::to_string(seconds), "--idle-priority",
                                         std::to_string(priority)},
-                                       "idle", out + ".out", out + ".err"));
-  }
+                                       "idle", file(i) + ".out", file(i) + ".err"));
   std::string dropped;
   for (int i = 0; i < 3; ++i) {
     while (!hil::runner::poll(loops[i])) ::usleep(10000);
-    std::ifstream in(dir + "/idle-" + std::to_string(priority) + "-" + std::to_string(i) + ".out");
+    std::ifstream in(file(i) + ".out");
     unsigned long long n = 0;
     if (loops[i].status != 0 || !(in >> n)) return "";
     dropped += (dropped.empty() ? "" : "/") + std::to_string(n);

@@ -1,10 +1,11 @@
 // A call into Fast DDS that returns within DDS's own blocking limit (a reliable write
-// waits at most twice its max_blocking_time, kMaxBlockingS = 2 s) unless Fast DDS itself
-// hangs. Fast DDS 2.9.1 can: a lock-order deadlock between its flow-controller thread
-// and a reader's removal (docs/fastdds.md#monitor-deadlock). A process hung there says nothing and ignores
-// SIGTERM, and its peers see only a silence. A StallScope marks such a call; a watcher
-// thread ends the process with a one-line reason on stderr and exit code 2 (a process
-// failed) once a marked call has lasted kStallLimit_s, naming the call and the topic.
+// waits at most twice its max_blocking_time, kMaxBlockingS = 2 s) unless Fast DDS
+// itself hangs. Fast DDS 2.9.1 can: a lock-order deadlock between its flow-controller
+// thread and a reader's removal (docs/fastdds.md#monitor-deadlock). A process hung
+// there says nothing and ignores SIGTERM, and its peers see only a silence. A
+// StallScope marks such a call; a watcher thread ends the process with a one-line
+// reason on stderr and exit code 2 (a process failed) once a marked call has lasted
+// kStallLimit_s, naming the call and the topic.
 #pragma once
 
 namespace hil::dds {
