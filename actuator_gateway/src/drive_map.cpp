@@ -43,7 +43,16 @@ DriveMap::DriveMap(const DriveMapParams& p) : p_(p) {
   cmd_scale_ = p.command_lsb * rad_s_per_unit(p.command_unit, p.encoder_counts_per_rev) * to_cmg;
   fb_scale_ = p.feedback_lsb * rad_s_per_unit(p.feedback_unit, p.encoder_counts_per_rev) * to_cmg;
   quantum_ = p.encoder_counts_per_rev > 0 ? kTwoPi / (cpr * p.gear_ratio) : 0.0;
+  // One per mille of the motor's rated torque, seen at the CMG: times the gear, the sign.
+  torque_scale_ = p.rated_torque > 0.0 ? p.rated_torque * 1e-3 * p.gear_ratio * static_cast<double>(p.sign) : 0.0;
 }
+
+std::optional<std::int64_t> DriveMap::torque_to_register(double cmg_torque) const {
+  if (torque_scale_ == 0.0) return std::nullopt;
+  return to_register(cmg_torque / torque_scale_);
+}
+
+double DriveMap::register_to_torque(std::int64_t reg) const { return static_cast<double>(reg) * torque_scale_; }
 
 std::optional<std::int64_t> DriveMap::velocity_to_register(double cmg_rate) const {
   if (cmd_scale_ == 0.0) return std::nullopt;

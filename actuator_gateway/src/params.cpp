@@ -94,6 +94,9 @@ void visit_gimbal(Visitor& v, GimbalDriveParams& g, bool per_drive) {
            "(frozen encoder; rate mode); 0 = off");
   v.number("torque_max_Nm", g.torque_max, {1e-9, 1e6}, "N m",
            "torque mode: largest gimbal torque accepted; the amplifier never applies more");
+  v.number("rated_torque_Nm", g.map.rated_torque, {0.0, 1e6}, "N m",
+           "torque mode on a field bus: the motor's rated torque (CiA 402 0x6076, checked at enable), the unit "
+           "of the torque registers (per mille); 0 = unknown (sim only)");
   visit_map(v, g.map, per_drive);
 }
 
@@ -217,8 +220,8 @@ void visit(Visitor& v, GatewayParams& p, const BackendRegistry* backends) {
     v.optional_section("gimbal", "every gimbal drive, unless gimbal_drives says otherwise", [&] {
       // One mode for the whole cluster, so not a per-drive key.
       v.choice("mode", p.gimbal_mode, kGimbalModes,
-               "rate: the drives execute gimbal_rate_cmd; torque: gimbal_torque_cmd (sim backend only); one mode "
-               "for the cluster");
+               "rate: the drives execute gimbal_rate_cmd; torque: gimbal_torque_cmd (modbus: CiA 402 cyclic "
+               "synchronous torque); one mode for the cluster");
       visit_gimbal(v, p.gimbal, false);
     });
     std::size_t count = p.gimbal_drives.size();

@@ -98,11 +98,11 @@ gw::DriveMapParams map_params() {
   return m;
 }
 
-VelocityDrive gimbal(int node = 3) {
+Drive gimbal(int node = 3) {
   DriveConfig c;
   c.name = "gimbal drive 1 (unit " + std::to_string(node) + ")";
   c.node = node;
-  return VelocityDrive(c, gw::DriveMap(map_params()));
+  return Drive(c, gw::DriveMap(map_params()));
 }
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -149,7 +149,7 @@ TEST(cia402Device, OnlyTheStandardTransitionsAreTaken) {
 
 TEST(cia402Drive, EnableSequenceIsShutdownSwitchOnEnableOperationStandingStill) {
   FakeBus bus;
-  VelocityDrive d = gimbal();
+  Drive d = gimbal();
   const Status s = d.enable(bus, false);
   ASSERT_TRUE(s) << s.what;
   EXPECT_TRUE(d.enabled());
@@ -171,12 +171,12 @@ TEST(cia402Drive, EnableSequenceIsShutdownSwitchOnEnableOperationStandingStill) 
 TEST(cia402Drive, ADriveInTransitionIsPolledThenReported) {
   FakeBus bus;
   bus.nodes[3].busy_reads = 2;  // "not ready" for two reads after each controlword
-  VelocityDrive d = gimbal();
+  Drive d = gimbal();
   ASSERT_TRUE(d.enable(bus, false));
   EXPECT_EQ(bus.controlwords(3), (std::vector<std::int64_t>{cw::kShutdown, cw::kSwitchOn, cw::kEnableOperation}));
   FakeBus slow;
   slow.nodes[3].busy_reads = 100;
-  VelocityDrive e = gimbal();
+  Drive e = gimbal();
   const Status s = e.enable(slow, false);
   EXPECT_EQ(s.kind, Status::Kind::kDrive);
   EXPECT_NE(s.what.find("gimbal drive 1 (unit 3): enable: still not ready to switch on after 16 statusword reads"),
@@ -188,7 +188,7 @@ TEST(cia402Drive, ADriveInTransitionIsPolledThenReported) {
 TEST(cia402Drive, AFaultIsReportedAndResetOnlyWhenAsked) {
   FakeBus bus;
   bus.nodes[3].control.fault(0x7500);
-  VelocityDrive d = gimbal();
+  Drive d = gimbal();
   const Status s = d.enable(bus, false);
   EXPECT_EQ(s.kind, Status::Kind::kDrive);
   EXPECT_EQ(s.what, "gimbal drive 1 (unit 3): drive fault, error code 0x7500, statusword 0x0018");
@@ -209,7 +209,7 @@ TEST(cia402Drive, AFaultIsReportedAndResetOnlyWhenAsked) {
 
 TEST(cia402Drive, LeavingOperationEnabledIsAFaultAndQuickStopRecovers) {
   FakeBus bus;
-  VelocityDrive d = gimbal();
+  Drive d = gimbal();
   ASSERT_TRUE(d.enable(bus, false));
   bus.nodes[3].control.disable_voltage();  // e.g. an external enable input dropped
   const Status u = d.update(bus);
@@ -239,7 +239,7 @@ TEST(cia402Drive, WatchdogAndLimitsAreWrittenAtEnable) {
   gw::StepperParams sp;
   sp.command_lsb = 0.001;
   sp.sign = -1;
-  VelocityDrive d(c, gw::StepperMap(sp));
+  Drive d(c, gw::StepperMap(sp));
   ASSERT_TRUE(d.enable(bus, false));
   EXPECT_EQ(bus.last(5, "limit_min"), -25600);
   EXPECT_EQ(bus.last(5, "limit_max"), 25600);
@@ -248,7 +248,7 @@ TEST(cia402Drive, WatchdogAndLimitsAreWrittenAtEnable) {
   // Without the object on this bus the watchdog cannot be set: refused, not skipped.
   FakeBus none;
   none.absent = {"comm_timeout"};
-  VelocityDrive e(c, gw::StepperMap(sp));
+  Drive e(c, gw::StepperMap(sp));
   EXPECT_EQ(e.enable(none, false).kind, Status::Kind::kRefused);
   // Scaling: 1000 pulses/s at the cluster is -1e6 mHz in drive direction; positions back.
   ASSERT_TRUE(d.set_velocity(bus, 1000.0 * sp.microstep_angle()));
@@ -262,7 +262,7 @@ TEST(cia402Drive, WatchdogAndLimitsAreWrittenAtEnable) {
 
 TEST(cia402Drive, ScalingThroughTheDriveMap) {
   FakeBus bus;
-  VelocityDrive d = gimbal();
+  Drive d = gimbal();
   ASSERT_TRUE(d.enable(bus, false));
   ASSERT_TRUE(d.set_velocity(bus, 12.34 * kDeg));
   EXPECT_EQ(bus.last(3, "target_velocity"), 123);  // 0.1 deg/s per LSB
@@ -281,7 +281,7 @@ TEST(cia402Drive, PositionsKeepCountingAcrossTheInt32Wrap) {
   EXPECT_EQ(u(2147483640), 2147483640LL);  // and back over it
   // Through the drive: an encoder counting up over the wrap.
   FakeBus bus;
-  VelocityDrive d = gimbal();
+  Drive d = gimbal();
   ASSERT_TRUE(d.enable(bus, false));
   std::int64_t raw = 2147483647LL - 1000;
   for (int i = 0; i < 5; ++i) {
@@ -294,7 +294,7 @@ TEST(cia402Drive, PositionsKeepCountingAcrossTheInt32Wrap) {
 
 TEST(cia402Drive, ValuesThatDoNotFitAreRefusedAndNeverWritten) {
   FakeBus bus;
-  VelocityDrive d = gimbal();
+  Drive d = gimbal();
   ASSERT_TRUE(d.enable(bus, false));
   bus.log.clear();
   Status s = d.set_velocity_register(bus, 2147483648LL);
@@ -316,4 +316,68 @@ TEST(cia402Drive, ValuesThatDoNotFitAreRefusedAndNeverWritten) {
   s = d.update(bus);
   EXPECT_EQ(s.kind, Status::Kind::kBus);
   EXPECT_EQ(s.what, "gimbal drive 1 (unit 3): reading: Connection timed out");
+}
+
+// Cyclic synchronous torque (a torque-driven gimbal): enabled applying nothing, in mode
+// 10, torques in per mille of the rated torque at the motor, the actual torque read back,
+// and a drive whose rated torque is not the configured one never enabled.
+namespace {
+Drive torque_gimbal(double rated_Nm, int node = 3) {
+  DriveConfig c;
+  c.name = "gimbal drive 1 (unit " + std::to_string(node) + ")";
+  c.node = node;
+  c.mode = Mode::kCyclicSyncTorque;
+  gw::DriveMapParams m = map_params();
+  m.gear_ratio = 50.0;
+  m.sign = -1;
+  m.rated_torque = rated_Nm;
+  return Drive(c, gw::DriveMap(m));
+}
+}  // namespace
+
+TEST(cia402Drive, TorqueModeEnablesAtZeroTorqueAndScalesByTheRatedTorque) {
+  FakeBus bus;
+  bus.nodes[3].values[FakeBus::key(obj::kMotorRatedTorque)] = 320;  // mN m
+  Drive d = torque_gimbal(0.32);
+  const Status s = d.enable(bus, false);
+  ASSERT_TRUE(s) << s.what;
+  ASSERT_GE(bus.log.size(), 2u);
+  EXPECT_EQ(bus.log[0].object, "target_torque");
+  EXPECT_EQ(bus.log[0].value, 0);
+  EXPECT_EQ(bus.log[1].object, "mode");
+  EXPECT_EQ(bus.log[1].value, 10);
+  for (const auto& w : bus.log) EXPECT_NE(w.object, "target_velocity") << "a torque drive gets no velocity";
+  EXPECT_EQ(bus.controlwords(3), (std::vector<std::int64_t>{cw::kShutdown, cw::kSwitchOn, cw::kEnableOperation}));
+  // 1.6 N m at the gimbal = 0.032 N m at the motor (gear 50), sign -1: -100 per mille of 0.32 N m.
+  ASSERT_TRUE(d.set_torque(bus, 1.6));
+  EXPECT_EQ(bus.last(3, "target_torque"), -100);
+  // Nearest LSB: one LSB is 0.32 mN m * 50 = 16 mN m at the gimbal.
+  ASSERT_TRUE(d.set_torque(bus, 0.0241));
+  EXPECT_EQ(bus.last(3, "target_torque"), -2);
+  bus.nodes[3].values[FakeBus::key(obj::kTorqueActual)] = 250;
+  ASSERT_TRUE(d.update(bus));
+  EXPECT_NEAR(d.torque(), -4.0, 1e-12);
+  // Beyond INT16: refused and not written.
+  bus.log.clear();
+  EXPECT_EQ(d.set_torque(bus, 600.0).kind, Status::Kind::kRefused);
+  EXPECT_TRUE(bus.log.empty());
+  // Leaving: zero torque, then shutdown.
+  d.stop(bus);
+  ASSERT_EQ(bus.log.size(), 2u);
+  EXPECT_EQ(bus.log[0].object, "target_torque");
+  EXPECT_EQ(bus.log[0].value, 0);
+}
+
+TEST(cia402Drive, ADriveWithAnotherRatedTorqueIsNeverEnabled) {
+  FakeBus bus;
+  bus.nodes[3].values[FakeBus::key(obj::kMotorRatedTorque)] = 300;
+  Drive d = torque_gimbal(0.32);
+  const Status s = d.enable(bus, false);
+  EXPECT_EQ(s.kind, Status::Kind::kDrive);
+  EXPECT_EQ(s.what, "gimbal drive 1 (unit 3): rated torque (0x6076) 300 mN m, configured 320 mN m; not enabled");
+  EXPECT_FALSE(d.enabled());
+  EXPECT_TRUE(bus.log.empty()) << "nothing written to a drive that scales torques otherwise";
+  // A bus without the object: nothing to compare, the drive is enabled.
+  bus.absent.insert("rated_torque");
+  EXPECT_TRUE(d.enable(bus, false));
 }

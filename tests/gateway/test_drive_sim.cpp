@@ -249,3 +249,40 @@ TEST(driveSimWatchdog, LockstepCountsCycles) {
   for (std::uint32_t k = 201; k <= 211; ++k) ASSERT_EQ(b.write(mp.sync_unit_id, mp.sync_address, cycle(10000, k)), Answer::kOk);
   EXPECT_FALSE(b.control(1)->operation_enabled());
 }
+
+// Torque mode: a gimbal drive takes cyclic synchronous torque (mode 10) and torques
+// within its limit, reports its rated torque, applies the target torque only while
+// enabled and on cycle writes, and does not move the gimbal; the stepper keeps velocity
+// mode and takes no torque.
+TEST(driveSimBench, TorqueModeGimbalsAreIdealAmplifiersThatRefuseWhatTheyCannotApply) {
+  GatewayParams p = modbus_params();
+  p.gimbal_mode = GimbalMode::kTorque;
+  p.gimbal.torque_max = 0.5;
+  p.gimbal.map.rated_torque = 0.25;  // one LSB: 0.25 mN m at the gimbal (gear 1)
+  ASSERT_TRUE(checkGatewayParams(p, backends()).empty());
+  const RegisterLayout& l = modbus_params(p).layout;
+  const int sync = modbus_params(p).sync_unit_id, at = modbus_params(p).sync_address;
+  Bench b(p);
+  EXPECT_EQ(value(b, 1, l.rated_torque), 250) << "mN m";
+  EXPECT_EQ(b.write(1, l.mode.address, words(l.mode, 3)), Answer::kIllegalValue) << "a torque drive is not velocity";
+  EXPECT_EQ(b.write(1, l.mode.address, words(l.mode, 10)), Answer::kOk);
+  EXPECT_EQ(b.write(5, l.mode.address, words(l.mode, 10)), Answer::kIllegalValue) << "the stepper stays velocity";
+  EXPECT_EQ(b.write(5, l.target_torque.address, words(l.target_torque, 10)), Answer::kIllegalValue);
+  // 0.5 N m = 2000 per mille of 0.25 N m; one LSB more is rounding, two are over the limit.
+  EXPECT_EQ(b.write(1, l.target_torque.address, words(l.target_torque, 2002)), Answer::kIllegalValue);
+  EXPECT_EQ(b.write(1, l.target_torque.address, words(l.target_torque, -2001)), Answer::kOk);
+  EXPECT_EQ(b.write(1, l.actual_torque.address, words(l.actual_torque, 5)), Answer::kIllegalAddress) << "read-only";
+  ASSERT_EQ(b.write(1, l.target_torque.address, words(l.target_torque, 1200)), Answer::kOk);
+  ASSERT_EQ(b.write(sync, at, cycle(1000, 1)), Answer::kOk);
+  EXPECT_EQ(value(b, 1, l.actual_torque), 0) << "not enabled: applies nothing";
+  enable(b, 1, l);
+  EXPECT_EQ(value(b, 1, l.actual_torque), 0) << "no cycle write, nothing applied yet";
+  ASSERT_EQ(b.write(sync, at, cycle(1000, 2)), Answer::kOk);
+  EXPECT_EQ(value(b, 1, l.actual_torque), 1200);
+  EXPECT_EQ(value(b, 1, l.actual_position), 0) << "the gimbal's motion is the plant's";
+  EXPECT_EQ(value(b, 1, l.actual_velocity), 0);
+  // A quick stop takes the torque off at the next cycle.
+  ASSERT_EQ(b.write(1, l.controlword.address, words(l.controlword, cia402::cw::kQuickStop)), Answer::kOk);
+  ASSERT_EQ(b.write(sync, at, cycle(1000, 3)), Answer::kOk);
+  EXPECT_EQ(value(b, 1, l.actual_torque), 0);
+}

@@ -1,6 +1,8 @@
 // Command validation, counters, fault bits, watchdog, constructor refusals.
 #include "helpers.hpp"
 
+#include "hil/gateway/modbus/params.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -501,15 +503,24 @@ TEST(gatewayConstruct, RefusalsNameTheKeyAndTheNumbers) {
     GatewayParams p = params();
     p.backend = "modbus";
     p.gimbal_mode = hil::gateway::GimbalMode::kTorque;
-    expect_refused(p, "gateway.gimbal.mode",
-                   "expected rate with backend modbus (torque mode is implemented for the sim backend only), got torque");
+    p.gimbal.map.encoder_counts_per_rev = 4096;
+    p.gimbal.map.command_lsb = p.gimbal.map.feedback_lsb = 0.1;
+    p.stepper.command_lsb = 0.001;
+    expect_refused(p, "gateway.gimbal.rated_torque_Nm",
+                   "expected the motor's rated torque > 0 N m with gimbal.mode torque and backend modbus (CiA 402 "
+                   "0x6076), got 0");
     // The backend factory refuses it on its own too.
     try {
       hil::gateway::make_backend(p);
-      ADD_FAILURE() << "make_backend accepted torque mode on modbus";
+      ADD_FAILURE() << "make_backend accepted torque mode on modbus without a rated torque";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("(gateway.gimbal.mode)"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("(gateway.gimbal.rated_torque_Nm)"), std::string::npos) << e.what();
     }
+    // Torque mode needs both torque objects in the register layout.
+    p.gimbal.map.rated_torque = 1.0;
+    hil::gateway::modbus_params(p).layout.actual_torque.address = -1;
+    expect_refused(p, "gateway.modbus.layout.actual_torque.address",
+                   "expected an address for actual_torque (CiA 402 0x6077) with gimbal.mode torque, got -1 (none)");
   }
 }
 

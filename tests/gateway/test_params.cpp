@@ -282,18 +282,43 @@ hil::config::Issue issue_at(const Document& d, const std::string& key) {
 }  // namespace
 
 TEST(gatewayParamsLoad, TorqueModeRefusalsNameTheKey) {
-  // Torque mode over Modbus: the drives run CiA 402 velocity mode, so refused at load.
+  // Torque mode over Modbus: CiA 402 torques are per mille of the motor's rated torque,
+  // so a file without it is refused at load, at the key, and one with it is not.
+  const std::string modbus_torque =
+      replaced(replaced(kMinimal, "  backend: sim\n", "  backend: modbus\n"), "    accel_max_deg_s2: 100000.0\n",
+               "    accel_max_deg_s2: 100000.0\n    mode: torque\n    torque_max_Nm: 2.0\n    gear_ratio: 50\n"
+               "    encoder_counts_per_rev: 131072\n    command_unit: counts_s\n    command_lsb: 1.0\n"
+               "    feedback_unit: counts_s\n    feedback_lsb: 1.0\n");
+  const std::string stepper_lsb = "    angle_limits_deg: [-180.0, 180.0]\n    command_lsb: 0.001\n";
   {
-    const auto doc = Document::parse(
-        replaced(replaced(kMinimal, "  backend: sim\n", "  backend: modbus\n"), "    accel_max_deg_s2: 100000.0\n",
-                 "    accel_max_deg_s2: 100000.0\n    mode: torque\n"),
-        "bad.yaml");
+    const auto doc = Document::parse(replaced(modbus_torque, "    angle_limits_deg: [-180.0, 180.0]\n", stepper_lsb), "bad.yaml");
     loadGatewayParams(doc.root(), kLockstep);
-    const auto i = issue_at(doc, "gateway.gimbal.mode");
-    EXPECT_EQ(i.found, "torque");
-    EXPECT_NE(i.expected.find("torque mode is implemented for the sim backend only"), std::string::npos) << i.str();
+    ASSERT_EQ(keys(doc), std::vector<std::string>{"gateway.gimbal.rated_torque_Nm"});
+    const auto i = issue_at(doc, "gateway.gimbal.rated_torque_Nm");
+    EXPECT_EQ(i.found, "0");
+    EXPECT_NE(i.expected.find("the motor's rated torque > 0 N m with gimbal.mode torque and backend modbus"),
+              std::string::npos) << i.str();
     EXPECT_EQ(i.file, "bad.yaml");
     EXPECT_THROW(doc.finish(), hil::config::ConfigError);
+  }
+  {
+    // 2 N m at the gimbal through gear 50 is 0.04 N m at the motor: 40 per mille of 1 N m.
+    const auto doc = Document::parse(replaced(replaced(modbus_torque, "    angle_limits_deg: [-180.0, 180.0]\n", stepper_lsb),
+                                              "    gear_ratio: 50\n", "    gear_ratio: 50\n    rated_torque_Nm: 1.0\n"),
+                                     "ok.yaml");
+    const GatewayParams p = loadGatewayParams(doc.root(), kLockstep);
+    EXPECT_TRUE(doc.issues().empty()) << doc.issues().front().str();
+    EXPECT_DOUBLE_EQ(p.drive(2).map.rated_torque, 1.0);
+  }
+  {
+    // A rated torque so small that torque_max needs more than INT16 per mille.
+    const auto doc = Document::parse(replaced(replaced(modbus_torque, "    angle_limits_deg: [-180.0, 180.0]\n", stepper_lsb),
+                                              "    gear_ratio: 50\n", "    gear_ratio: 50\n    rated_torque_Nm: 0.001\n"),
+                                     "small.yaml");
+    loadGatewayParams(doc.root(), kLockstep);
+    const auto i = issue_at(doc, "gateway.gimbal.torque_max_Nm");
+    EXPECT_EQ(i.expected, "torque_max within the target-torque register (32767 per mille of 0.001 N m times gear 50)");
+    EXPECT_EQ(i.found, "2 N m (40000 per mille)");
   }
   // The same file in rate mode has no problem with the mode (only the missing drive scaling).
   {

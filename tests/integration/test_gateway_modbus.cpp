@@ -20,37 +20,49 @@ gateway::GatewayParams params_of(const std::string& file) {
   return gateway::loadGatewayParams(doc.root(), loadRunConfig(doc.root()));
 }
 
+// `file` through `hil run` (three processes, lockstep) on hil-drive-sim's drives, and
+// `reference` with the sim backend in process: the two timeseries, compared column by
+// column. Each run must succeed and cover `rows` steps.
+struct AgainstSim {
+  std::map<std::string, std::vector<double>> mb, sim;
+  double max_diff(const std::string& col) {
+    double m = 0.0;
+    for (std::size_t k = 0; k < mb[col].size() && k < sim[col].size(); ++k) m = std::max(m, std::abs(mb[col][k] - sim[col][k]));
+    return m;
+  }
+};
+
+AgainstSim run_against_sim(const TempDir& dir, const std::string& file, const std::string& reference, std::size_t rows) {
+  auto drives = start_drive_sim(dir, file);
+  TestDomain domain;
+  const auto mb = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "mb"}, 120, "mb");
+  ::kill(drives.pid, SIGTERM);
+  const auto ds = wait(dir, drives, "drives", 10);
+  EXPECT_EQ(mb.code, 0) << mb.err;
+  EXPECT_EQ(ds.code, 0) << ds.err;
+  const auto sim = run(dir, {bin("hil"), "run", source(reference), "--in-process", "--out", dir / "sim"}, 60, "sim");
+  EXPECT_EQ(sim.code, 0) << sim.err;
+  AgainstSim r{csv_columns(dir / "mb/timeseries.csv"), csv_columns(dir / "sim/timeseries.csv")};
+  EXPECT_EQ(r.mb["step"].size(), rows);
+  EXPECT_EQ(r.sim["step"].size(), rows);
+  return r;
+}
+
 // The P1 GCMG case, lockstep, three processes, gateway on Modbus TCP drives: the same
 // result as the sim backend within the stepper's microstep (and far below it elsewhere).
 TEST(GatewayModbus, P1OverModbusTcpReproducesTheSimBackend) {
   TempDir dir;
   // Lockstep does not depend on time: a response timeout a loaded host cannot hit.
   const auto file = modbus_scenario(dir, "mb.yaml", 15120, {{"timeout_s: 0.05", "timeout_s: 2.0"}});
-  auto drives = start_drive_sim(dir, file);
-  TestDomain domain;
-  const auto mb = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "mb"}, 60, "mb");
-  ::kill(drives.pid, SIGTERM);
-  const auto ds = wait(dir, drives, "drives", 10);
-  ASSERT_EQ(mb.code, 0) << mb.err;
-  EXPECT_EQ(ds.code, 0) << ds.err;
-  const auto sim = run(dir, {bin("hil"), "run", source("scenarios/gcmg_roll90.yaml"), "--in-process", "--out", dir / "sim"}, 60, "sim");
-  ASSERT_EQ(sim.code, 0) << sim.err;
-
-  auto a = csv_columns(dir / "mb/timeseries.csv"), b = csv_columns(dir / "sim/timeseries.csv");
-  ASSERT_EQ(a["step"].size(), 2001u);
-  ASSERT_EQ(b["step"].size(), 2001u);
-  auto max_diff = [&](const std::string& col) {
-    double m = 0.0;
-    for (std::size_t k = 0; k < a[col].size(); ++k) m = std::max(m, std::abs(a[col][k] - b[col][k]));
-    return m;
-  };
+  auto runs = run_against_sim(dir, file, "scenarios/gcmg_roll90.yaml", 2001);
+  if (::testing::Test::HasFailure()) return;
   // The stepper: at most one microstep apart at any step (a pulse rate register of
   // 1 mHz can move a tie by one pulse).
-  EXPECT_LE(max_diff("theta_z_deg"), kMicrostepDeg * (1 + 1e-9));
+  EXPECT_LE(runs.max_diff("theta_z_deg"), kMicrostepDeg * (1 + 1e-9));
   // Attitude and gimbals: the register and encoder quantisation (1e-6 rad) stays far
   // below the microstep.
   for (const char* c : {"roll_deg", "pitch_deg", "yaw_deg", "gimbal_1_deg", "gimbal_2_deg", "gimbal_3_deg", "gimbal_4_deg"})
-    EXPECT_LT(max_diff(c), kMicrostepDeg) << c;
+    EXPECT_LT(runs.max_diff(c), kMicrostepDeg) << c;
   const auto s = summary(dir / "mb"), r = summary(dir / "sim");
   EXPECT_NEAR(num(s, "max_abs_omega_deg_s", 0), num(r, "max_abs_omega_deg_s", 0), 0.01);
   EXPECT_NEAR(num(s, "final_theta_z_deg"), num(r, "final_theta_z_deg"), kMicrostepDeg * (1 + 1e-9));
@@ -139,6 +151,83 @@ TEST(GatewayModbus, TimeoutAndExceptionAreFaultsNeverSilent) {
     // the command was heard, so at 0.2 s; then 0.2 s of clean readouts): in command
     // again by step 40. A drive that does not answer keeps the gateway SAFE.
     EXPECT_EQ(got.at(59).safe, std::string(c.name) != "drive_error") << c.name << ": " << got.at(59).safe_reason;
+  }
+}
+
+// P2 example 1 with torque-driven gimbals on CiA 402 drives in cyclic synchronous torque
+// (scenarios/p2_example1_modbus.yaml, through hil-drive-sim): lockstep, three processes.
+// Torques travel as per mille of the rated torque (0.1 mN m per LSB at the gimbal), so
+// the result is the sim backend's within what that quantisation does over 2 s, and every
+// torque reached the drives in mode 10, within the limit; no velocity went to a gimbal.
+TEST(GatewayModbus, P2TorqueDrivesReproduceTheSimBackendWithinTheTorqueQuantum) {
+  TempDir dir;
+  const auto file = modbus_scenario(dir, "p2mb.yaml", 15124, {{"timeout_s: 0.05", "timeout_s: 2.0"}},
+                                    "scenarios/p2_example1_modbus.yaml");
+  auto runs = run_against_sim(dir, file, "scenarios/p2_example1.yaml", 2001);
+  if (::testing::Test::HasFailure()) return;
+  // A torque error of half an LSB (5e-5 N m) on a gimbal of I_g = 0.03 kg m^2 held for the
+  // whole 2 s would move it by 0.19 deg; rounding errors do not add up like that (the run:
+  // 3e-4 deg). The bounds are 30x what the run shows and far below any real difference
+  // (torques of the wrong sign or scale, or none applied, move the gimbals by degrees).
+  for (const char* c : {"gimbal_1_deg", "gimbal_2_deg", "gimbal_3_deg", "gimbal_4_deg"}) EXPECT_LT(runs.max_diff(c), 0.01) << c;
+  for (const char* c : {"roll_deg", "pitch_deg", "yaw_deg"}) EXPECT_LT(runs.max_diff(c), 0.001) << c;
+  for (const char* c : {"gimbal_torque_cmd_1_Nm", "gimbal_torque_cmd_2_Nm", "gimbal_torque_cmd_3_Nm", "gimbal_torque_cmd_4_Nm"})
+    EXPECT_LT(runs.max_diff(c), 0.0005) << c;
+
+  const auto p = params_of(file);
+  const gateway::DriveMap m(p.drive(0).map);
+  ASSERT_NEAR(m.torque_quantum(), 1e-4, 1e-15);
+  std::size_t torques = 0, cycles = 0;
+  std::map<int, std::set<long long>> modes;
+  double largest = 0.0;
+  for (const auto& w : drive_log(dir / "drives.csv")) {
+    EXPECT_TRUE(w.accepted) << w.object << " " << w.value << " at cycle " << w.cycle;
+    if (w.object == "mode") modes[w.unit].insert(w.value);
+    if (w.object == "cycle") ++cycles;
+    if (w.unit >= 1 && w.unit <= 4) {
+      EXPECT_NE(w.object, "target_velocity") << "unit " << w.unit << " at cycle " << w.cycle;
+      if (w.object == "target_torque") {
+        ++torques;
+        largest = std::max(largest, std::abs(m.register_to_torque(w.value)));
+      }
+    }
+  }
+  EXPECT_EQ(cycles, 2001u);
+  EXPECT_GE(torques, 4u * 2001u);
+  for (int unit = 1; unit <= 4; ++unit) EXPECT_EQ(modes[unit], std::set<long long>{10}) << "unit " << unit;
+  EXPECT_EQ(modes[5], std::set<long long>{3}) << "the stepper stays in profile velocity";
+  EXPECT_GT(largest, 0.01) << "eq. 57's torques reached the drives";
+  EXPECT_LE(largest, p.drive(0).torque_max);
+}
+
+// A drive whose rated torque is not the one the gateway scales by is never enabled: the
+// gateway is SAFE from step 0 with the drive and both torques named, and the run fails.
+TEST(GatewayModbus, ADriveWithAnotherRatedTorqueKeepsTheRunSafeAndFails) {
+  TempDir dir;
+  const std::vector<std::pair<std::string, std::string>> edits = {{"timeout_s: 0.05", "timeout_s: 2.0"},
+                                                                  {"duration_s: 2.0", "duration_s: 0.2"}};
+  const auto file = modbus_scenario(dir, "p2mb.yaml", 15125, edits, "scenarios/p2_example1_modbus.yaml");
+  auto more = edits;
+  more.push_back({"rated_torque_Nm: 0.1", "rated_torque_Nm: 0.2"});
+  auto drives = start_drive_sim(dir, modbus_scenario(dir, "emu.yaml", 15125, more, "scenarios/p2_example1_modbus.yaml"));
+  TestDomain domain;
+  const auto r = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "bad"}, 60, "bad");
+  ::kill(drives.pid, SIGTERM);
+  wait(dir, drives, "drives", 10);
+  EXPECT_EQ(r.code, 4) << r.out << r.err;
+  const std::string why = "gimbal drive 1 (unit 1): rated torque (0x6076) 200 mN m, configured 100 mN m; not enabled";
+  EXPECT_NE(r.out.find(why), std::string::npos) << r.out;
+  EXPECT_NE(read_file(dir / "bad/summary.json").find(why), std::string::npos);
+  // No gimbal drive was enabled, and none was sent a torque but the zero of the
+  // gateway's leaving.
+  for (const auto& w : drive_log(dir / "drives.csv")) {
+    if (w.unit < 1 || w.unit > 4) continue;
+    if (w.object == "target_torque") {
+      EXPECT_EQ(w.value, 0) << "unit " << w.unit << " at cycle " << w.cycle;
+    }
+    if (w.object == "controlword") {
+      EXPECT_NE(w.value, cia402::cw::kEnableOperation) << "unit " << w.unit;
+    }
   }
 }
 

@@ -105,7 +105,7 @@ TEST(runnerInProcess, ARefusedActuatorStateStopsTheRunNamingTheStep) {
 
 TEST(runnerInProcess, EveryShippedScenarioPassesItsOwnPaperCheck) {
   // Each file in scenarios/ that carries `expect:` must reproduce its figures in process
-  // (the modbus one needs hil-drive-sim and runs in the integration tests).
+  // (the modbus ones need hil-drive-sim and run in the integration tests).
   ::unsetenv("HIL_DOMAIN_ID");
   int checked = 0;
   for (const auto& entry : std::filesystem::directory_iterator(std::string(HIL_SOURCE_DIR) + "/scenarios")) {

@@ -1,5 +1,7 @@
 #include "hil/cia402/drive.hpp"
 
+#include <cmath>
+
 namespace hil::cia402 {
 
 namespace {
@@ -23,16 +25,16 @@ std::int64_t PositionUnwrap::operator()(std::int64_t raw) {
   return value_;
 }
 
-VelocityDrive::VelocityDrive(DriveConfig c, const gateway::DriveMap& map) : c_(std::move(c)), map_(map) {}
+Drive::Drive(DriveConfig c, const gateway::DriveMap& map) : c_(std::move(c)), map_(map) {}
 
-VelocityDrive::VelocityDrive(DriveConfig c, const gateway::StepperMap& map) : c_(std::move(c)), stepper_(map) {}
+Drive::Drive(DriveConfig c, const gateway::StepperMap& map) : c_(std::move(c)), stepper_(map) {}
 
-Status VelocityDrive::from(const Result& r) const {
+Status Drive::from(const Result& r) const {
   if (r) return {};
   return fail(r.kind == Result::Kind::kRefused ? Status::Kind::kRefused : Status::Kind::kBus, r.what);
 }
 
-Status VelocityDrive::write(Transport& t, const Object& o, std::int64_t v) {
+Status Drive::write(Transport& t, const Object& o, std::int64_t v) {
   // Checked against the object's own type before any bus sees it; the transport then
   // checks what its mapping can hold (a 16-bit register for a 32-bit object).
   if (!fits(o.type, v))
@@ -45,7 +47,7 @@ Status VelocityDrive::write(Transport& t, const Object& o, std::int64_t v) {
   return from(r);
 }
 
-Status VelocityDrive::read_state(Transport& t) {
+Status Drive::read_state(Transport& t) {
   std::vector<Object> objs = {obj::kStatusword};
   if (t.has(obj::kErrorCode)) objs.push_back(obj::kErrorCode);
   std::vector<std::int64_t> v;
@@ -55,11 +57,11 @@ Status VelocityDrive::read_state(Transport& t) {
   return {};
 }
 
-Status VelocityDrive::fault_status() const {
+Status Drive::fault_status() const {
   return fail(Status::Kind::kDrive, "drive fault, error code " + hex(error_) + ", statusword " + hex(statusword_));
 }
 
-Status VelocityDrive::enable(Transport& t, bool reset_fault) {
+Status Drive::enable(Transport& t, bool reset_fault) {
   enabled_ = false;
   if (Status s = read_state(t); !s) return s;
   int polls = 1;
@@ -76,8 +78,22 @@ Status VelocityDrive::enable(Transport& t, bool reset_fault) {
       return fail(Status::Kind::kDrive, "fault reset did not clear the fault: error code " + hex(error_) +
                                             ", statusword " + hex(statusword_));
   }
-  // Enabled standing still, in its mode, with its limits and its watchdog.
-  if (Status s = write(t, obj::kTargetVelocity, 0); !s) return s;
+  const bool torque = c_.mode == Mode::kCyclicSyncTorque;
+  // Torque registers are per mille of the motor's rated torque: a drive that scales by
+  // another one would apply other torques than commanded, so it is never enabled.
+  if (torque && t.has(obj::kMotorRatedTorque)) {
+    std::vector<std::int64_t> v;
+    if (const Result r = t.read(c_.node, {obj::kMotorRatedTorque}, v); !r) return from(r);
+    const std::int64_t want = map_ ? std::llround(map_->params().rated_torque * 1e3) : 0;
+    if (v[0] != want)
+      // Short enough for ActuatorState.safe_reason (96 characters with the drive's name).
+      return fail(Status::Kind::kDrive, "rated torque (0x6076) " + std::to_string(v[0]) + " mN m, configured " +
+                                            std::to_string(want) + " mN m; not enabled");
+  }
+  // Enabled standing still (torque mode: applying nothing), in its mode, with its limits
+  // and its watchdog.
+  if (Status s = write(t, torque ? obj::kTargetTorque : obj::kTargetVelocity, 0); !s) return s;
+  torque_ = 0;
   if (t.has(obj::kModesOfOperation))
     if (Status s = write(t, obj::kModesOfOperation, static_cast<std::int64_t>(c_.mode)); !s) return s;
   if (c_.position_limits) {
@@ -112,33 +128,41 @@ Status VelocityDrive::enable(Transport& t, bool reset_fault) {
   }
 }
 
-Status VelocityDrive::set_velocity_register(Transport& t, std::int64_t reg) { return write(t, obj::kTargetVelocity, reg); }
+Status Drive::set_velocity_register(Transport& t, std::int64_t reg) { return write(t, obj::kTargetVelocity, reg); }
 
-Status VelocityDrive::set_velocity(Transport& t, double rate) {
+Status Drive::set_velocity(Transport& t, double rate) {
   const std::optional<std::int64_t> reg =
       map_ ? map_->velocity_to_register(rate) : stepper_->pulse_rate_to_register(stepper_->pulse_rate(rate));
   // No register value (no resolution, not finite): 0, which always stops the drive.
   return set_velocity_register(t, reg ? *reg : 0);
 }
 
-Status VelocityDrive::quick_stop(Transport& t) {
+Status Drive::set_torque(Transport& t, double cmg_torque) {
+  const std::optional<std::int64_t> reg = map_ ? map_->torque_to_register(cmg_torque) : std::nullopt;
+  // No register value (no rated torque, not finite): 0, which applies nothing.
+  return write(t, obj::kTargetTorque, reg ? *reg : 0);
+}
+
+Status Drive::quick_stop(Transport& t) {
   enabled_ = false;
   return write(t, obj::kControlword, cw::kQuickStop);
 }
 
-void VelocityDrive::stop(Transport& t) {
-  write(t, obj::kTargetVelocity, 0);
+void Drive::stop(Transport& t) {
+  write(t, c_.mode == Mode::kCyclicSyncTorque ? obj::kTargetTorque : obj::kTargetVelocity, 0);
   write(t, obj::kControlword, cw::kShutdown);
   enabled_ = false;
 }
 
-Status VelocityDrive::update(Transport& t, bool initial) {
+Status Drive::update(Transport& t, bool initial) {
   std::vector<Object> objs = {obj::kStatusword, obj::kPositionActual};
   const bool err = t.has(obj::kErrorCode), vel = t.has(obj::kVelocityActual);
   const bool dem = c_.read_demand && t.has(obj::kPositionDemand);
+  const bool trq = c_.mode == Mode::kCyclicSyncTorque && t.has(obj::kTorqueActual);
   if (err) objs.push_back(obj::kErrorCode);
   if (vel) objs.push_back(obj::kVelocityActual);
   if (dem) objs.push_back(obj::kPositionDemand);
+  if (trq) objs.push_back(obj::kTorqueActual);
   std::vector<std::int64_t> v;
   if (const Result r = t.read(c_.node, objs, v); !r) return from(r);
   std::size_t i = 0;
@@ -147,6 +171,7 @@ Status VelocityDrive::update(Transport& t, bool initial) {
   error_ = err ? static_cast<std::uint16_t>(v[i++]) : 0;
   vel_ = vel ? v[i++] : 0;
   if (dem) demand_(v[i++]);
+  if (trq) torque_ = v[i++];
 
   if (fault(statusword_) || error_ != 0) {
     enabled_ = false;
@@ -159,13 +184,15 @@ Status VelocityDrive::update(Transport& t, bool initial) {
   return {};
 }
 
-double VelocityDrive::angle() const { return map_ ? map_->counts_to_angle(pos_.value()) : 0.0; }
+double Drive::angle() const { return map_ ? map_->counts_to_angle(pos_.value()) : 0.0; }
 
-double VelocityDrive::velocity() const { return map_ ? map_->feedback_register_to_velocity(vel_) : 0.0; }
+double Drive::velocity() const { return map_ ? map_->feedback_register_to_velocity(vel_) : 0.0; }
 
-std::int64_t VelocityDrive::microsteps() const { return stepper_ ? stepper_->register_to_microsteps(pos_.value()) : 0; }
+double Drive::torque() const { return map_ ? map_->register_to_torque(torque_) : 0.0; }
 
-std::int64_t VelocityDrive::demand_microsteps() const {
+std::int64_t Drive::microsteps() const { return stepper_ ? stepper_->register_to_microsteps(pos_.value()) : 0; }
+
+std::int64_t Drive::demand_microsteps() const {
   return stepper_ ? stepper_->register_to_microsteps(demand_.value()) : 0;
 }
 

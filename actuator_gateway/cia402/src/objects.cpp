@@ -54,7 +54,8 @@ const std::vector<Object>& objects() {
   static const std::vector<Object> all = {
       obj::kControlword,     obj::kStatusword,       obj::kErrorCode,         obj::kModesOfOperation,
       obj::kTargetVelocity,  obj::kPositionActual,   obj::kVelocityActual,    obj::kPositionDemand,
-      obj::kSoftwareLimitMin, obj::kSoftwareLimitMax, obj::kAbortConnection,  obj::kCommTimeout};
+      obj::kSoftwareLimitMin, obj::kSoftwareLimitMax, obj::kAbortConnection,  obj::kCommTimeout,
+      obj::kTargetTorque,    obj::kTorqueActual,     obj::kMotorRatedTorque};
   return all;
 }
 

@@ -61,6 +61,8 @@ Bench::Bench(const GatewayParams& p)
     for (const auto& o : modbus::objects(m_.layout))
       if (o.reg->address >= 0) put(d, *o.reg, 0);
     put(d, m_.layout.abort_connection, d.abort_connection);
+    if (d.kind == Kind::kGimbal)
+      put(d, m_.layout.rated_torque, std::llround(gimbals_[static_cast<std::size_t>(d.index)].map.rated_torque * 1e3));
     refresh(d);
   }
 }
@@ -97,6 +99,7 @@ void Bench::refresh(Drive& d) {
       // The mean rate of the last step, whenever it is read (a write does not stop the motor).
       const auto v = m.velocity_to_feedback_register(d.frozen ? 0.0 : d.rate);
       put(d, l.actual_velocity, v ? *v : 0);
+      put(d, l.actual_torque, d.torque);
       break;
     }
     case Kind::kStepper: {
@@ -168,6 +171,14 @@ Answer Bench::write(int unit, int address, const std::vector<std::uint16_t>& wor
       }
       // A drive stopping on its own keeps a zero target until the master enables it again.
       if (ok && !d->stopping) d->target = v;
+    } else if (o == ob::kTargetTorque) {
+      // Only a torque-mode gimbal takes torques, within its limit (one LSB of rounding).
+      ok = torque_drive(*d);
+      if (ok) {
+        const DriveMap& m = maps_[static_cast<std::size_t>(d->index)];
+        ok = std::abs(m.register_to_torque(v)) <= gimbals_[static_cast<std::size_t>(d->index)].torque_max + m.torque_quantum();
+      }
+      if (ok && !d->stopping) d->torque_target = v;
     } else if (o == ob::kControlword) {
       d->control.command(static_cast<std::uint16_t>(v));
       if (d->control.state() != cia402::State::kQuickStopActive) d->stopping = false;
@@ -178,7 +189,8 @@ Answer Bench::write(int unit, int address, const std::vector<std::uint16_t>& wor
       const std::int64_t other = stepper_map_.microsteps_to_register(is_min ? stepper_.max() : stepper_.min());
       ok = d->kind == Kind::kStepper && (v == std::min(mine, other) || v == std::max(mine, other));
     } else if (o == ob::kModesOfOperation) {
-      ok = v == static_cast<std::int64_t>(cia402::Mode::kProfileVelocity);
+      ok = v == static_cast<std::int64_t>(torque_drive(*d) ? cia402::Mode::kCyclicSyncTorque
+                                                           : cia402::Mode::kProfileVelocity);
     } else if (o == ob::kCommTimeout) {
       ok = v >= 0 && v <= 65535;
       if (ok) d->comm_timeout_ms = v;
@@ -219,6 +231,7 @@ void Bench::watchdog(int unit, Drive& d) {
     d.control.quick_stop();
     d.stopping = true;
     d.target = 0;
+    d.torque_target = 0;
     events_.push_back({t_, unit, "no valid write for " + seconds(silent) + " (comm_timeout " +
                                      std::to_string(d.comm_timeout_ms) + " ms): quick stop, then " +
                                      reaction(d.abort_connection)});
@@ -250,6 +263,12 @@ void Bench::step(double dt) {
       case Kind::kGimbal: {
         const auto i = static_cast<std::size_t>(d.index);
         d.frozen = d.index == f.frozen_drive && active(f.freeze_from_s, t_);
+        if (torque_drive(d)) {
+          // An ideal amplifier on a gimbal it does not move (see the header).
+          d.torque = on ? d.torque_target : 0;
+          d.rate = 0.0;
+          break;
+        }
         // A drive that is not enabled brakes at its limit (quick stop).
         const double cmd = on ? maps_[i].command_register_to_velocity(d.target) : 0.0;
         d.rate = servos_[i].step(cmd, dt);

@@ -25,8 +25,9 @@ ModbusDriveBackend::ModbusDriveBackend(const GatewayParams& p) : p_(p), m_(modbu
   for (int i = 0; i < n; ++i) {
     gimbals_.push_back(p.drive(i));
     const DriveMapParams& map = gimbals_.back().map;
-    axes_.push_back({Kind::kGimbal, i, map.cmg,
-                     cia402::VelocityDrive(config("gimbal drive " + std::to_string(i + 1), map.unit_id, m_, p), DriveMap(map))});
+    cia402::DriveConfig gc = config("gimbal drive " + std::to_string(i + 1), map.unit_id, m_, p);
+    if (torque_mode()) gc.mode = cia402::Mode::kCyclicSyncTorque;
+    axes_.push_back({Kind::kGimbal, i, map.cmg, cia402::Drive(gc, DriveMap(map))});
   }
   // The drive enforces the soft limits itself (CiA 402 software position limits), so the
   // stepper stops on the limit microstep even between two polls.
@@ -38,11 +39,11 @@ ModbusDriveBackend::ModbusDriveBackend(const GatewayParams& p) : p_(p), m_(modbu
     const std::int64_t b = stepper.microsteps_to_register(p.stepper.microsteps_max());
     sc.position_limits = std::make_pair(std::min(a, b), std::max(a, b));
   }
-  axes_.push_back({Kind::kStepper, 0, -1, cia402::VelocityDrive(sc, stepper)});
+  axes_.push_back({Kind::kStepper, 0, -1, cia402::Drive(sc, stepper)});
   if (p.wheels.commanded)
     for (int i = 0; i < n; ++i)
       axes_.push_back({Kind::kWheel, i, i,
-                       cia402::VelocityDrive(config("wheel drive " + std::to_string(i + 1), p.wheels.map.unit_id + i, m_, p),
+                       cia402::Drive(config("wheel drive " + std::to_string(i + 1), p.wheels.map.unit_id + i, m_, p),
                                              DriveMap(p.wheels.map))});
 
   out_.gimbal_angle = p.gimbal_angle_init.size() == n ? p.gimbal_angle_init : Eigen::VectorXd::Zero(n);
@@ -51,6 +52,7 @@ ModbusDriveBackend::ModbusDriveBackend(const GatewayParams& p) : p_(p), m_(modbu
   out_.stepper_microsteps = stepper.microsteps(p.stepper_angle_init);
   out_.stepper_pulses = out_.stepper_microsteps;
   out_.stepper_angle = stepper.angle(out_.stepper_microsteps);
+  if (torque_mode()) out_.gimbal_torque = Eigen::VectorXd::Zero(n);
   out_.gimbal_measured.assign(static_cast<std::size_t>(n), false);
   out_.stepper_measured = false;
   sp_.gimbal_rate = Eigen::VectorXd::Zero(n);
@@ -105,12 +107,13 @@ void ModbusDriveBackend::read_axis(Axis& a, double dt, bool initial) {
   const cia402::Status s = a.drive.update(bus_, initial);
   report(s);
   if (s.kind == cia402::Status::Kind::kBus) return;  // nothing was read: the last values stay
-  cia402::VelocityDrive& d = a.drive;
+  cia402::Drive& d = a.drive;
   switch (a.kind) {
     case Kind::kGimbal:
       out_.gimbal_angle(a.cmg) = d.angle();
       out_.gimbal_rate(a.cmg) = initial ? 0.0 : d.velocity();
       out_.gimbal_measured[static_cast<std::size_t>(a.cmg)] = true;
+      if (torque_mode()) out_.gimbal_torque(a.cmg) = initial ? 0.0 : d.torque();
       break;
     case Kind::kWheel: out_.wheel_speed(a.cmg) = d.velocity(); break;
     case Kind::kStepper: {
@@ -132,8 +135,11 @@ double ModbusDriveBackend::setpoint(const Axis& a, bool moving) const {
   // Anything not finite, or no setpoint at all, stops the drive: 0 is always safe.
   switch (a.kind) {
     case Kind::kGimbal: {
-      const double r = a.cmg < sp_.gimbal_rate.size() && moving ? sp_.gimbal_rate(a.cmg) : 0.0;
-      const double lim = gimbals_[static_cast<std::size_t>(a.index)].rate_max;
+      // Torque mode: a torque (N m); zero torque is the safe value, as zero rate is.
+      const GimbalDriveParams& g = gimbals_[static_cast<std::size_t>(a.index)];
+      const Eigen::VectorXd& v = torque_mode() ? sp_.gimbal_torque : sp_.gimbal_rate;
+      const double r = a.cmg < v.size() && moving ? v(a.cmg) : 0.0;
+      const double lim = torque_mode() ? g.torque_max : g.rate_max;
       return std::isfinite(r) ? std::clamp(r, -lim, lim) : 0.0;
     }
     case Kind::kStepper:
@@ -172,9 +178,13 @@ void ModbusDriveBackend::cycle(double dt) {
   }
   if (enabled_all && bus_.connected()) reset_faults_ = false;
 
+  // Only enabled drives get setpoints: one that refused enabling (a fault, another rated
+  // torque) is never sent a value scaled for it (enable writes its zero target first).
   for (auto& a : axes_) {
     if (!bus_.connected()) break;
-    report(a.drive.set_velocity(bus_, setpoint(a, moving)));
+    if (!a.drive.enabled()) continue;
+    const double sp = setpoint(a, moving);
+    report(a.kind == Kind::kGimbal && torque_mode() ? a.drive.set_torque(bus_, sp) : a.drive.set_velocity(bus_, sp));
   }
 
   if (bus_.connected() && p_.lockstep && moving) {

@@ -87,6 +87,26 @@ void check_map(const DriveMapParams& m, const std::string& key, std::vector<conf
   if (m.unit_id < 1 || m.unit_id > 247) bad("unit_id", "unit_id in [1, 247]", std::to_string(m.unit_id));
 }
 
+// Torque mode on a register bus: torques are per mille of the motor's rated torque, so it
+// must be known, and the largest accepted torque must fit the target-torque register.
+void check_torque(const GimbalDriveParams& g, const std::string& key, const RegisterLayout& l,
+                  std::vector<config::Issue>& out) {
+  const double rated = g.map.rated_torque;
+  if (!(rated > 0.0 && std::isfinite(rated))) {
+    out.push_back({"", key + ".rated_torque_Nm",
+                   "the motor's rated torque > 0 N m with gimbal.mode torque and backend modbus (CiA 402 0x6076)",
+                   num(rated)});
+    return;
+  }
+  const double reg_max = std::ldexp(1.0, 16 * l.target_torque.words - 1) - 1.0;
+  const double need = std::abs(g.torque_max / (rated * 1e-3 * g.map.gear_ratio));
+  if (need > reg_max)
+    out.push_back({"", key + ".torque_max_Nm",
+                   "torque_max within the target-torque register (" + num(reg_max) + " per mille of " + num(rated) +
+                       " N m times gear " + num(g.map.gear_ratio) + ")",
+                   num(g.torque_max) + " N m (" + num(need) + " per mille)"});
+}
+
 void check(const GatewayParams& p, std::vector<config::Issue>& out) {
   auto bad = [&](const std::string& key, const std::string& expected, const std::string& found) {
     out.push_back({"", key, expected, found});
@@ -98,6 +118,7 @@ void check(const GatewayParams& p, std::vector<config::Issue>& out) {
       const GimbalDriveParams g = p.drive(i);
       const std::string key = per_drive ? "gateway.gimbal_drives[" + std::to_string(i) + "]" : "gateway.gimbal";
       check_map(g.map, key, out);
+      if (p.gimbal_mode == GimbalMode::kTorque) check_torque(g, key, m.layout, out);
       // Over the full rate the velocity register must hold the command (INT32 or INT16).
       const DriveMapParams& dm = g.map;
       if (dm.command_lsb > 0.0 && !(dm.encoder_counts_per_rev <= 0 && dm.command_unit == VelocityUnit::kCountsS)) {
@@ -114,10 +135,14 @@ void check(const GatewayParams& p, std::vector<config::Issue>& out) {
   if (!(s.command_lsb > 0.0 && std::isfinite(s.command_lsb)))
     bad("gateway.stepper.command_lsb", "command_lsb > 0 pulses/s with backend modbus", num(s.command_lsb));
   if (s.unit_id < 1 || s.unit_id > 247) bad("gateway.stepper.unit_id", "unit_id in [1, 247]", std::to_string(s.unit_id));
-  // A drive in velocity mode would take the torque setpoints for rates.
+  // Torque mode: the gimbal drives need both torque objects (the stepper and wheels stay
+  // in velocity mode and need the velocity objects check_layout asks for).
   if (p.gimbal_mode == GimbalMode::kTorque)
-    bad("gateway.gimbal.mode", "rate with backend modbus (torque mode is implemented for the sim backend only)",
-        "torque");
+    for (const cia402::Object& o : {cia402::obj::kTargetTorque, cia402::obj::kTorqueActual})
+      if (find(m.layout, o).address < 0)
+        bad(std::string("gateway.modbus.layout.") + o.name + ".address",
+            std::string("an address for ") + o.name + " (CiA 402 " + cia402::to_string(o) + ") with gimbal.mode torque",
+            "-1 (none)");
   for (const auto& e : check_layout(m.layout)) bad("gateway.modbus.layout", "a consistent register layout", e);
   // The drive watchdog must outlast the gap between two writes to a drive (one gateway
   // period, and a lockstep cycle), or it stops healthy drives; it is written in whole ms.

@@ -48,6 +48,9 @@ const RegisterObject* field(const RegisterLayout& l, const cia402::Object& o) {
   if (o == ob::kSoftwareLimitMax) return &l.limit_max;
   if (o == ob::kAbortConnection) return &l.abort_connection;
   if (o == ob::kCommTimeout) return &l.comm_timeout;
+  if (o == ob::kTargetTorque) return &l.target_torque;
+  if (o == ob::kTorqueActual) return &l.actual_torque;
+  if (o == ob::kMotorRatedTorque) return &l.rated_torque;
   return nullptr;
 }
 
@@ -82,7 +85,8 @@ std::vector<std::string> check_layout(const RegisterLayout& l) {
     if (o.address + o.words - 1 > 0xFFFF)
       out.push_back(std::string(a.name()) + ": expected an address in [0, 65535], got " + std::to_string(o.address));
   }
-  // Every velocity-mode drive needs these; the rest are optional (-1).
+  // Every drive needs these (the stepper runs in velocity mode); the rest are optional
+  // (-1), torque mode's objects are required by its check (params.cpp).
   namespace ob = cia402::obj;
   for (const auto& o : {ob::kControlword, ob::kStatusword, ob::kTargetVelocity, ob::kPositionActual})
     if (find(l, o).address < 0) out.push_back(std::string(o.name) + ": expected an address, got none");

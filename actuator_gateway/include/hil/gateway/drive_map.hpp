@@ -5,6 +5,8 @@
 //   motor angle  = sign * gear_ratio * (cmg angle - zero_offset)
 //   counts       = round(motor angle / (2 pi) * encoder_counts_per_rev)
 //   register     = round(motor rate in command_unit / command_lsb)
+//   motor torque = sign * cmg torque / gear_ratio   (an ideal gearbox)
+//   torque reg.  = round(1000 * motor torque / rated_torque)   (CiA 402 0x6071, 0x6077)
 //
 // Register values are int64 here; the Modbus register codec (hil/gateway/modbus/registers.hpp) packs them
 // into 16/32-bit words and refuses what does not fit.
@@ -48,6 +50,14 @@ class DriveMap {
   /// CMG angle of one encoder count, rad (0 = ideal).
   double angle_quantum() const { return quantum_; }
 
+  /// Gimbal torque (N m at the CMG) -> torque register (per mille of the rated torque,
+  /// nearest). Without a rated torque, or non-finite in: nullopt.
+  std::optional<std::int64_t> torque_to_register(double cmg_torque) const;
+  /// Torque register (target or actual) -> gimbal torque at the CMG, N m (0 without a rated torque).
+  double register_to_torque(std::int64_t reg) const;
+  /// Gimbal torque of one torque-register LSB, N m (0 without a rated torque).
+  double torque_quantum() const { return torque_scale_ < 0.0 ? -torque_scale_ : torque_scale_; }
+
   const DriveMapParams& params() const { return p_; }
 
  private:
@@ -55,6 +65,7 @@ class DriveMap {
   double cmd_scale_ = 0.0;  // rad/s at the CMG per command LSB (sign included)
   double fb_scale_ = 0.0;   // rad/s at the CMG per feedback LSB (sign included)
   double quantum_ = 0.0;    // rad at the CMG per count
+  double torque_scale_ = 0.0;  // N m at the CMG per torque LSB (sign included)
 };
 
 /// The cluster stepper: cluster angle <-> microsteps, rate <-> pulse rate.

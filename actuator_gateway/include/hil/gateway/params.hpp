@@ -63,6 +63,10 @@ struct DriveMapParams {
   double feedback_lsb = 0.0;
   /// 1, 1. Address of this drive on its field bus (Modbus unit id; field-bus backends only).
   int unit_id = 1;
+  /// 0 N m at the MOTOR; 0 = unknown. Motor rated torque (CiA 402 0x6076): the target and
+  /// actual torque registers hold per mille of it. Torque mode on a field bus needs it
+  /// (yaml: gateway.gimbal.rated_torque_Nm; gimbal drives only).
+  double rated_torque = 0.0;
 };
 
 /// How the gimbal drives are commanded (yaml: gateway.gimbal.mode).
@@ -219,8 +223,9 @@ struct GatewayParams {
   /// 1047.2 rad/s. Flywheel speed at start, constant for the GCMG (yaml: cluster.wheel_speed_rad_s).
   double wheel_speed_nominal = 1047.2;
   /// rate. How every gimbal drive is commanded (yaml: gateway.gimbal.mode: rate | torque).
-  /// torque: sim backend only (CiA 402 cyclic synchronous torque is not implemented); the
-  /// sim applies the torques and measures no gimbal motion, the plant integrates it.
+  /// torque: the drives apply gimbal torques (sim: an ideal amplifier measuring no gimbal
+  /// motion; modbus: CiA 402 cyclic synchronous torque, the drives' measured torques,
+  /// angles and rates reported); the plant integrates the gimbal dynamics from the torques.
   GimbalMode gimbal_mode = GimbalMode::kRate;
   GimbalDriveParams gimbal;  ///< every gimbal drive, unless gimbal_drives says otherwise
   /// empty = N copies of `gimbal` (drive i moves CMG i). Else exactly N drives.

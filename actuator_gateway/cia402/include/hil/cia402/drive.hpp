@@ -1,12 +1,13 @@
-// The master's side of one CiA 402 drive in profile velocity mode, over any
-// object-dictionary transport (transport.hpp): the enable sequence (shutdown -> switch on
-// -> enable operation, each step checked on the statusword), fault detection and fault
-// reset, quick stop, "not operation enabled" detection, modes of operation, the drive-side
-// communication watchdog (0x100C, reaction 0x6007), software position limits (0x607D),
-// unit scaling through the gateway's DriveMap / StepperMap, and the unwrapping of the
-// 32-bit position counters. No I/O of its own and no clock: the transport does the I/O,
-// the caller decides when. Field-bus backends (Modbus today, CANopen or EtherCAT later)
-// use this class and only map objects and move bytes.
+// The master's side of one CiA 402 drive, in profile velocity mode or (a torque-driven
+// gimbal) cyclic synchronous torque, over any object-dictionary transport
+// (transport.hpp): the enable sequence (shutdown -> switch on -> enable operation, each
+// step checked on the statusword), fault detection and fault reset, quick stop, "not
+// operation enabled" detection, modes of operation, the drive-side communication watchdog
+// (0x100C, reaction 0x6007), software position limits (0x607D), the motor rated torque
+// check (0x6076), unit scaling through the gateway's DriveMap / StepperMap, and the
+// unwrapping of the 32-bit position counters. No I/O of its own and no clock: the
+// transport does the I/O, the caller decides when. Field-bus backends (Modbus today,
+// CANopen or EtherCAT later) use this class and only map objects and move bytes.
 #pragma once
 
 #include "hil/cia402/objects.hpp"
@@ -51,6 +52,7 @@ struct Status {
 struct DriveConfig {
   std::string name;  ///< "gimbal drive 2 (unit 2)": every message starts with it
   int node = 1;      ///< node / unit id on the bus
+  /// kProfileVelocity or kCyclicSyncTorque (a gimbal drive with a rated torque in its map).
   Mode mode = Mode::kProfileVelocity;
   bool read_demand = false;  ///< also read the position demand value (a stepper's pulses sent)
   /// Software position limits (register units, min <= max), written at enable; none = untouched.
@@ -61,30 +63,37 @@ struct DriveConfig {
   AbortConnection abort_connection = AbortConnection::kFault;
 };
 
-class VelocityDrive {
+class Drive {
  public:
   /// A gimbal or wheel drive: rates and angles through `map`.
-  VelocityDrive(DriveConfig c, const gateway::DriveMap& map);
+  Drive(DriveConfig c, const gateway::DriveMap& map);
   /// The cluster stepper: a pulse-rate target, positions in microsteps, through `map`.
-  VelocityDrive(DriveConfig c, const gateway::StepperMap& map);
+  Drive(DriveConfig c, const gateway::StepperMap& map);
 
   /// Reads the state and brings the drive to operation enabled: a drive in fault is reset
-  /// only when `reset_fault` (else its fault is reported and nothing is written); then
-  /// target velocity 0 (it is enabled standing still), the mode of operation, the position
-  /// limits and the watchdog; then shutdown, switch on, enable operation, each once the
-  /// statusword shows the state before it, polling a state in transition a bounded number
-  /// of times. Ok when operation enabled.
+  /// only when `reset_fault` (else its fault is reported and nothing is written); in torque
+  /// mode the drive's rated torque (0x6076, when the bus has it) must be the map's, else
+  /// kDrive and nothing is written; then target velocity 0 (torque mode: target torque 0,
+  /// it is enabled applying nothing), the mode of operation, the position limits and the
+  /// watchdog; then shutdown, switch on, enable operation, each once the statusword shows
+  /// the state before it, polling a state in transition a bounded number of times. Ok
+  /// when operation enabled.
   Status enable(Transport& t, bool reset_fault);
   /// Target velocity in SI (rad/s at the CMG or cluster), scaled to the drive's register.
   /// A value the object cannot hold is refused (kRefused) and not written.
   Status set_velocity(Transport& t, double rate);
   /// Target velocity as a register value (0 is always a valid stop).
   Status set_velocity_register(Transport& t, std::int64_t reg);
+  /// Torque mode: target torque in N m at the CMG, scaled to per mille of the rated
+  /// torque. A value the object cannot hold is refused (kRefused) and not written.
+  Status set_torque(Transport& t, double cmg_torque);
   /// Quick stop (operation enabled -> quick stop active).
   Status quick_stop(Transport& t);
-  /// Target velocity 0, then shutdown (best effort, e.g. when the master leaves).
+  /// Target velocity 0 (torque mode: target torque 0), then shutdown (best effort, e.g.
+  /// when the master leaves).
   void stop(Transport& t);
-  /// Reads statusword, error code, actual position and velocity (and demand position).
+  /// Reads statusword, error code, actual position and velocity (and demand position;
+  /// torque mode: actual torque).
   /// A fault or error code is kDrive, and so is a drive the master enabled that is no
   /// longer operation enabled; either way the drive counts as not enabled afterwards. The
   /// positions are taken whenever the read succeeded. `initial`: the first read after
@@ -112,6 +121,8 @@ class VelocityDrive {
   double angle() const;
   /// Gimbal/wheel: the CMG rate of the actual velocity, rad/s (DriveMap).
   double velocity() const;
+  /// Torque mode: the CMG torque of the actual torque (0x6077), N m (0 until read).
+  double torque() const;
   /// Stepper: position and position demand in microsteps, cluster direction (StepperMap).
   std::int64_t microsteps() const;
   bool has_demand() const { return demand_.started(); }
@@ -132,6 +143,7 @@ class VelocityDrive {
   std::uint16_t error_ = 0;
   PositionUnwrap pos_, demand_;
   std::int64_t vel_ = 0;
+  std::int64_t torque_ = 0;  // actual torque register
 };
 
 }  // namespace hil::cia402

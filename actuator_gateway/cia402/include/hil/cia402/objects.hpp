@@ -1,5 +1,5 @@
-// CiA 402 (IEC 61800-7-201) definitions a velocity-mode drive needs: its objects by
-// index and subindex, the controlword commands, the statusword states, the modes of
+// CiA 402 (IEC 61800-7-201) definitions a drive in profile velocity or cyclic
+// synchronous torque mode needs: its objects by index and subindex, the controlword commands, the statusword states, the modes of
 // operation, the abort-connection options and error codes. Plain data, no I/O: the
 // gateway's drive layer (drive.hpp), its transports (Modbus today; CANopen or EtherCAT
 // CoE would map the same objects) and hil-drive-sim all use these definitions.
@@ -46,6 +46,13 @@ inline constexpr Object kTargetVelocity{0x60FF, 0, Type::kInt32, "target_velocit
 inline constexpr Object kPositionActual{0x6064, 0, Type::kInt32, "actual_position", false};
 inline constexpr Object kVelocityActual{0x606C, 0, Type::kInt32, "actual_velocity", false};
 inline constexpr Object kPositionDemand{0x6062, 0, Type::kInt32, "demand_position", false};
+/// Cyclic synchronous torque: the torque to apply, per mille of the motor rated torque (0x6076).
+inline constexpr Object kTargetTorque{0x6071, 0, Type::kInt16, "target_torque", true};
+/// The torque the drive applies, per mille of the motor rated torque.
+inline constexpr Object kTorqueActual{0x6077, 0, Type::kInt16, "actual_torque", false};
+/// Motor rated torque, mN m: the unit of the two above. Read (never written) by the master,
+/// which refuses a drive whose rated torque is not the one its configuration scales by.
+inline constexpr Object kMotorRatedTorque{0x6076, 0, Type::kUint32, "rated_torque", false};
 inline constexpr Object kSoftwareLimitMin{0x607D, 1, Type::kInt32, "limit_min", true};
 inline constexpr Object kSoftwareLimitMax{0x607D, 2, Type::kInt32, "limit_max", true};
 /// What the drive does when the master falls silent (see AbortConnection).

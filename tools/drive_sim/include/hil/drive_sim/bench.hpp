@@ -10,6 +10,13 @@
 // decide what the drives do, and a lockstep run is reproducible. Realtime: the
 // server calls step(dt) on its own period.
 //
+// Torque mode (gateway.gimbal.mode torque): the gimbal drives run cyclic synchronous
+// torque and are, like the sim backend's, ideal torque amplifiers: the target torque
+// (per mille of the rated torque, which they report in 0x6076) is the actual torque
+// while operation enabled, zero otherwise. They do not move the gimbal: its motion
+// depends on the gimbal inertia and the body rates, which only the plant knows, so the
+// position stays where it started and the velocity reads 0.
+//
 // Communication watchdog, as real drives offer it: once the master has written
 // comm_timeout (ms, 0 = off), a drive in operation enabled that receives no valid
 // (accepted) write for that long, on the bench's clock, quick-stops: quick stop active
@@ -62,7 +69,9 @@ class Bench {
 
   /// A write of `words` at `address` of `unit` (FC6/FC16). Writes must cover whole
   /// objects of the layout; read-only objects and unknown addresses are illegal
-  /// addresses; a target velocity beyond the drive's rate limit is an illegal value.
+  /// addresses; a target velocity beyond the drive's rate limit, a target torque beyond
+  /// its torque limit (or to a drive not in torque mode) and a mode of operation other
+  /// than the drive's are illegal values.
   Answer write(int unit, int address, const std::vector<std::uint16_t>& words);
   /// A read of `count` registers (FC3) into `out`.
   Answer read(int unit, int address, int count, std::vector<std::uint16_t>& out);
@@ -89,6 +98,8 @@ class Bench {
     std::map<int, std::uint16_t> regs;  // the layout's registers only
     cia402::DeviceControl control;
     std::int64_t target = 0;             // target velocity register
+    std::int64_t torque_target = 0;      // torque-mode gimbal: target torque register
+    std::int64_t torque = 0;             // torque-mode gimbal: applied (actual) torque register
     double angle = 0.0;                  // gimbal: true CMG angle, rad
     double rate = 0.0;                   // gimbal: mean rate over the last step, rad/s
     bool frozen = false;
@@ -104,6 +115,9 @@ class Bench {
   void watchdog(int unit, Drive& d);
   bool standstill(const Drive& d) const;
   Drive* drive(int unit);
+  bool torque_drive(const Drive& d) const {
+    return d.kind == Kind::kGimbal && p_.gimbal_mode == gateway::GimbalMode::kTorque;
+  }
   bool limit_hit_ = false;
   bool error_done_ = false;
 

@@ -1,13 +1,19 @@
-// The `modbus` drive backend: CiA 402 velocity-mode drives (cia402::VelocityDrive) over
+// The `modbus` drive backend: CiA 402 drives (cia402::Drive) over
 // Modbus TCP / RTU (ModbusTransport), whose register layout, unit ids and scaling come
 // from the YAML (gateway.modbus, gateway.gimbal*, gateway.stepper, gateway.wheels), so a
 // vendor's drive is a configuration.
 //
+// The stepper and the wheels run in profile velocity mode; the gimbal drives too, or, with
+// gateway.gimbal.mode torque, in cyclic synchronous torque (target torque 0x6071 and
+// actual torque 0x6077 in per mille of the rated torque 0x6076, which each drive must
+// report as configured before it is enabled).
+//
 // One cycle: enable every drive that is not (fault reset only when the gateway asked for
-// it), write every drive's target velocity; in lockstep write the cycle registers of
-// hil-drive-sim ([dt_us, cycle], each UINT32), which steps the emulated drives by dt
-// before it answers anything else; then read every drive's statusword, error code,
-// actual position and velocity (and the stepper's demand position). Requests are
+// it), write every drive's target velocity (torque-mode gimbals: target torque); in
+// lockstep write the cycle registers of hil-drive-sim ([dt_us, cycle], each UINT32),
+// which steps the emulated drives by dt before it answers anything else; then read every
+// drive's statusword, error code, actual position and velocity (the stepper's demand
+// position, a torque-mode gimbal's actual torque). Requests are
 // sequential on one connection, so the emulator sees the same order in every run: the
 // lockstep result depends only on the command sequence.
 // At enable each drive gets its drive-side communication watchdog (drive_watchdog_s in
@@ -37,7 +43,7 @@ class ModbusDriveBackend final : public DriveBackend {
   /// a bus that cannot be reached is reported in read() (error, fault), not thrown.
   /// Throws std::invalid_argument only when libmodbus refuses the settings themselves.
   explicit ModbusDriveBackend(const GatewayParams& p);
-  /// Leaves the drives standing: zero velocity, then shutdown (best effort).
+  /// Leaves the drives standing: zero velocity (torque), then shutdown (best effort).
   ~ModbusDriveBackend() override;
 
   void write(const DriveSetpoints& s) override;
@@ -54,13 +60,14 @@ class ModbusDriveBackend final : public DriveBackend {
     Kind kind;
     int index;  // drive index within its kind
     int cmg;    // CMG it moves (gimbal/wheel)
-    cia402::VelocityDrive drive;
+    cia402::Drive drive;
   };
 
   bool connect();
   void report(const cia402::Status& s);
   void read_axis(Axis& a, double dt, bool initial);
   double setpoint(const Axis& a, bool moving) const;
+  bool torque_mode() const { return p_.gimbal_mode == GimbalMode::kTorque; }
 
   GatewayParams p_;
   ModbusParams m_;

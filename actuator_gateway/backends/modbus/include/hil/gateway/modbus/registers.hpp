@@ -23,7 +23,7 @@ struct RegisterObject {
 /// Word order of 32-bit objects.
 enum class WordOrder { kHighFirst, kLowFirst };
 
-/// The CiA 402 objects of a velocity-mode drive as a register layout (yaml:
+/// The CiA 402 objects of a velocity- or torque-mode drive as a register layout (yaml:
 /// gateway.modbus.layout). Defaults: the object index is the register address (a common
 /// CiA 402 over Modbus mapping). Vendors differ most for the communication watchdog,
 /// which CiA 402 leaves to the bus (see cia402::obj::kCommTimeout): check its address,
@@ -41,6 +41,11 @@ struct RegisterLayout {
   RegisterObject limit_max{0x607F, 2, true};         ///< 0x607D sub 2 (here 0x607F): limit max
   RegisterObject abort_connection{0x6007, 1, true};  ///< 0x6007 INT16: reaction to a silent master
   RegisterObject comm_timeout{0x100C, 1, false};     ///< communication watchdog, ms (0x100C, see above)
+  RegisterObject target_torque{0x6071, 1, true};     ///< 0x6071 INT16, per mille of rated torque (torque mode)
+  RegisterObject actual_torque{0x6077, 1, true};     ///< 0x6077 INT16, per mille of rated torque (torque mode)
+  /// 0x6076 UINT32, mN m (checked at enable, torque mode): one register by default, as the
+  /// index-as-address mapping leaves no room before 0x6077 (up to 65.535 N m).
+  RegisterObject rated_torque{0x6076, 1, false};
   WordOrder word_order = WordOrder::kHighFirst;
 };
 

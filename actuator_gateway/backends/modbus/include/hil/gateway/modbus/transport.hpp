@@ -1,6 +1,6 @@
 // CiA 402 objects over Modbus TCP or RTU (libmodbus): the object-dictionary transport of
 // the CiA 402 drive layer. It only maps objects to holding registers (the layout) and
-// moves words; the drive logic is cia402::VelocityDrive's.
+// moves words; the drive logic is cia402::Drive's.
 //
 // Requests are sequential on one connection. Every timeout or exception is a kBus result
 // naming the object, the address and libmodbus's reason; after a timeout or a broken
