@@ -50,7 +50,8 @@ int idle_loop(double seconds, int priority) {
   hil::Scheduling s;
   s.priority = priority;
   s.lock_memory = priority > 0;
-  for (const auto& w : hil::apply_scheduling(s, "bench")) std::fprintf(stderr, "hil-bench-dds: warning: %s\n", w.c_str());
+  for (const auto& w : hil::apply_scheduling(s, "bench").warnings())
+    std::fprintf(stderr, "hil-bench-dds: warning: %s\n", w.c_str());
   hil::Pacer pacer(0.001);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (std::chrono::steady_clock::now() < end) pacer.wait();

@@ -346,9 +346,10 @@ TEST(runScheduling, IsReadAndAppliedOrRefusedWithTheReason) {
   // In a thread of its own, so the test process keeps its scheduler.
   std::thread([&] {
     const int policy_before = ::sched_getscheduler(0);
-    std::string applied;
     // A CPU this host does not have: refused, with the host's CPUs named.
-    const auto w = hil::apply_scheduling(r.scheduling, "gateway", &applied);
+    const hil::SchedulingOutcome got = hil::apply_scheduling(r.scheduling, "gateway");
+    const auto w = got.warnings();
+    const std::string& applied = got.applied;
     ASSERT_FALSE(w.empty());
     EXPECT_NE(w.front().find("run.scheduling.cpu_gateway 1000 refused: this host has CPUs 0.."), std::string::npos) << w.front();
     // SCHED_FIFO 10: applied (root with CAP_SYS_NICE) or refused with the reason, never silently.
@@ -357,11 +358,17 @@ TEST(runScheduling, IsReadAndAppliedOrRefusedWithTheReason) {
     EXPECT_TRUE(fifo != warned) << "fifo " << fifo << ", warnings: " << w.size();
     EXPECT_EQ(fifo, applied.find("SCHED_FIFO 10") != std::string::npos) << applied;
     // Pinned to CPU 0 as the plant.
-    std::string plant_applied;
+    // What a heartbeat carries: the applied, then the refused keys with the values asked.
+    ASSERT_FALSE(got.refused.empty());
+    EXPECT_EQ(got.refused.front().key, "run.scheduling.cpu_gateway 1000");
+    EXPECT_EQ(got.summary(), (applied.empty() ? "" : applied + "; ") + "refused (see the log): run.scheduling.cpu_gateway 1000" +
+                                 (warned ? ", run.scheduling.priority 10" : ""));
     hil::Scheduling pin;
     pin.cpu_plant = 0;
-    EXPECT_TRUE(hil::apply_scheduling(pin, "plant", &plant_applied).empty());
-    EXPECT_EQ(plant_applied, "CPU 0");
+    const hil::SchedulingOutcome pinned = hil::apply_scheduling(pin, "plant");
+    EXPECT_TRUE(pinned.refused.empty());
+    EXPECT_EQ(pinned.applied, "CPU 0");
+    EXPECT_EQ(pinned.summary(), "CPU 0");
     EXPECT_EQ(::sched_getcpu(), 0);
     (void)policy_before;
   }).join();
@@ -383,8 +390,9 @@ TEST(runScheduling, TheOtherThreadsGoOneBelowTheLoop) {
     while (helper == 0) ::usleep(100);
     hil::Scheduling s;
     s.priority = 10;
-    std::string applied;
-    const auto w = hil::apply_scheduling(s, "plant", &applied);
+    const hil::SchedulingOutcome got = hil::apply_scheduling(s, "plant");
+    const auto w = got.warnings();
+    const std::string& applied = got.applied;
     int code = 0;
     sched_param p{};
     if (::sched_getscheduler(0) == SCHED_FIFO) {

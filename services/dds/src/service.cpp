@@ -174,20 +174,12 @@ int Service::fail(const std::string& message) { return report_failure(*health_, 
 void Service::say(const std::string& text) const { std::fprintf(stderr, "hil-%s: %s\n", p_.name().c_str(), text.c_str()); }
 
 void Service::schedule_loop() {
-  std::string applied;
-  const auto warnings = apply_scheduling(run_.scheduling, role_name(p_.role()), &applied);
-  if (!applied.empty()) say("realtime loop: " + applied);
-  for (const auto& w : warnings) say("warning: " + w);
-  if (!warnings.empty()) health().set_message("warning: " + warnings.front());
-  // The run's result and summary say what each loop got and which keys were refused (each
-  // warning starts with its key: "run.scheduling.priority 20: SCHED_FIFO refused: ...").
-  std::string got = applied;
-  for (std::size_t i = 0; i < warnings.size(); ++i) {
-    const std::string& w = warnings[i];
-    const std::string key = w.substr(0, std::min(w.find(':'), w.find(" refused")));
-    got += (i ? ", " : std::string(got.empty() ? "" : "; ") + "refused (see the log): ") + key;
-  }
-  health().set_scheduling(got);
+  const SchedulingOutcome got = apply_scheduling(run_.scheduling, role_name(p_.role()));
+  if (!got.applied.empty()) say("realtime loop: " + got.applied);
+  for (const auto& r : got.refused) say("warning: " + r.warning);
+  if (!got.refused.empty()) health().set_message("warning: " + got.refused.front().warning);
+  // The run's result and summary say what each loop got and which keys were refused.
+  health().set_scheduling(got.summary());
 }
 
 }  // namespace hil::dds

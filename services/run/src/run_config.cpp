@@ -77,7 +77,7 @@ namespace {
 // not inherit it; a loop at SCHED_FIFO whose input waits behind a receive thread on the
 // default scheduler drops periods (docs/fastdds.md#dds-threads).
 template <class Add>
-void other_threads_fifo(int priority, Add add, std::vector<std::string>* warn) {
+void other_threads_fifo(int priority, Add add, std::vector<SchedulingRefusal>* refused_out) {
   const auto self = static_cast<pid_t>(::syscall(SYS_gettid));
   sched_param p{};
   p.sched_priority = priority;
@@ -92,36 +92,50 @@ void other_threads_fifo(int priority, Add add, std::vector<std::string>* warn) {
   }
   if (ec) refused = "cannot list /proc/self/task: " + ec.message();
   if (!refused.empty())
-    warn->push_back("run.scheduling.dds_threads: SCHED_FIFO " + std::to_string(priority) + " refused for a thread: " +
-                    refused + "; the loop's inputs may wait behind the default scheduler");
+    refused_out->push_back({"run.scheduling.dds_threads", "run.scheduling.dds_threads: SCHED_FIFO " + std::to_string(priority) +
+                                                              " refused for a thread: " + refused +
+                                                              "; the loop's inputs may wait behind the default scheduler"});
   if (done > 0) add(std::to_string(done) + " other thread" + (done == 1 ? "" : "s") + " SCHED_FIFO " + std::to_string(priority));
 }
 
 }  // namespace
 
-std::vector<std::string> apply_scheduling(const Scheduling& s, const std::string& role, std::string* applied) {
-  std::vector<std::string> warn;
-  std::string done;
-  auto add = [&done](const std::string& what) { done += (done.empty() ? "" : ", ") + what; };
+std::vector<std::string> SchedulingOutcome::warnings() const {
+  std::vector<std::string> out;
+  for (const auto& r : refused) out.push_back(r.warning);
+  return out;
+}
+
+std::string SchedulingOutcome::summary() const {
+  std::string got = applied;
+  for (std::size_t i = 0; i < refused.size(); ++i)
+    got += (i ? ", " : std::string(got.empty() ? "" : "; ") + "refused (see the log): ") + refused[i].key;
+  return got;
+}
+
+SchedulingOutcome apply_scheduling(const Scheduling& s, const std::string& role) {
+  SchedulingOutcome out;
+  auto add = [&out](const std::string& what) { out.applied += (out.applied.empty() ? "" : ", ") + what; };
+  auto refuse = [&out](const std::string& key, const std::string& why) { out.refused.push_back({key, key + why}); };
   const int cpu = s.cpu_of(role);
   if (cpu >= 0) {
     const long n = ::sysconf(_SC_NPROCESSORS_CONF);
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(static_cast<std::size_t>(cpu), &set);
+    const std::string key = "run.scheduling.cpu_" + role + " " + std::to_string(cpu);
     if (cpu >= n)
-      warn.push_back("run.scheduling.cpu_" + role + " " + std::to_string(cpu) + " refused: this host has CPUs 0.." +
-                     std::to_string(n - 1) + "; the loop runs on any CPU");
+      refuse(key, " refused: this host has CPUs 0.." + std::to_string(n - 1) + "; the loop runs on any CPU");
     else if (::sched_setaffinity(0, sizeof set, &set) != 0)
-      warn.push_back("run.scheduling.cpu_" + role + " " + std::to_string(cpu) + " refused: " + std::strerror(errno) +
-                     " (outside this process's cpuset?); the loop runs on any CPU");
+      refuse(key, std::string(" refused: ") + std::strerror(errno) + " (outside this process's cpuset?); the loop runs on any CPU");
     else
       add("CPU " + std::to_string(cpu));
   }
   if (s.lock_memory) {
     if (::mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-      warn.push_back(std::string("run.scheduling.lock_memory refused: ") + std::strerror(errno) +
-                     " (needs CAP_IPC_LOCK or a memlock limit, e.g. LimitMEMLOCK=infinity in the unit); memory may page");
+      refuse("run.scheduling.lock_memory", std::string(" refused: ") + std::strerror(errno) +
+                                               " (needs CAP_IPC_LOCK or a memlock limit, e.g. LimitMEMLOCK=infinity in the "
+                                               "unit); memory may page");
     else
       add("memory locked");
   }
@@ -129,17 +143,16 @@ std::vector<std::string> apply_scheduling(const Scheduling& s, const std::string
     sched_param p{};
     p.sched_priority = s.priority;
     if (::sched_setscheduler(0, SCHED_FIFO, &p) != 0)
-      warn.push_back("run.scheduling.priority " + std::to_string(s.priority) + ": SCHED_FIFO refused: " +
-                     std::strerror(errno) +
-                     " (needs CAP_SYS_NICE or an rtprio limit, e.g. LimitRTPRIO=99 in the unit); the loop runs on the "
-                     "default scheduler");
+      refuse("run.scheduling.priority " + std::to_string(s.priority),
+             std::string(": SCHED_FIFO refused: ") + std::strerror(errno) +
+                 " (needs CAP_SYS_NICE or an rtprio limit, e.g. LimitRTPRIO=99 in the unit); the loop runs on the "
+                 "default scheduler");
     else {
       add("SCHED_FIFO " + std::to_string(s.priority));
-      if (s.dds_threads) other_threads_fifo(std::max(1, s.priority - 1), add, &warn);
+      if (s.dds_threads) other_threads_fifo(std::max(1, s.priority - 1), add, &out.refused);
     }
   }
-  if (applied) *applied = done;
-  return warn;
+  return out;
 }
 
 std::vector<config::Issue> check(const RunConfig& r) {

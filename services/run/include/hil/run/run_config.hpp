@@ -34,12 +34,29 @@ struct Scheduling {
   int cpu_of(const std::string& role) const;
 };
 
+/// One request of run.scheduling that the system refused.
+struct SchedulingRefusal {
+  std::string key;      ///< the key and the value asked for: "run.scheduling.priority 20"
+  std::string warning;  ///< the line for the log: "run.scheduling.priority 20: SCHED_FIFO refused: ..."
+};
+
+/// What apply_scheduling did.
+struct SchedulingOutcome {
+  /// What was applied: "CPU 1, memory locked, SCHED_FIFO 80, 9 other threads SCHED_FIFO 79".
+  std::string applied;
+  std::vector<SchedulingRefusal> refused;  ///< in the order asked
+  /// The refusals' warning lines.
+  std::vector<std::string> warnings() const;
+  /// For Heartbeat.scheduling and a run's result: what was applied, then the refused keys
+  /// ("CPU 1; refused (see the log): run.scheduling.lock_memory, run.scheduling.priority 20").
+  std::string summary() const;
+};
+
 /// Applies `s` to the calling thread (the loop) of process `role`, and with dds_threads
-/// to the threads the process has then. Returns one warning line per request the system
-/// refused ("SCHED_FIFO priority 80 refused: Operation not permitted (needs CAP_SYS_NICE
-/// or an rtprio limit, e.g. LimitRTPRIO=99 in the unit)"), and what was applied in
-/// *applied ("CPU 1, memory locked, SCHED_FIFO 80, 9 other threads SCHED_FIFO 79").
-std::vector<std::string> apply_scheduling(const Scheduling& s, const std::string& role, std::string* applied = nullptr);
+/// to the threads the process has then. Every refused request is a SchedulingRefusal
+/// whose warning says why ("run.scheduling.priority 80: SCHED_FIFO refused: Operation not
+/// permitted (needs CAP_SYS_NICE or an rtprio limit, e.g. LimitRTPRIO=99 in the unit)").
+SchedulingOutcome apply_scheduling(const Scheduling& s, const std::string& role);
 
 struct RunConfig {
   std::string name = "run";          ///< scenario name, used in reports
