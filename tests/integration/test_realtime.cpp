@@ -122,9 +122,33 @@ TEST(Realtime, AScheduledLoopRaisesItsFastDdsThreadsOrSaysWhyNot) {
   const std::string file =
       write_scenario(dir, "fifo.yaml", {{"  clock: lockstep            # lockstep | realtime",
                                          "  clock: realtime\n  scheduling: {priority: 10}"},
-                                        {"duration_s: 20.0 ", "duration_s: 1.0 "}});
-  const auto r = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "fifo", "--no-check"}, 60, "fifo");
+                                        {"duration_s: 20.0 ", "duration_s: 4.0 "}});
+  const std::string partition = "fifo" + domain.str();
+  auto child = start(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--partition", partition, "--out", dir / "fifo",
+                           "--no-check"},
+                     "fifo");
+  // Once every loop has asked (its line or its warning), `hil status` shows what it got.
+  auto asked = [&] {
+    const std::string err = read_file(dir / "fifo.err");
+    int n = 0;
+    for (const std::string who : {"plant", "controller", "gateway"})
+      n += err.find("hil-" + who + ": realtime loop: ") != std::string::npos ||
+           err.find("hil-" + who + ": warning: run.scheduling") != std::string::npos;
+    return n == 3;
+  };
+  for (int i = 0; i < 1000 && !asked() && !runner::poll(child); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const auto status =
+      run(dir, {bin("hil"), "status", "--once", "--wait", "1.5", "--domain", domain.str(), "--partition", partition}, 20, "status");
+  const auto r = wait(dir, child, "fifo", 60);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
+  ASSERT_NE(status.out.find("scheduling"), std::string::npos) << status.out << status.err;
+  for (const std::string who : {"plant", "controller", "gateway"}) {
+    const std::string line = status.out.substr(status.out.rfind("\n" + who + " ") + 1);
+    const std::string mine = line.substr(0, line.find('\n'));
+    EXPECT_TRUE(mine.find("SCHED_FIFO 10, ") != std::string::npos ||
+                mine.find("refused (see the log): run.scheduling.priority 10") != std::string::npos)
+        << who << ": " << status.out;
+  }
   for (const std::string who : {"plant", "controller", "gateway"}) {
     const std::string line = "hil-" + who + ": realtime loop: SCHED_FIFO 10, ";
     const auto at = r.err.find(line);

@@ -1,6 +1,7 @@
 // `hil status`: a live table of every process on the bus from its heartbeats: role, host,
 // pid, state, step, loop rate, overruns, realtime period and closed-loop latency (p99),
-// missed deadlines, set-aside and refused samples, and for the
+// missed deadlines, set-aside and refused samples, the realtime loop's scheduling (what
+// run.scheduling got, the keys refused), and for the
 // gateway SAFE with its reason and the commands accepted and rejected by reason. A
 // process silent for more than a second is shown as lost.
 #include "bus.hpp"
@@ -59,7 +60,7 @@ class Heartbeats {
 
 struct Line {
   std::string process, role, host, pid, state, step, rate, overruns, period, loop, deadlines, aside, refused, safe,
-      accepted, rejected, message;
+      accepted, rejected, scheduling, message;
   bool healthy = true;   ///< not lost, not failed, not SAFE
   bool tool = false;     ///< a monitor or operator
   bool gone = false;     ///< lost, finished or failed
@@ -123,6 +124,8 @@ Line line_of(const hil::Heartbeat& hb, double silence_s) {
   } else {
     l.safe = l.accepted = l.rejected = "-";
   }
+  // Realtime loops only; "-" before the loop asked (and in lockstep).
+  l.scheduling = hb.scheduling().size() == 0 ? "-" : hb.scheduling().to_string();
   l.message = hb.message().to_string();
   l.tool = l.role == "monitor" || l.role == "operator";
   return l;
@@ -133,11 +136,11 @@ void print_table(std::vector<Line> lines, const dds::DdsConfig& c, bool clear) {
   const std::vector<std::string> head = {"process", "role",      "host",         "pid",       "state",
                                          "step",    "rate Hz",   "overruns",     "period p99 ms", "loop p99 ms",
                                          "deadlines missed", "aside", "refused", "SAFE", "accepted",
-                                         "rejected", "message"};
+                                         "rejected", "scheduling", "message"};
   std::vector<std::vector<std::string>> cells = {head};
   for (const auto& l : lines)
     cells.push_back({l.process, l.role, l.host, l.pid, l.state, l.step, l.rate, l.overruns, l.period, l.loop, l.deadlines,
-                     l.aside, l.refused, l.safe, l.accepted, l.rejected, l.message});
+                     l.aside, l.refused, l.safe, l.accepted, l.rejected, l.scheduling, l.message});
   std::vector<std::size_t> w(head.size(), 0);
   for (const auto& row : cells)
     for (std::size_t i = 0; i + 1 < row.size(); ++i) w[i] = std::max(w[i], row[i].size());
@@ -200,7 +203,7 @@ int status(const StatusOptions& o) {
       l.state = listened > kLostAfter_s ? "LOST (no heartbeat in " + num(listened, 1) + " s)" : "no heartbeat yet";
       l.healthy = listened <= kLostAfter_s;
       l.step = l.rate = l.overruns = l.period = l.loop = l.deadlines = l.aside = l.refused = l.safe = l.accepted =
-          l.rejected = "-";
+          l.rejected = l.scheduling = "-";
       if (l.tool && !o.all) continue;
       lines.push_back(l);
     }
