@@ -175,6 +175,9 @@ int GatewayService::run() {
   } else {
     rc = run_realtime(io, svc);
   }
+  // The drives stand still from here: the acknowledgements and heartbeats below take up to
+  // seconds, far longer than a drive watchdog waits for the next write.
+  gw_.park();
   ep.state->wait_acked(seconds(2));
   if (rc == 0) {
     svc.health().set_state(ProcessState::kFinished);

@@ -1,7 +1,8 @@
 // The realtime Modbus rehearsal the README recommends: hil-drive-sim on its own clock,
 // the three processes in realtime, the gateway on Modbus TCP. Ends near the lockstep sim
-// result within the tolerance of the realtime test (test_realtime.cpp). A domain from the
-// tests' allocator, port 15144. Runs alone (RUN_SERIAL): it measures wall time.
+// result within the tolerance of the realtime test (test_realtime.cpp); and P2 example 1
+// on torque drives (cyclic synchronous torque) likewise. Domains from the tests'
+// allocator, ports 15144-15145. Runs alone (RUN_SERIAL): it measures wall time.
 #include "test_gateway_helpers.hpp"
 
 namespace hil::test {
@@ -32,6 +33,38 @@ TEST(GatewayModbusRealtime, RehearsalEndsNearTheLockstepSimResult) {
               num(b, "max_abs_omega_deg_s", 0));
   EXPECT_NEAR(num(a, "final_theta_z_deg"), num(b, "final_theta_z_deg"), 0.5);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(num(a, "max_abs_omega_deg_s", i), num(b, "max_abs_omega_deg_s", i), 2.0) << "axis " << i;
+}
+
+// Torque-driven gimbals in realtime: hil-drive-sim applies the target torques on its own
+// clock, the gateway polls every 4 ms (five drives over Modbus TCP take about 3 ms here),
+// and the plant integrates the torques the drives report. It ends where the lockstep sim
+// run ends (0.01 deg apart on this machine), never SAFE, the drives' watchdog quiet.
+TEST(GatewayModbusRealtime, TorqueDrivesEndNearTheLockstepSimResult) {
+  TempDir dir;
+  TestDomain domain;
+  const auto file = modbus_scenario(dir, "rt.yaml", 15145,
+                                    {{"  clock: lockstep", "  clock: realtime\n  gateway_period_s: 0.004"}},
+                                    "scenarios/p2_example1_modbus.yaml");
+  auto drives = start_drive_sim(dir, file, "realtime");
+  const auto rt = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "rt"}, 110, "rt");
+  ::kill(drives.pid, SIGTERM);
+  const auto ds = wait(dir, drives, "drives", 10);
+  ASSERT_EQ(rt.code, 0) << rt.out << rt.err;
+  EXPECT_EQ(ds.err.find("no valid write"), std::string::npos) << ds.err;
+  const auto ls = run(dir, {bin("hil"), "run", source("scenarios/p2_example1.yaml"), "--in-process", "--out", dir / "ls"}, 60, "ls");
+  ASSERT_EQ(ls.code, 0) << ls.err;
+  const auto a = summary(dir / "rt"), b = summary(dir / "ls");
+  for (int i = 0; i < 4; ++i) {
+    std::printf("final gimbal %d: realtime torque drives %.3f deg, lockstep sim %.3f deg\n", i + 1,
+                num(a, "final_gimbal_deg", i), num(b, "final_gimbal_deg", i));
+    // The gimbals move 20-90 deg in the run; torques not applied, or of another scale, end far off.
+    EXPECT_NEAR(num(a, "final_gimbal_deg", i), num(b, "final_gimbal_deg", i), 0.5) << "gimbal " << i + 1;
+  }
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(num(a, "max_abs_omega_deg_s", i), num(b, "max_abs_omega_deg_s", i), 0.05) << "axis " << i;
+  EXPECT_EQ(a["health"]["safe_episodes"].size(), 0u);
+  // Steps the gateway's 4 ms period does not answer one by one are no loss, nor named as one.
+  EXPECT_EQ(num(a["health"], "lost_samples"), 0.0);
+  EXPECT_EQ(a["health"]["lost_detail"].as<std::string>(), "");
 }
 
 }  // namespace

@@ -109,8 +109,12 @@ class Rows {
       if (n) d += (d.empty() ? "" : ", ") + std::to_string(n) + " " + what + " (" + steps + ")";
     };
     add(lost_states_, "plant states", lost_state_steps_);
-    add(lost_status_, "controller statuses", lost_status_steps_);
-    add(lost_act_, "actuator states", lost_act_steps_);
+    // Realtime: the controller and gateway run their own periods, so a plant step without
+    // an answer of its own is no loss (and not named as one).
+    if (lockstep_) {
+      add(lost_status_, "controller statuses", lost_status_steps_);
+      add(lost_act_, "actuator states", lost_act_steps_);
+    }
     *detail = d;
     return lost_states_ + (lockstep_ ? lost_status_ + lost_act_ : 0);
   }

@@ -65,7 +65,11 @@ ModbusDriveBackend::ModbusDriveBackend(const GatewayParams& p) : p_(p), m_(modbu
     }
 }
 
-ModbusDriveBackend::~ModbusDriveBackend() {
+ModbusDriveBackend::~ModbusDriveBackend() { park(); }
+
+void ModbusDriveBackend::park() {
+  if (parked_) return;
+  parked_ = true;
   if (bus_.connected())
     for (auto& a : axes_) a.drive.stop(bus_);
 }
@@ -159,6 +163,7 @@ double ModbusDriveBackend::setpoint(const Axis& a, bool moving) const {
 void ModbusDriveBackend::write(const DriveSetpoints& s) { sp_ = s; }
 
 void ModbusDriveBackend::cycle(double dt) {
+  if (parked_) return;  // the run is over: nothing is enabled or moved again
   out_.error = false;
   out_.fault_bits = 0;
   out_.fault.clear();

@@ -65,6 +65,10 @@ class DriveBackend {
   virtual const DriveReadout& read() const = 0;
   /// Clear latched drive faults (CiA 402 fault reset) before the gateway resumes.
   virtual void clear_faults() {}
+  /// The run is over: leave the drives standing (field bus: zero target, shutdown) at
+  /// once, before the process winds down, so no drive watchdog trips on a finished run.
+  /// Nothing moves afterwards. Best effort, never throws.
+  virtual void park() {}
 
   /// Gimbal and stepper rates; wheels hold their speed.
   void write_rates(const Eigen::VectorXd& gimbal_rate, double stepper_rate) {

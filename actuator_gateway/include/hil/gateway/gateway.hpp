@@ -95,6 +95,9 @@ class Gateway {
   /// move. Never throws.
   ActuatorStateData advance(double dt, double now_s);
 
+  /// The run is over: the drives are left standing at once (DriveBackend::park). Never throws.
+  void park() { backend_->park(); }
+
   /// The state returned by the last advance() (initial position before any).
   const ActuatorStateData& last() const { return last_; }
   /// The last accepted command (after clamping); gimbal_rate_cmd (and in torque mode

@@ -50,6 +50,8 @@ class ModbusDriveBackend final : public DriveBackend {
   void cycle(double dt) override;
   const DriveReadout& read() const override { return out_; }
   void clear_faults() override { reset_faults_ = true; }
+  /// Zero target and shutdown for every drive now (the destructor then leaves them be).
+  void park() override;
 
   /// Modbus requests sent so far (for the poll-rate figures in tests).
   std::uint64_t requests() const { return bus_.requests(); }
@@ -75,6 +77,7 @@ class ModbusDriveBackend final : public DriveBackend {
   ModbusTransport bus_;
   std::vector<Axis> axes_;
   bool reset_faults_ = false;
+  bool parked_ = false;
   std::uint32_t cycle_ = 0;
   // Back-off after a bus failure (ModbusParams::retry_interval_s): no I/O before
   // retry_at_, the failure's reason repeated meanwhile.
