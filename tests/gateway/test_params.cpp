@@ -320,6 +320,17 @@ TEST(gatewayParamsLoad, TorqueModeRefusalsNameTheKey) {
     EXPECT_EQ(i.expected, "torque_max within the target-torque register (32767 per mille of 0.001 N m times gear 50)");
     EXPECT_EQ(i.found, "2 N m (40000 per mille)");
   }
+  for (const char* rated : {"0.1234", "70"}) {
+    // The drive reports whole mN m in one register (65535 at most): neither could match.
+    const auto doc = Document::parse(replaced(replaced(modbus_torque, "    angle_limits_deg: [-180.0, 180.0]\n", stepper_lsb),
+                                              "    gear_ratio: 50\n", std::string("    gear_ratio: 50\n    rated_torque_Nm: ") + rated + "\n"),
+                                     "rated.yaml");
+    loadGatewayParams(doc.root(), kLockstep);
+    const auto i = issue_at(doc, "gateway.gimbal.rated_torque_Nm");
+    EXPECT_EQ(i.expected, "a whole number of mN m within the rated_torque register (65535 mN m; "
+                          "gateway.modbus.layout.rated_torque.words: 2 holds more)") << rated;
+    EXPECT_EQ(i.found, std::string(rated) + " N m");
+  }
   // The same file in rate mode has no problem with the mode (only the missing drive scaling).
   {
     const auto doc = Document::parse(replaced(kMinimal, "  backend: sim\n", "  backend: modbus\n"), "ok.yaml");

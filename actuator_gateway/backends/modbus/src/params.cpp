@@ -98,6 +98,15 @@ void check_torque(const GimbalDriveParams& g, const std::string& key, const Regi
                    num(rated)});
     return;
   }
+  // The drive holds its rated torque in whole mN m (0x6076), and the gateway compares it
+  // exactly: a value between two mN m, or beyond the register, could never match.
+  const double mNm = rated * 1e3;
+  const double held = l.rated_torque.address >= 0 ? std::ldexp(1.0, 16 * l.rated_torque.words) - 1.0 : 4294967295.0;
+  if (std::abs(mNm - std::round(mNm)) > 1e-6 || std::round(mNm) > held)
+    out.push_back({"", key + ".rated_torque_Nm",
+                   "a whole number of mN m within the rated_torque register (" + num(held) +
+                       " mN m; gateway.modbus.layout.rated_torque.words: 2 holds more)",
+                   num(rated) + " N m"});
   const double reg_max = std::ldexp(1.0, 16 * l.target_torque.words - 1) - 1.0;
   const double need = std::abs(g.torque_max / (rated * 1e-3 * g.map.gear_ratio));
   if (need > reg_max)
