@@ -380,4 +380,10 @@ TEST(cia402Drive, ADriveWithAnotherRatedTorqueIsNeverEnabled) {
   // A bus without the object: nothing to compare, the drive is enabled.
   bus.absent.insert("rated_torque");
   EXPECT_TRUE(d.enable(bus, false));
+  EXPECT_TRUE(d.update(bus));
+  // Without the actual torque the applied torque is unknown: refused, never read as zero.
+  bus.absent.insert("actual_torque");
+  const Status u = d.update(bus);
+  EXPECT_EQ(u.kind, Status::Kind::kRefused);
+  EXPECT_EQ(u.what, "gimbal drive 1 (unit 3): no actual_torque object (0x6077) on this bus: the applied torque cannot be read");
 }

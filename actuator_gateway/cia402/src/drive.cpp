@@ -158,7 +158,10 @@ Status Drive::update(Transport& t, bool initial) {
   std::vector<Object> objs = {obj::kStatusword, obj::kPositionActual};
   const bool err = t.has(obj::kErrorCode), vel = t.has(obj::kVelocityActual);
   const bool dem = c_.read_demand && t.has(obj::kPositionDemand);
-  const bool trq = c_.mode == Mode::kCyclicSyncTorque && t.has(obj::kTorqueActual);
+  // A torque drive whose applied torque cannot be read would report zero torque applied.
+  if (c_.mode == Mode::kCyclicSyncTorque && !t.has(obj::kTorqueActual))
+    return fail(Status::Kind::kRefused, "no actual_torque object (0x6077) on this bus: the applied torque cannot be read");
+  const bool trq = c_.mode == Mode::kCyclicSyncTorque;
   if (err) objs.push_back(obj::kErrorCode);
   if (vel) objs.push_back(obj::kVelocityActual);
   if (dem) objs.push_back(obj::kPositionDemand);

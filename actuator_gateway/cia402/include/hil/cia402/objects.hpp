@@ -1,6 +1,7 @@
 // CiA 402 (IEC 61800-7-201) definitions a drive in profile velocity or cyclic
-// synchronous torque mode needs: its objects by index and subindex, the controlword commands, the statusword states, the modes of
-// operation, the abort-connection options and error codes. Plain data, no I/O: the
+// synchronous torque mode needs: its objects by index and subindex, the controlword
+// commands, the statusword states, the modes of operation, the abort-connection options
+// and error codes. Plain data, no I/O: the
 // gateway's drive layer (drive.hpp), its transports (Modbus today; CANopen or EtherCAT
 // CoE would map the same objects) and hil-drive-sim all use these definitions.
 #pragma once
