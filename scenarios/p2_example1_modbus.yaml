@@ -9,6 +9,9 @@
 # reproduces the sim backend's result within that quantisation. The drives apply the
 # torques; the plant integrates the gimbal dynamics from the torques they report
 # (actual torque 0x6077); their measured angles are recorded, not fed back.
+# In realtime (hil run --clock realtime, hil-drive-sim --clock realtime) five drives over
+# Modbus TCP take about 3 ms per gateway cycle on the machines measured: add
+# run.gateway_period_s: 0.004, or the gateway overruns its 1 ms period (counted, reported).
 #
 # P2 example 1: singular direction avoidance near a singularity (Ford & Hall 2000,
 # "Singular Direction Avoidance Steering for Control-Moment Gyros", Tables 1-2, Fig. 3).
