@@ -59,23 +59,31 @@ int idle_loop(double seconds, int priority) {
   return 0;
 }
 
-/// Periods dropped by three idle loops at once ("3/0/1"), "" when one failed.
-std::string idle_dropped(const std::string& self, const std::string& dir, double seconds, int priority) {
+/// What three idle loops run at once did.
+struct Idle {
+  std::string dropped;  ///< periods dropped per loop, "3/0/1"; "" when one failed
+  std::string refused;  ///< the first loop's first warning ("" when SCHED_FIFO and locking were granted)
+};
+
+Idle idle_dropped(const std::string& self, const std::string& dir, double seconds, int priority) {
   const auto file = [&](int i) { return dir + "/idle-" + std::to_string(priority) + "-" + std::to_string(i); };
   std::vector<hil::runner::Child> loops;
   for (int i = 0; i < 3; ++i)
     loops.push_back(hil::runner::spawn({self, "--idle-loop", std::to_string(seconds), "--idle-priority",
                                         std::to_string(priority)},
                                        "idle", file(i) + ".out", file(i) + ".err"));
-  std::string dropped;
+  Idle r;
   for (int i = 0; i < 3; ++i) {
     while (!hil::runner::poll(loops[i])) ::usleep(10000);
     std::ifstream in(file(i) + ".out");
     unsigned long long n = 0;
-    if (loops[i].status != 0 || !(in >> n)) return "";
-    dropped += (dropped.empty() ? "" : "/") + std::to_string(n);
+    if (loops[i].status != 0 || !(in >> n)) return {};
+    r.dropped += (r.dropped.empty() ? "" : "/") + std::to_string(n);
   }
-  return dropped;
+  std::ifstream err(file(0) + ".err");
+  const std::string said((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  if (said.find("refused") != std::string::npos) r.refused = said.substr(0, said.find('\n'));
+  return r;
 }
 
 double ms(const nlohmann::json& d, const char* key) { return d.is_object() ? d.value(key, 0.0) * 1e3 : 0.0; }
@@ -143,17 +151,15 @@ int bench(const std::string& self, const std::string& bin, int domain, std::size
       std::printf("  %-8s (run.scheduling refused here: the loops ran on the default scheduler)\n", "");
   }
   for (const int priority : {0, 50}) {
-    const std::string dropped = idle_dropped(self, dir, seconds, priority);
-    if (dropped.empty()) {
+    const Idle idle = idle_dropped(self, dir, seconds, priority);
+    if (idle.dropped.empty()) {
       std::fprintf(stderr, "hil-bench-dds: an idle loop failed (%s/idle-%d-*.err)\n", dir.c_str(), priority);
       return hil::cli::kProcessFailed;
     }
     std::printf("  %-8s %8s %8s %8s %10s %14s %10s %6s\n", priority ? "idle RT" : "idle", "-", "-", "-", "-",
-                dropped.c_str(), "-", "-");
-    std::ifstream err(dir + "/idle-" + std::to_string(priority) + "-0.err");
-    const std::string said((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
-    if (said.find("refused") != std::string::npos)
-      std::printf("  %-8s (SCHED_FIFO or locked memory refused here: %s)\n", "", said.substr(0, said.find('\n')).c_str());
+                idle.dropped.c_str(), "-", "-");
+    if (!idle.refused.empty())
+      std::printf("  %-8s (SCHED_FIFO or locked memory refused here: %s)\n", "", idle.refused.c_str());
   }
   std::printf("  (RT: run.scheduling SCHED_FIFO 50 and locked memory for each loop thread, and its other threads at\n"
               "   SCHED_FIFO 49; idle: three processes that only keep a 1 kHz schedule, the floor of 'dropped')\n");

@@ -76,8 +76,8 @@ namespace {
 // event threads with the participant, before the loop asks for a priority, so they do
 // not inherit it; a loop at SCHED_FIFO whose input waits behind a receive thread on the
 // default scheduler drops periods (docs/fastdds.md#dds-threads).
-template <class Add>
-void other_threads_fifo(int priority, Add add, std::vector<SchedulingRefusal>* refused_out) {
+template <class Add, class Refuse>
+void other_threads_fifo(int priority, Add add, Refuse refuse) {
   const auto self = static_cast<pid_t>(::syscall(SYS_gettid));
   sched_param p{};
   p.sched_priority = priority;
@@ -92,9 +92,8 @@ void other_threads_fifo(int priority, Add add, std::vector<SchedulingRefusal>* r
   }
   if (ec) refused = "cannot list /proc/self/task: " + ec.message();
   if (!refused.empty())
-    refused_out->push_back({"run.scheduling.dds_threads", "run.scheduling.dds_threads: SCHED_FIFO " + std::to_string(priority) +
-                                                              " refused for a thread: " + refused +
-                                                              "; the loop's inputs may wait behind the default scheduler"});
+    refuse("run.scheduling.dds_threads", ": SCHED_FIFO " + std::to_string(priority) + " refused for a thread: " + refused +
+                                             "; the loop's inputs may wait behind the default scheduler");
   if (done > 0) add(std::to_string(done) + " other thread" + (done == 1 ? "" : "s") + " SCHED_FIFO " + std::to_string(priority));
 }
 
@@ -149,7 +148,7 @@ SchedulingOutcome apply_scheduling(const Scheduling& s, const std::string& role)
                  "default scheduler");
     else {
       add("SCHED_FIFO " + std::to_string(s.priority));
-      if (s.dds_threads) other_threads_fifo(std::max(1, s.priority - 1), add, &out.refused);
+      if (s.dds_threads) other_threads_fifo(std::max(1, s.priority - 1), add, refuse);
     }
   }
   return out;

@@ -74,6 +74,12 @@ void visit(config::Visitor& v, GatewayParams& p) {
   });
 }
 
+// A rate or a torque goes both ways: its limit is the signed range of the register's width.
+RegisterObject signed_of(RegisterObject o) {
+  o.is_signed = true;
+  return o;
+}
+
 // What a drive on a register bus needs of a shared mapping (gateway.gimbal*, gateway.wheels).
 void check_map(const DriveMapParams& m, const std::string& key, std::vector<config::Issue>& out) {
   auto bad = [&](const std::string& k, const std::string& e, const std::string& f) {
@@ -101,13 +107,14 @@ void check_torque(const GimbalDriveParams& g, const std::string& key, const Regi
   // The drive holds its rated torque in whole mN m (0x6076), and the gateway compares it
   // exactly: a value between two mN m, or beyond the register, could never match.
   const double mNm = rated * 1e3;
-  const double held = l.rated_torque.address >= 0 ? std::ldexp(1.0, 16 * l.rated_torque.words) - 1.0 : 4294967295.0;
+  const double held = static_cast<double>(l.rated_torque.address >= 0 ? max_value(l.rated_torque)
+                                                                      : cia402::max_of(cia402::obj::kMotorRatedTorque.type));
   if (std::abs(mNm - std::round(mNm)) > 1e-6 || std::round(mNm) > held)
     out.push_back({"", key + ".rated_torque_Nm",
                    "a whole number of mN m within the rated_torque register (" + num(held) +
                        " mN m; gateway.modbus.layout.rated_torque.words: 2 holds more)",
                    num(rated) + " N m"});
-  const double reg_max = std::ldexp(1.0, 16 * l.target_torque.words - 1) - 1.0;
+  const double reg_max = static_cast<double>(max_value(signed_of(l.target_torque)));
   const double need = std::abs(g.torque_max / (rated * 1e-3 * g.map.gear_ratio));
   if (need > reg_max)
     out.push_back({"", key + ".torque_max_Nm",
@@ -131,7 +138,7 @@ void check(const GatewayParams& p, std::vector<config::Issue>& out) {
       // Over the full rate the velocity register must hold the command (INT32 or INT16).
       const DriveMapParams& dm = g.map;
       if (dm.command_lsb > 0.0 && !(dm.encoder_counts_per_rev <= 0 && dm.command_unit == VelocityUnit::kCountsS)) {
-        const double reg_max = std::ldexp(1.0, 16 * m.layout.target_velocity.words - 1) - 1.0;
+        const double reg_max = static_cast<double>(max_value(signed_of(m.layout.target_velocity)));
         const double need = g.rate_max * dm.gear_ratio /
                             (dm.command_lsb * std::max(1e-300, rad_s_per_unit(dm.command_unit, dm.encoder_counts_per_rev)));
         if (need > reg_max)

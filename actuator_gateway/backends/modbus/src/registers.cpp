@@ -5,12 +5,19 @@
 
 namespace hil::gateway::modbus {
 
+std::int64_t min_value(const RegisterObject& o) { return o.is_signed ? -(std::int64_t{1} << (16 * o.words - 1)) : 0; }
+
+std::int64_t max_value(const RegisterObject& o) {
+  const int bits = 16 * o.words;
+  return o.is_signed ? (std::int64_t{1} << (bits - 1)) - 1 : (std::int64_t{1} << bits) - 1;
+}
+
 std::optional<std::vector<std::uint16_t>> encode(const RegisterObject& o, WordOrder order, std::int64_t value,
                                                  std::string* why) {
   const int bits = 16 * o.words;
-  const std::int64_t lo = o.is_signed ? -(std::int64_t{1} << (bits - 1)) : 0;
-  const std::int64_t hi = o.is_signed ? (std::int64_t{1} << (bits - 1)) - 1 : (std::int64_t{1} << bits) - 1;
-  if ((o.words != 1 && o.words != 2) || value < lo || value > hi) {
+  const bool sized = o.words == 1 || o.words == 2;
+  const std::int64_t lo = sized ? min_value(o) : 0, hi = sized ? max_value(o) : 0;
+  if (!sized || value < lo || value > hi) {
     if (why)
       *why = "value " + std::to_string(value) + " does not fit " + (o.is_signed ? "INT" : "UINT") +
              std::to_string(bits) + " [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";

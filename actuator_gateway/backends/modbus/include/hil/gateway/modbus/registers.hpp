@@ -49,6 +49,10 @@ struct RegisterLayout {
   WordOrder word_order = WordOrder::kHighFirst;
 };
 
+/// Smallest and largest value `o` holds (INT16 [-32768, 32767], UINT32 [0, 4294967295], ...).
+std::int64_t min_value(const RegisterObject& o);
+std::int64_t max_value(const RegisterObject& o);
+
 /// Words of one value in the layout's word order. nullopt (with *why, "value 40000 does
 /// not fit INT16 [-32768, 32767]") when the value does not fit the register.
 std::optional<std::vector<std::uint16_t>> encode(const RegisterObject& o, WordOrder order, std::int64_t value,
