@@ -70,6 +70,11 @@ class FakeBus final : public Transport {
     }
     return Result::ok();
   }
+  Result exchange(int node, const Object& out, std::int64_t value, const std::vector<Object>& in,
+                  std::vector<std::int64_t>& values) override {
+    ++exchanges;
+    return Transport::exchange(node, out, value, in, values);
+  }
   std::vector<std::int64_t> controlwords(int node) const {
     std::vector<std::int64_t> out;
     for (const auto& w : log)
@@ -88,6 +93,7 @@ class FakeBus final : public Transport {
   std::set<std::string> absent;
   bool down = false;
   bool narrow = false;  // target velocity in a 16-bit register
+  int exchanges = 0;
 };
 
 gw::DriveMapParams map_params() {
@@ -386,4 +392,76 @@ TEST(cia402Drive, ADriveWithAnotherRatedTorqueIsNeverEnabled) {
   const Status u = d.update(bus);
   EXPECT_EQ(u.kind, Status::Kind::kRefused);
   EXPECT_EQ(u.what, "gimbal drive 1 (unit 3): no actual_torque object (0x6077) on this bus: the applied torque cannot be read");
+}
+
+// One cycle of an enabled drive: the setpoint and the feedback in one exchange (one
+// request on a bus that combines them); a setpoint that does not fit is not written, and
+// the feedback is read all the same.
+TEST(cia402Drive, ACycleWritesTheSetpointAndReadsTheFeedbackInOneExchange) {
+  FakeBus bus;
+  Drive d = gimbal();
+  ASSERT_TRUE(d.enable(bus, false));
+  bus.log.clear();
+  bus.nodes[3].values[FakeBus::key(obj::kPositionActual)] = 1024;  // a quarter turn of 4096 counts
+  bus.nodes[3].values[FakeBus::key(obj::kVelocityActual)] = -50;
+  CycleStatus c = d.cycle(bus, 12.34 * kDeg);
+  EXPECT_TRUE(c.command) << c.command.what;
+  EXPECT_TRUE(c.feedback) << c.feedback.what;
+  EXPECT_EQ(bus.exchanges, 1);
+  ASSERT_EQ(bus.log.size(), 1u);
+  EXPECT_EQ(bus.log[0].object, "target_velocity");
+  EXPECT_EQ(bus.log[0].value, 123);  // 0.1 deg/s per LSB
+  EXPECT_NEAR(d.angle(), 90.0 * kDeg, 1e-12);
+  EXPECT_NEAR(d.velocity(), -5.0 * kDeg, 1e-12);
+
+  // Beyond INT32 in 0.1 deg/s: refused, not written, not exchanged; the feedback is read.
+  bus.log.clear();
+  bus.nodes[3].values[FakeBus::key(obj::kPositionActual)] = 2048;
+  c = d.cycle(bus, 1e9 * kDeg);
+  EXPECT_EQ(c.command.kind, Status::Kind::kRefused);
+  EXPECT_NE(c.command.what.find("gimbal drive 1 (unit 3): target_velocity value"), std::string::npos) << c.command.what;
+  EXPECT_TRUE(c.feedback) << c.feedback.what;
+  EXPECT_NEAR(d.angle(), 180.0 * kDeg, 1e-12);
+  EXPECT_EQ(bus.exchanges, 1);
+  // A register the bus holds in 16 bits: refused by the transport, nothing sent, feedback read.
+  bus.narrow = true;
+  c = d.cycle(bus, 4000.0 * kDeg);
+  EXPECT_EQ(c.command.kind, Status::Kind::kRefused);
+  EXPECT_NE(c.command.what.find("target_velocity value 40000 does not fit INT16 [-32768, 32767]; not written"),
+            std::string::npos)
+      << c.command.what;
+  EXPECT_TRUE(c.feedback) << c.feedback.what;
+  EXPECT_TRUE(bus.log.empty());
+  // A drive that left operation enabled is the feedback's fault.
+  bus.narrow = false;
+  bus.nodes[3].control.command(cw::kShutdown);
+  c = d.cycle(bus, 1.0 * kDeg);
+  EXPECT_TRUE(c.command);
+  EXPECT_EQ(c.feedback.kind, Status::Kind::kDrive);
+  EXPECT_FALSE(d.enabled());
+  // A bus failure: nothing read, the request named.
+  ASSERT_TRUE(d.enable(bus, false));
+  bus.down = true;
+  c = d.cycle(bus, 1.0 * kDeg);
+  EXPECT_EQ(c.feedback.kind, Status::Kind::kBus);
+  EXPECT_EQ(c.feedback.what, "gimbal drive 1 (unit 3): writing target_velocity: Connection timed out");
+}
+
+TEST(cia402Drive, ATorqueCycleWithoutTheActualTorqueWritesButRefusesTheFeedback) {
+  FakeBus bus;
+  bus.nodes[3].values[FakeBus::key(obj::kMotorRatedTorque)] = 320;  // mN m
+  Drive d = torque_gimbal(0.32);
+  ASSERT_TRUE(d.enable(bus, false));
+  bus.nodes[3].values[FakeBus::key(obj::kTorqueActual)] = 250;
+  CycleStatus c = d.cycle(bus, 1.6);
+  ASSERT_TRUE(c.command) << c.command.what;
+  ASSERT_TRUE(c.feedback) << c.feedback.what;
+  EXPECT_EQ(bus.last(3, "target_torque"), -100);  // as set_torque: gear 50, sign -1
+  EXPECT_NEAR(d.torque(), -4.0, 1e-12);
+  bus.absent.insert("actual_torque");
+  c = d.cycle(bus, 0.0);
+  EXPECT_TRUE(c.command);
+  EXPECT_EQ(bus.last(3, "target_torque"), 0);
+  EXPECT_EQ(c.feedback.kind, Status::Kind::kRefused);
+  EXPECT_NE(c.feedback.what.find("no actual_torque object (0x6077)"), std::string::npos) << c.feedback.what;
 }

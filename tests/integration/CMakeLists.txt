@@ -39,7 +39,7 @@ target_compile_definitions(test_gateway_safety PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_safety hil hil-plant hil-controller hil-gateway hil-drive-sim)
 
 # A SIGKILLed plant restarted into a running realtime bench, and one that never comes back; alone.
-hil_test(test_rejoin SOURCES test_rejoin.cpp LIBS hil::runner hil::dds hil::convert hil::cli yaml-cpp
+hil_test(test_rejoin SOURCES test_rejoin.cpp LIBS hil::runner hil::dds hil::convert hil::cli hil::gateway_backends yaml-cpp
   PROPERTIES TIMEOUT 150 LABELS integration RUN_SERIAL TRUE COST 25)
 target_compile_definitions(test_rejoin PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_rejoin hil hil-plant hil-controller hil-gateway)
@@ -54,10 +54,17 @@ target_compile_definitions(test_gateway_faults PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_faults hil hil-plant hil-controller hil-gateway hil-drive-sim)
 
 # The realtime Modbus rehearsal against the lockstep sim result (port 15144); alone.
-hil_test(test_gateway_modbus_realtime SOURCES test_gateway_modbus_realtime.cpp LIBS hil::runner hil::dds hil::convert yaml-cpp
+hil_test(test_gateway_modbus_realtime SOURCES test_gateway_modbus_realtime.cpp LIBS hil::runner hil::dds hil::convert hil::gateway_backends yaml-cpp
   PROPERTIES TIMEOUT 150 LABELS integration RUN_SERIAL TRUE COST 21)
 target_compile_definitions(test_gateway_modbus_realtime PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_modbus_realtime hil hil-plant hil-controller hil-gateway hil-drive-sim)
+
+# The modbus backend's realtime cycle in process against hil-drive-sim: requests per cycle
+# by layout and function 23, feedback read, function 23 refused (ports 15152-15153).
+hil_test(test_gateway_modbus_cycle SOURCES test_gateway_modbus_cycle.cpp LIBS hil::runner hil::dds hil::convert hil::gateway_backends yaml-cpp
+  PROPERTIES TIMEOUT 120 LABELS integration COST 3)
+target_compile_definitions(test_gateway_modbus_cycle PRIVATE ${HIL_IT_DEFS})
+add_dependencies(test_gateway_modbus_cycle hil-drive-sim)
 
 # Deployment: partition mismatch named, hil run --external and --peer.
 hil_test(test_deploy SOURCES test_deploy.cpp LIBS hil::runner hil::dds yaml-cpp

@@ -27,10 +27,6 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 double since(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
 
-gateway::GatewayParams params_of(const std::string& file) {
-  const auto doc = config::Document::load(file);
-  return gateway::loadGatewayParams(doc.root(), loadRunConfig(doc.root()));
-}
 
 std::size_t count(const std::string& text, const std::string& what) {
   std::size_t n = 0;
@@ -100,7 +96,7 @@ TEST(GatewayFaults, AKilledGatewayLeavesTheDrivesQuickStoppedWithinTheWatchdog) 
   const int domain = test_domain.id(), port = 15140;
   const auto file = modbus_scenario(dir, "rt.yaml", port, {{"duration_s: 20.0", "duration_s: 60.0"},
                                                            {"clock: lockstep", "clock: realtime"}});
-  const auto p = params_of(file);
+  const auto p = gateway_params_of(file);
   const double watchdog = gateway::modbus::drive_watchdog(gateway::modbus_params(p), p);
   ASSERT_DOUBLE_EQ(watchdog, 0.1);
   auto drives = start_drive_sim(dir, file, "realtime");
@@ -189,7 +185,7 @@ TEST(GatewayFaults, ARestartedEmulatorIsAPositionJumpAndStaysSafeUntilReArmed) {
   const auto file = modbus_scenario(dir, "mb.yaml", port,
                                     {{"duration_s: 20.0", "duration_s: 5.0"},
                                      {"    timeout_s: 0.05", "    timeout_s: 0.05\n    retry_interval_s: 0.01"}});
-  const auto p = params_of(file);
+  const auto p = gateway_params_of(file);
   auto drives = start_drive_sim(dir, file);
   ::setenv("HIL_DOMAIN_ID", std::to_string(domain).c_str(), 1);
   auto pl = start(dir, {bin("hil-plant"), "--config", file, "--peers", FakeController::kPeers}, "pl");
@@ -302,7 +298,7 @@ TEST(GatewayFaults, AWrongUnitIdAndAnAbsentEmulatorAreFaultsNamingTheUnitAndTheB
     TempDir dir;
     TestDomain domain;
     const auto file = modbus_scenario(dir, "mb.yaml", c.port, c.edits);
-    const auto p = params_of(file);
+    const auto p = gateway_params_of(file);
     std::optional<runner::Child> drives;
     if (c.emulator) drives = start_drive_sim(dir, modbus_scenario(dir, "emu.yaml", c.port));  // the bench as it is
     ::setenv("HIL_DOMAIN_ID", domain.str().c_str(), 1);
@@ -351,7 +347,8 @@ TEST(GatewayFaults, ThroughHilRunEachDriveFaultIsAnUnhealthyRunNamingTheBus) {
   const std::vector<Case> cases = {
       {"absent", 15145, false, false, {}, {"modbus tcp 127.0.0.1:15145: cannot connect: Connection refused"}},
       {"wrong unit", 15146, true, false, {{"    unit_id: 1 ", "    unit_id: 7 "}},
-       {"gimbal drive 1 (unit 7): reading 1 registers at 0x603F: Connection timed out"}},
+       // Error code, controlword and statusword: one read (the controlword is the layout's).
+       {"gimbal drive 1 (unit 7): reading 3 registers at 0x603F: Connection timed out"}},
       // A killed peer: the drive or the bus named, whichever request noticed first (the
       // reason is cut at the 96 characters of ActuatorState.safe_reason).
       {"killed mid-run", 15147, true, true, {}, {"modbus tcp 127.0.0.1:15147", " (unit "}},
@@ -365,7 +362,7 @@ TEST(GatewayFaults, ThroughHilRunEachDriveFaultIsAnUnhealthyRunNamingTheBus) {
     TempDir dir;
     TestDomain domain;
     const auto file = modbus_scenario(dir, "mb.yaml", c.port, c.edits);
-    const auto p = params_of(file);
+    const auto p = gateway_params_of(file);
     std::optional<runner::Child> drives;
     if (c.emulator) drives = start_drive_sim(dir, modbus_scenario(dir, "emu.yaml", c.port));  // the bench as it is
     const auto t0 = Clock::now();

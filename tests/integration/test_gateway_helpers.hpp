@@ -5,11 +5,14 @@
 #include "bus_probe.hpp"
 #include "harness.hpp"
 
+#include "hil/config/config.hpp"
 #include "hil/convert/convert.hpp"
 #include "hil/dds/health.hpp"
 #include "hil/dds/participant.hpp"
 #include "hil/dds/service.hpp"
+#include "hil/gateway/backends.hpp"
 
+#include <functional>
 #include <map>
 
 namespace hil::test {
@@ -30,12 +33,39 @@ inline std::string modbus_scenario(const TempDir& dir, const std::string& name, 
   return file;
 }
 
-/// hil-drive-sim started on `file` with its write log at dir/TAG.csv (stderr dir/TAG.err);
-/// returns once it listens.
+/// `base` in realtime on `port`, written to dir/NAME: in the process-data layout of
+/// scenarios/p2_example1_modbus.yaml (the feedback objects adjacent from 0x5100) or with the
+/// objects at their index (the defaults), with or without function 23; `edit` changes more.
+inline std::string modbus_variant(const TempDir& dir, const std::string& name, const std::string& base, int port,
+                                  bool process_data, bool fc23, const std::function<void(YAML::Node)>& edit = {}) {
+  YAML::Node doc = YAML::LoadFile(source(base));
+  doc["run"]["clock"] = "realtime";
+  YAML::Node m = doc["gateway"]["modbus"];
+  m["port"] = port;
+  m["read_write_multiple"] = fc23;
+  if (process_data)
+    m["layout"] = YAML::Clone(YAML::LoadFile(source("scenarios/p2_example1_modbus.yaml"))["gateway"]["modbus"]["layout"]);
+  else
+    m.remove("layout");
+  if (edit) edit(doc);
+  const std::string file = dir / name;
+  std::ofstream(file) << doc << "\n";
+  return file;
+}
+
+/// The gateway's parameters of a scenario file, as hil-gateway loads them.
+inline gateway::GatewayParams gateway_params_of(const std::string& file) {
+  const auto doc = config::Document::load(file);
+  return gateway::loadGatewayParams(doc.root(), loadRunConfig(doc.root()));
+}
+
+/// hil-drive-sim started on `file` with its write log at dir/TAG.csv (stderr dir/TAG.err)
+/// and `more` arguments; returns once it listens.
 inline runner::Child start_drive_sim(const TempDir& dir, const std::string& file, const std::string& clock = "",
-                                     const std::string& tag = "drives") {
+                                     const std::string& tag = "drives", const std::vector<std::string>& more = {}) {
   std::vector<std::string> argv = {bin("hil-drive-sim"), "--config", file, "--log", dir / (tag + ".csv")};
   if (!clock.empty()) argv.insert(argv.end(), {"--clock", clock});
+  argv.insert(argv.end(), more.begin(), more.end());
   auto c = start(dir, argv, tag);
   for (int i = 0; i < 500; ++i) {
     if (read_file(dir / (tag + ".err")).find("drives on 127.0.0.1") != std::string::npos) break;

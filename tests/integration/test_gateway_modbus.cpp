@@ -15,10 +15,6 @@ namespace {
 
 constexpr double kMicrostepDeg = 1.8 / 256.0;
 
-gateway::GatewayParams params_of(const std::string& file) {
-  const auto doc = config::Document::load(file);
-  return gateway::loadGatewayParams(doc.root(), loadRunConfig(doc.root()));
-}
 
 // `file` through `hil run` (three processes, lockstep) on hil-drive-sim's drives, and
 // `reference` with the sim backend in process: the two timeseries, compared column by
@@ -69,7 +65,7 @@ TEST(GatewayModbus, P1OverModbusTcpReproducesTheSimBackend) {
 
   // What reached the drives: one cycle write per step, every write accepted, every
   // gimbal velocity within the drive limit.
-  const auto p = params_of(file);
+  const auto p = gateway_params_of(file);
   const auto log = drive_log(dir / "drives.csv");
   std::size_t cycles = 0, velocities = 0;
   std::map<int, long long> watchdog, reaction;
@@ -174,7 +170,7 @@ TEST(GatewayModbus, P2TorqueDrivesReproduceTheSimBackendWithinTheTorqueQuantum) 
   for (const char* c : {"gimbal_torque_cmd_1_Nm", "gimbal_torque_cmd_2_Nm", "gimbal_torque_cmd_3_Nm", "gimbal_torque_cmd_4_Nm"})
     EXPECT_LT(runs.max_diff(c), 0.0005) << c;
 
-  const auto p = params_of(file);
+  const auto p = gateway_params_of(file);
   const gateway::DriveMap m(p.drive(0).map);
   ASSERT_NEAR(m.torque_quantum(), 1e-4, 1e-15);
   std::size_t torques = 0, cycles = 0;

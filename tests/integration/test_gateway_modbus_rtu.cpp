@@ -1,8 +1,9 @@
 // The gateway's modbus backend over Modbus RTU, without hardware: socat makes a virtual
 // serial line (two ptys), hil-drive-sim serves RTU on one end, the gateway is the RTU
-// master on the other. A DDS domain from the tests' allocator, port 15132 (only to check
-// nothing listens there).
-#include "test_gateway_helpers.hpp"
+// master on the other: the lockstep P1 run through three processes, and function 23 in
+// realtime with the backend in this process. A DDS domain from the tests' allocator, port
+// 15132 (only to check nothing listens there).
+#include "test_modbus_cycle.hpp"
 
 #include "hil/config/config.hpp"
 #include "hil/gateway/drive_map.hpp"
@@ -40,18 +41,55 @@ bool tcp_port_open(int port) {
   return open;
 }
 
+// A virtual serial line: a socat pty pair in `dir`, gateway.tty for the master, drives.tty
+// for the emulator. Skips the test when socat is missing.
+struct PtyLine {
+  runner::Child socat;
+  std::string master_end, drive_end;
+  bool ok = false;
+};
+
+PtyLine open_line(const TempDir& dir) {
+  PtyLine l;
+  const std::string socat = find_socat();
+  if (socat.empty()) return l;
+  l.master_end = dir / "gateway.tty";
+  l.drive_end = dir / "drives.tty";
+  l.socat = start(dir, {socat, "-d", "-d", "pty,raw,echo=0,link=" + l.master_end, "pty,raw,echo=0,link=" + l.drive_end}, "socat");
+  for (int i = 0; i < 500 && !(std::filesystem::exists(l.master_end) && std::filesystem::exists(l.drive_end)); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  l.ok = std::filesystem::exists(l.master_end) && std::filesystem::exists(l.drive_end);
+  EXPECT_TRUE(l.ok) << read_file(dir / "socat.err");
+  return l;
+}
+
+void close_line(const TempDir& dir, PtyLine& l) {
+  if (!runner::poll(l.socat)) ::kill(l.socat.pid, SIGTERM);
+  wait(dir, l.socat, "socat", 10);
+}
+
+// hil-drive-sim on its end of the line; false when it did not come up.
+bool serve_line(const TempDir& dir, const std::string& file, const PtyLine& l, runner::Child& drives,
+                std::vector<std::string> more = {}) {
+  std::vector<std::string> argv = {bin("hil-drive-sim"), "--config", file, "--rtu", l.drive_end, "--log", dir / "drives.csv"};
+  argv.insert(argv.end(), more.begin(), more.end());
+  drives = start(dir, argv, "drives");
+  const std::string banner = "drives on modbus rtu " + l.drive_end + " 115200 8E1";
+  for (int i = 0; i < 500 && read_file(dir / "drives.err").find(banner) == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_NE(read_file(dir / "drives.err").find(banner), std::string::npos) << read_file(dir / "drives.err");
+  return read_file(dir / "drives.err").find(banner) != std::string::npos;
+}
+
 // The P1 GCMG case shortened to 2.5 s (200 steps of hold, then the start of the 90 deg
 // roll at 2 s), lockstep, three processes, gateway on Modbus RTU drives at 115200 baud
 // 8E1 (nominal on a pty): the sim backend's result within the stepper's microstep.
 TEST(GatewayModbusRtu, P1OverModbusRtuOnAPtyPairReproducesTheSimBackend) {
-  const std::string socat = find_socat();
-  if (socat.empty()) GTEST_SKIP() << "socat is not installed (scripts/install-deps.sh installs it): no virtual serial line";
+  if (find_socat().empty()) GTEST_SKIP() << "socat is not installed (scripts/install-deps.sh installs it): no virtual serial line";
   TempDir dir;
-  const std::string master_end = dir / "gateway.tty", drive_end = dir / "drives.tty";
-  auto line = start(dir, {socat, "-d", "-d", "pty,raw,echo=0,link=" + master_end, "pty,raw,echo=0,link=" + drive_end}, "socat");
-  for (int i = 0; i < 500 && !(std::filesystem::exists(master_end) && std::filesystem::exists(drive_end)); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_TRUE(std::filesystem::exists(master_end) && std::filesystem::exists(drive_end)) << read_file(dir / "socat.err");
+  PtyLine line = open_line(dir);
+  ASSERT_TRUE(line.ok);
+  const std::string master_end = line.master_end;
 
   const auto file = modbus_scenario(dir, "rtu.yaml", 15132,
                                     {{"duration_s: 20.0", "duration_s: 2.5"},
@@ -60,18 +98,12 @@ TEST(GatewayModbusRtu, P1OverModbusRtuOnAPtyPairReproducesTheSimBackend) {
                                      {"timeout_s: 0.05", "timeout_s: 2.0"},
                                      {"    transport: tcp\n", "    transport: rtu\n    device: " + master_end +
                                                                   "\n    baud: 115200\n    parity: E\n    data_bits: 8\n    stop_bits: 1\n"}});
-  const auto p = [&] {
-    const auto doc = config::Document::load(file);
-    return gateway::loadGatewayParams(doc.root(), loadRunConfig(doc.root()));
-  }();
+  const auto p = gateway_params_of(file);
   ASSERT_EQ(hil::gateway::modbus_params(p).transport, "rtu");
 
   // The emulator's line settings come from the file; it serves its own end of the line.
-  auto drives = start(dir, {bin("hil-drive-sim"), "--config", file, "--rtu", drive_end, "--log", dir / "drives.csv"}, "drives");
-  const std::string banner = "drives on modbus rtu " + drive_end + " 115200 8E1";
-  for (int i = 0; i < 500 && read_file(dir / "drives.err").find(banner) == std::string::npos; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_NE(read_file(dir / "drives.err").find(banner), std::string::npos) << read_file(dir / "drives.err");
+  runner::Child drives;
+  ASSERT_TRUE(serve_line(dir, file, line, drives));
   // In RTU mode the emulator has no TCP listener: whatever reaches it came over the line.
   EXPECT_FALSE(tcp_port_open(15132));
 
@@ -81,8 +113,7 @@ TEST(GatewayModbusRtu, P1OverModbusRtuOnAPtyPairReproducesTheSimBackend) {
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ::kill(drives.pid, SIGTERM);
   const auto ds = wait(dir, drives, "drives", 10);
-  if (!runner::poll(line)) ::kill(line.pid, SIGTERM);
-  wait(dir, line, "socat", 10);
+  close_line(dir, line);
   ASSERT_EQ(mb.code, 0) << mb.err << "\n" << ds.err;
   EXPECT_EQ(ds.code, 0) << ds.err;
   std::cout << "[ rtu run  ] 250 lockstep steps over the pty line in " << run_s << " s\n";
@@ -121,6 +152,32 @@ TEST(GatewayModbusRtu, P1OverModbusRtuOnAPtyPairReproducesTheSimBackend) {
   EXPECT_EQ(cycles, 251u);  // steps 0..250: the final state is answered too
   EXPECT_GE(velocities, 4u * 251u);
   EXPECT_GE(stepper, 251u);
+}
+
+// Function 23 over RTU, in realtime: the emulator on its own clock, the modbus backend in
+// this process on the process-data layout; one request per drive and cycle, what the
+// drives do is read back (the stepper and gimbals move as commanded), every setpoint taken.
+TEST(GatewayModbusRtu, Function23OnTheProcessDataLayoutIsOneRequestPerDrive) {
+  if (find_socat().empty()) GTEST_SKIP() << "socat is not installed (scripts/install-deps.sh installs it): no virtual serial line";
+  TempDir dir;
+  PtyLine line = open_line(dir);
+  ASSERT_TRUE(line.ok);
+  const auto file = modbus_variant(dir, "rtu.yaml", "scenarios/gcmg_roll90_modbus.yaml", 15132, true, true, [&](YAML::Node doc) {
+    YAML::Node m = doc["gateway"]["modbus"];
+    m["transport"] = "rtu";
+    m["device"] = line.master_end;
+    m["baud"] = 115200;
+    m["parity"] = "E";
+    m["timeout_s"] = 2.0;  // no timeout on a loaded host: the counts below must be exact
+  });
+  runner::Child drives;
+  ASSERT_TRUE(serve_line(dir, file, line, drives, {"--clock", "realtime"}));
+  EXPECT_EQ(cycle_and_check_feedback(gateway_params_of(file)), 5.0);
+  ::kill(drives.pid, SIGTERM);
+  const auto ds = wait(dir, drives, "drives", 10);
+  close_line(dir, line);
+  EXPECT_EQ(ds.code, 0) << ds.err;
+  EXPECT_GE(accepted_setpoints(dir / "drives.csv"), 5u * 21u);
 }
 
 }  // namespace

@@ -130,17 +130,39 @@ Status Drive::enable(Transport& t, bool reset_fault) {
 
 Status Drive::set_velocity_register(Transport& t, std::int64_t reg) { return write(t, obj::kTargetVelocity, reg); }
 
-Status Drive::set_velocity(Transport& t, double rate) {
+// No register value (no resolution, no rated torque, not finite): 0, which always stops
+// the drive (torque mode: applies nothing).
+std::int64_t Drive::velocity_register(double rate) const {
   const std::optional<std::int64_t> reg =
       map_ ? map_->velocity_to_register(rate) : stepper_->pulse_rate_to_register(stepper_->pulse_rate(rate));
-  // No register value (no resolution, not finite): 0, which always stops the drive.
-  return set_velocity_register(t, reg ? *reg : 0);
+  return reg ? *reg : 0;
 }
 
-Status Drive::set_torque(Transport& t, double cmg_torque) {
+std::int64_t Drive::torque_register(double cmg_torque) const {
   const std::optional<std::int64_t> reg = map_ ? map_->torque_to_register(cmg_torque) : std::nullopt;
-  // No register value (no rated torque, not finite): 0, which applies nothing.
-  return write(t, obj::kTargetTorque, reg ? *reg : 0);
+  return reg ? *reg : 0;
+}
+
+Status Drive::set_velocity(Transport& t, double rate) { return set_velocity_register(t, velocity_register(rate)); }
+
+Status Drive::set_torque(Transport& t, double cmg_torque) { return write(t, obj::kTargetTorque, torque_register(cmg_torque)); }
+
+CycleStatus Drive::cycle(Transport& t, double setpoint) {
+  const bool torque = c_.mode == Mode::kCyclicSyncTorque;
+  const Object& o = torque ? obj::kTargetTorque : obj::kTargetVelocity;
+  const std::int64_t reg = torque ? torque_register(setpoint) : velocity_register(setpoint);
+  std::vector<Object> objs;
+  if (Status s = feedback_objects(t, objs); !s) return {write(t, o, reg), s};
+  // The checks of write(): a value the object cannot hold never reaches the bus.
+  if (!fits(o.type, reg) || !t.has(o)) return {write(t, o, reg), update(t)};
+  std::vector<std::int64_t> v;
+  const Result r = t.exchange(c_.node, o, reg, objs, v);
+  if (r.kind == Result::Kind::kRefused)  // the bus's register cannot hold it: not sent
+    return {fail(Status::Kind::kRefused, std::string(o.name) + " " + r.what + "; not written"), update(t)};
+  // A bus failure is the feedback's: nothing was read (whether the write arrived is unknown,
+  // and the fault names the request).
+  if (!r) return {{}, from(r)};
+  return {{}, take_feedback(objs, v, false)};
 }
 
 Status Drive::quick_stop(Transport& t) {
@@ -154,28 +176,38 @@ void Drive::stop(Transport& t) {
   enabled_ = false;
 }
 
-Status Drive::update(Transport& t, bool initial) {
-  std::vector<Object> objs = {obj::kStatusword, obj::kPositionActual};
-  const bool err = t.has(obj::kErrorCode), vel = t.has(obj::kVelocityActual);
-  const bool dem = c_.read_demand && t.has(obj::kPositionDemand);
+Status Drive::feedback_objects(const Transport& t, std::vector<Object>& objs) const {
+  objs = {obj::kStatusword, obj::kPositionActual};
   // A torque drive whose applied torque cannot be read would report zero torque applied.
   if (c_.mode == Mode::kCyclicSyncTorque && !t.has(obj::kTorqueActual))
     return fail(Status::Kind::kRefused, "no actual_torque object (0x6077) on this bus: the applied torque cannot be read");
-  const bool trq = c_.mode == Mode::kCyclicSyncTorque;
-  if (err) objs.push_back(obj::kErrorCode);
-  if (vel) objs.push_back(obj::kVelocityActual);
-  if (dem) objs.push_back(obj::kPositionDemand);
-  if (trq) objs.push_back(obj::kTorqueActual);
+  if (t.has(obj::kErrorCode)) objs.push_back(obj::kErrorCode);
+  if (t.has(obj::kVelocityActual)) objs.push_back(obj::kVelocityActual);
+  if (c_.read_demand && t.has(obj::kPositionDemand)) objs.push_back(obj::kPositionDemand);
+  if (c_.mode == Mode::kCyclicSyncTorque) objs.push_back(obj::kTorqueActual);
+  return {};
+}
+
+Status Drive::update(Transport& t, bool initial) {
+  std::vector<Object> objs;
+  if (Status s = feedback_objects(t, objs); !s) return s;
   std::vector<std::int64_t> v;
   if (const Result r = t.read(c_.node, objs, v); !r) return from(r);
-  std::size_t i = 0;
-  statusword_ = static_cast<std::uint16_t>(v[i++]);
-  pos_(v[i++]);
-  error_ = err ? static_cast<std::uint16_t>(v[i++]) : 0;
-  vel_ = vel ? v[i++] : 0;
-  if (dem) demand_(v[i++]);
-  if (trq) torque_ = v[i++];
+  return take_feedback(objs, v, initial);
+}
 
+Status Drive::take_feedback(const std::vector<Object>& objs, const std::vector<std::int64_t>& v, bool initial) {
+  error_ = 0;
+  vel_ = 0;
+  for (std::size_t i = 0; i < objs.size() && i < v.size(); ++i) {
+    const Object& o = objs[i];
+    if (o == obj::kStatusword) statusword_ = static_cast<std::uint16_t>(v[i]);
+    else if (o == obj::kPositionActual) pos_(v[i]);
+    else if (o == obj::kErrorCode) error_ = static_cast<std::uint16_t>(v[i]);
+    else if (o == obj::kVelocityActual) vel_ = v[i];
+    else if (o == obj::kPositionDemand) demand_(v[i]);
+    else if (o == obj::kTorqueActual) torque_ = v[i];
+  }
   if (fault(statusword_) || error_ != 0) {
     enabled_ = false;
     return fault_status();

@@ -4,7 +4,13 @@
 // connecting hardware.
 //
 //   hil-drive-sim --config FILE [--port N] [--log FILE] [--clock lockstep|realtime]
+//                 [--no-read-write-multiple]
 //                 [--rtu DEVICE [--baud N] [--parity N|E|O] [--data-bits N] [--stop-bits N]]
+//
+// The drives answer functions 3 (read holding registers), 6 and 16 (write single /
+// multiple registers) and 23 (read/write multiple registers: the write, then the read);
+// --no-read-write-multiple makes them answer 23 with "illegal function", as drives
+// without it do.
 //
 // --rtu serves RTU on DEVICE (the emulator's end of the line, never the gateway's
 // gateway.modbus.device) instead of TCP; the line settings default to the file's
@@ -43,8 +49,9 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-// Answers one request from the bench; false when the client must get no answer.
-void serve(modbus_t* ctx, hil::drive_sim::Bench& bench, const std::uint8_t* q, int len) {
+// Answers one request from the bench (function 23 only when `fc23`, as drives that lack
+// it answer "illegal function").
+void serve(modbus_t* ctx, hil::drive_sim::Bench& bench, const std::uint8_t* q, int len, bool fc23) {
   using hil::drive_sim::Answer;
   const int h = modbus_get_header_length(ctx);
   const int unit = q[h - 1];
@@ -81,6 +88,29 @@ void serve(modbus_t* ctx, hil::drive_sim::Bench& bench, const std::uint8_t* q, i
     if (a == Answer::kOk) {
       modbus_mapping_t* m = modbus_mapping_new_start_address(0, 0, 0, 0, static_cast<unsigned>(addr),
                                                              static_cast<unsigned>(words.size()), 0, 0);
+      modbus_reply(ctx, q, len, m);
+      modbus_mapping_free(m);
+      return;
+    }
+  } else if (fn == MODBUS_FC_WRITE_AND_READ_REGISTERS && fc23) {
+    // Read/write multiple registers: the write first, then the read, as the standard has it.
+    const int count = (q[h + 3] << 8) | q[h + 4];
+    const int waddr = (q[h + 5] << 8) | q[h + 6];
+    const int wcount = (q[h + 7] << 8) | q[h + 8];
+    if (count < 1 || count > 125 || wcount < 1 || wcount > 121 || q[h + 9] != 2 * wcount || len < h + 10 + 2 * wcount) {
+      modbus_reply_exception(ctx, q, MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE);
+      return;
+    }
+    for (int i = 0; i < wcount; ++i) regs[i] = static_cast<std::uint16_t>((q[h + 10 + 2 * i] << 8) | q[h + 11 + 2 * i]);
+    a = bench.write(unit, waddr, std::vector<std::uint16_t>(regs, regs + wcount));
+    if (a == Answer::kOk) a = bench.read(unit, addr, count, words);
+    if (a == Answer::kOk) {
+      // One mapping holding both ranges; modbus_reply stores the written words in it, then
+      // answers the read range, which holds what the drive reads after the write.
+      const int lo = std::min(addr, waddr), hi = std::max(addr + count, waddr + wcount);
+      modbus_mapping_t* m = modbus_mapping_new_start_address(0, 0, 0, 0, static_cast<unsigned>(lo),
+                                                             static_cast<unsigned>(hi - lo), 0, 0);
+      std::copy(words.begin(), words.end(), m->tab_registers + (addr - lo));
       modbus_reply(ctx, q, len, m);
       modbus_mapping_free(m);
       return;
@@ -143,6 +173,9 @@ int receive_rtu(int fd, std::uint8_t* q, long gap_us) {
   else if (fn == MODBUS_FC_WRITE_MULTIPLE_REGISTERS) {
     if (!read_more(fd, q, have, 7, gap_us, &hangup)) return hangup ? -1 : 0;
     want = 7 + q[6] + 2;
+  } else if (fn == MODBUS_FC_WRITE_AND_READ_REGISTERS) {
+    if (!read_more(fd, q, have, 11, gap_us, &hangup)) return hangup ? -1 : 0;
+    want = 11 + q[10] + 2;
   } else {
     // Unknown length: take what comes until the line is silent.
     while (have < MODBUS_RTU_MAX_ADU_LENGTH && read_more(fd, q, have, have + 1, gap_us, &hangup)) {}
@@ -162,6 +195,7 @@ int receive_rtu(int fd, std::uint8_t* q, long gap_us) {
 struct Options {
   std::string config, log_file, clock, rtu_device, parity;
   int port = 0, baud = 0, data_bits = 0, stop_bits = 0;  // 0: the file's gateway.modbus value
+  bool no_fc23 = false;
 };
 
 std::optional<int> parse(int argc, char** argv, Options& o) {
@@ -178,6 +212,8 @@ std::optional<int> parse(int argc, char** argv, Options& o) {
   app.add_option("--clock", o.clock, "lockstep: the cycle registers step the drives; realtime: the wall clock does")
       ->check(hil::cli::one_of({"lockstep", "realtime"}))
       ->type_name("lockstep|realtime");
+  app.add_flag("--no-read-write-multiple", o.no_fc23,
+               "answer function 23 (read/write multiple registers) with illegal function, as drives without it do");
   auto* rtu = app.add_option("--rtu", o.rtu_device, "serve Modbus RTU on this serial line instead of TCP")
                   ->type_name("DEVICE");
   app.add_option("--baud", o.baud, "RTU baud rate (default gateway.modbus.baud)")
@@ -322,7 +358,7 @@ int main(int argc, char** argv) {
       const int len = rtu ? receive_rtu(link, q, gap_us) : modbus_receive(ctx, q);
       if (len > 0) {
         if (rtu) modbus_set_slave(ctx, q[0]);  // the unit asked answers
-        serve(ctx, bench, q, len);
+        serve(ctx, bench, q, len, !o.no_fc23);
       } else if (len < 0) {
         if (rtu) modbus_close(ctx);
         else close(link);

@@ -107,8 +107,9 @@ void ModbusDriveBackend::report(const cia402::Status& s) {
   if (out_.fault.empty()) out_.fault = s.what;
 }
 
-void ModbusDriveBackend::read_axis(Axis& a, double dt, bool initial) {
-  const cia402::Status s = a.drive.update(bus_, initial);
+void ModbusDriveBackend::read_axis(Axis& a, double dt, bool initial) { take(a, a.drive.update(bus_, initial), dt, initial); }
+
+void ModbusDriveBackend::take(Axis& a, const cia402::Status& s, double dt, bool initial) {
   report(s);
   if (s.kind == cia402::Status::Kind::kBus) return;  // nothing was read: the last values stay
   cia402::Drive& d = a.drive;
@@ -185,6 +186,24 @@ void ModbusDriveBackend::cycle(double dt) {
 
   // Only enabled drives get setpoints: one that refused enabling (a fault, another rated
   // torque) is never sent a value scaled for it (enable writes its zero target first).
+  if (!p_.lockstep) {
+    // Realtime: each drive's setpoint, then its feedback, in one exchange (one request
+    // with read_write_multiple).
+    for (auto& a : axes_) {
+      if (!bus_.connected()) break;
+      if (!a.drive.enabled()) {
+        read_axis(a, moving ? dt : 0.0, false);
+        continue;
+      }
+      const cia402::CycleStatus r = a.drive.cycle(bus_, setpoint(a, moving));
+      report(r.command);
+      take(a, r.feedback, moving ? dt : 0.0, false);
+    }
+    finish_cycle(moving);
+    return;
+  }
+  // Lockstep: every setpoint, then the cycle registers (the emulated drives step), then
+  // every feedback.
   for (auto& a : axes_) {
     if (!bus_.connected()) break;
     if (!a.drive.enabled()) continue;
@@ -192,7 +211,7 @@ void ModbusDriveBackend::cycle(double dt) {
     report(a.kind == Kind::kGimbal && torque_mode() ? a.drive.set_torque(bus_, sp) : a.drive.set_velocity(bus_, sp));
   }
 
-  if (bus_.connected() && p_.lockstep && moving) {
+  if (bus_.connected() && moving) {
     ++cycle_;
     const auto dt_us = static_cast<std::uint32_t>(std::llround(dt * 1e6));
     const std::vector<std::uint16_t> words = {
@@ -212,6 +231,10 @@ void ModbusDriveBackend::cycle(double dt) {
     if (!bus_.connected()) break;
     read_axis(a, moving ? dt : 0.0, false);
   }
+  finish_cycle(moving);
+}
+
+void ModbusDriveBackend::finish_cycle(bool moving) {
   // A failure of the bus itself (a timeout, a lost connection): back off before the next
   // request. A drive's own fault (an exception, a fault state) is not the bus's.
   if ((out_.fault_bits & kFaultBackend) && !out_.fault.empty() && m_.retry_interval_s > 0.0) {

@@ -47,6 +47,9 @@ void visit(config::Visitor& v, GatewayParams& p) {
   v.number("retry_interval_s", m.retry_interval_s, {0.0, 60.0}, "s",
            "after a bus failure (no connection, a timeout) the bus is left alone this long, SAFE with its reason, "
            "before the next try");
+  v.boolean("read_write_multiple", m.read_write_multiple,
+            "realtime: each drive's setpoint and feedback in one request (function 23, read/write multiple "
+            "registers), where the drives take it");
   v.integer("sync_unit_id", m.sync_unit_id, {1, 247},
             "lockstep: unit id of the emulator's cycle registers (hil-drive-sim)");
   address(v, "sync_address", m.sync_address,

@@ -29,6 +29,9 @@ ModbusTransport::ModbusTransport(const ModbusParams& m) : m_(m) {
                                   rtu ? "a serial device libmodbus opens" : "an address libmodbus accepts",
                                   "'" + (rtu ? m.device : m.host) + "' (" + modbus_strerror(errno) + ")"}});
   }
+  for (const auto& o : objects(m.layout))
+    if (o.reg->address >= 0) held_.emplace_back(o.reg->address, o.reg->address + o.reg->words);
+  std::sort(held_.begin(), held_.end());
   const double t = m.timeout_s;
   modbus_set_response_timeout(ctx_, static_cast<std::uint32_t>(t), static_cast<std::uint32_t>((t - std::floor(t)) * 1e6));
 }
@@ -98,38 +101,96 @@ Result ModbusTransport::write_registers(int unit, int address, const std::vector
   return Result::ok();
 }
 
-Result ModbusTransport::read(int node, const std::vector<cia402::Object>& objs, std::vector<std::int64_t>& values) {
-  values.assign(objs.size(), 0);
-  std::vector<const RegisterObject*> regs;
+bool ModbusTransport::held(int from, int to) const {
+  for (const auto& [first, end] : held_) {
+    if (from >= to) break;
+    if (first > from) return false;  // an address no object holds
+    if (end > from) from = end;
+  }
+  return from >= to;
+}
+
+Result ModbusTransport::plan(const std::vector<cia402::Object>& objs, std::vector<const RegisterObject*>& regs,
+                             std::vector<Run>& runs) const {
+  regs.clear();
+  runs.clear();
   for (const auto& o : objs) {
     const RegisterObject& r = find(m_.layout, o);
     if (r.address < 0) return Result::refused(std::string("has no register (gateway.modbus.layout.") + o.name + ")");
     regs.push_back(&r);
   }
-  if (!connected_) return Result::bus("reading: not connected");
-  int lo = 0x10000, hi = -1;
-  for (const auto* r : regs) {
-    lo = std::min(lo, r->address);
-    hi = std::max(hi, r->address + r->words - 1);
-  }
   std::vector<const RegisterObject*> sorted = regs;
   std::sort(sorted.begin(), sorted.end(), [](const RegisterObject* a, const RegisterObject* b) { return a->address < b->address; });
-  std::vector<std::uint16_t> words(static_cast<std::size_t>(hi - lo + 1));
-  for (std::size_t i = 0; i < sorted.size();) {
-    const int start = sorted[i]->address;
-    int end = start + sorted[i]->words;
-    std::size_t j = i + 1;
-    while (j < sorted.size() && sorted[j]->address == end && end - start + sorted[j]->words <= 125) end += sorted[j++]->words;
+  for (const RegisterObject* r : sorted) {
+    const int end = r->address + r->words;
+    if (!runs.empty()) {
+      Run& last = runs.back();
+      const int last_end = last.start + last.count;
+      if (r->address >= last_end && end - last.start <= 125 && held(last_end, r->address)) {
+        last.count = end - last.start;
+        continue;
+      }
+    }
+    runs.push_back({r->address, r->words});
+  }
+  return Result::ok();
+}
+
+Result ModbusTransport::fetch(int node, const std::vector<Run>& runs, std::size_t first, std::vector<std::uint16_t>& words,
+                              const std::vector<const RegisterObject*>& regs, std::vector<std::int64_t>& values) {
+  const int lo = runs.front().start;
+  for (std::size_t i = first; i < runs.size(); ++i) {
     modbus_set_slave(ctx_, node);
     ++requests_;
-    const int count = end - start;
-    if (modbus_read_registers(ctx_, start, count, words.data() + (start - lo)) != count)
-      return failed("reading " + std::to_string(count) + " registers at " + hex(static_cast<std::uint32_t>(start)));
-    i = j;
+    const Run& r = runs[i];
+    if (modbus_read_registers(ctx_, r.start, r.count, words.data() + (r.start - lo)) != r.count)
+      return failed("reading " + std::to_string(r.count) + " registers at " + hex(static_cast<std::uint32_t>(r.start)));
   }
+  values.assign(regs.size(), 0);
   for (std::size_t k = 0; k < regs.size(); ++k)
     values[k] = decode(*regs[k], m_.layout.word_order, words.data() + (regs[k]->address - lo));
   return Result::ok();
+}
+
+Result ModbusTransport::read(int node, const std::vector<cia402::Object>& objs, std::vector<std::int64_t>& values) {
+  values.assign(objs.size(), 0);
+  std::vector<const RegisterObject*> regs;
+  std::vector<Run> runs;
+  if (Result r = plan(objs, regs, runs); !r) return r;
+  if (!connected_) return Result::bus("reading: not connected");
+  if (runs.empty()) return Result::ok();
+  std::vector<std::uint16_t> words(static_cast<std::size_t>(runs.back().start + runs.back().count - runs.front().start));
+  return fetch(node, runs, 0, words, regs, values);
+}
+
+Result ModbusTransport::exchange(int node, const cia402::Object& out, std::int64_t value,
+                                 const std::vector<cia402::Object>& in, std::vector<std::int64_t>& values) {
+  if (!m_.read_write_multiple) return Transport::exchange(node, out, value, in, values);
+  values.assign(in.size(), 0);
+  const RegisterObject& w = find(m_.layout, out);
+  if (w.address < 0) return Result::refused(std::string("has no register (gateway.modbus.layout.") + out.name + ")");
+  std::string why;
+  const auto written = encode(w, m_.layout.word_order, value, &why);
+  if (!written) return Result::refused(why);
+  std::vector<const RegisterObject*> regs;
+  std::vector<Run> runs;
+  if (Result r = plan(in, regs, runs); !r) return r;
+  if (runs.empty()) return write(node, out, value);
+  if (!connected_) return Result::bus("writing " + std::string(out.name) + ": not connected");
+  std::vector<std::uint16_t> words(static_cast<std::size_t>(runs.back().start + runs.back().count - runs.front().start));
+  modbus_set_slave(ctx_, node);
+  ++requests_;
+  const Run& r0 = runs.front();
+  const int nw = static_cast<int>(written->size());
+  if (modbus_write_and_read_registers(ctx_, w.address, nw, written->data(), r0.start, r0.count, words.data()) != r0.count) {
+    const bool unknown = errno == EMBXILFUN;
+    Result r = failed("writing " + std::string(out.name) + " at " + hex(static_cast<std::uint32_t>(w.address)) +
+                      " and reading " + std::to_string(r0.count) + " registers at " +
+                      hex(static_cast<std::uint32_t>(r0.start)) + " (function 23)");
+    if (unknown) r.what += ": the drive does not take function 23 (gateway.modbus.read_write_multiple: false)";
+    return r;
+  }
+  return fetch(node, runs, 1, words, regs, values);
 }
 
 }  // namespace hil::gateway::modbus

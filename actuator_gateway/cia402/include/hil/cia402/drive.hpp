@@ -48,6 +48,12 @@ struct Status {
   explicit operator bool() const { return kind == Kind::kOk; }
 };
 
+/// What one Drive::cycle() did: the setpoint's write and the feedback's read.
+struct CycleStatus {
+  Status command;   ///< the setpoint: kRefused when it was not written
+  Status feedback;  ///< as update(): kBus when nothing was read (the last values stay)
+};
+
 /// What the master configures in the drive at enable.
 struct DriveConfig {
   std::string name;  ///< "gimbal drive 2 (unit 2)": every message starts with it
@@ -87,6 +93,11 @@ class Drive {
   /// Torque mode: target torque in N m at the CMG, scaled to per mille of the rated
   /// torque. A value the object cannot hold is refused (kRefused) and not written.
   Status set_torque(Transport& t, double cmg_torque);
+  /// One cycle of an enabled drive: the setpoint (torque mode: a torque in N m at the
+  /// CMG, as set_torque; else a rate in rad/s, as set_velocity), then the feedback as
+  /// update() reads it, in one Transport::exchange, which a bus may do in one request.
+  /// A setpoint that does not fit is not written and the feedback is read alone.
+  CycleStatus cycle(Transport& t, double setpoint);
   /// Quick stop (operation enabled -> quick stop active).
   Status quick_stop(Transport& t);
   /// Target velocity 0 (torque mode: target torque 0), then shutdown (best effort, e.g.
@@ -133,6 +144,13 @@ class Drive {
   Status from(const Result& r) const;
   Status write(Transport& t, const Object& o, std::int64_t v);
   Status read_state(Transport& t);
+  /// The objects update() reads, statusword first; kRefused when the bus lacks one it needs.
+  Status feedback_objects(const Transport& t, std::vector<Object>& objs) const;
+  /// Takes what was read of `objs` (update()'s checks included).
+  Status take_feedback(const std::vector<Object>& objs, const std::vector<std::int64_t>& v, bool initial);
+  /// The register values of a rate (rad/s) and a torque (N m at the CMG).
+  std::int64_t velocity_register(double rate) const;
+  std::int64_t torque_register(double cmg_torque) const;
   Status fault_status() const;
 
   DriveConfig c_;

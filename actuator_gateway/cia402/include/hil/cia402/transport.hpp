@@ -39,6 +39,15 @@ class Transport {
   /// Reads `objects` of `node` (all present: has() is true for each) into `values`, in the
   /// same order, in as few requests as the bus allows. Never throws.
   virtual Result read(int node, const std::vector<Object>& objects, std::vector<std::int64_t>& values) = 0;
+  /// One cyclic exchange with `node`: writes `out` = `value`, then reads `in` into
+  /// `values` (as read()). A bus with a combined request (Modbus function 23, a CANopen
+  /// RPDO answered by a TPDO) does both in one; here a write, then the reads. A write
+  /// that does not fit is kRefused and nothing is sent. Never throws.
+  virtual Result exchange(int node, const Object& out, std::int64_t value, const std::vector<Object>& in,
+                          std::vector<std::int64_t>& values) {
+    if (Result r = write(node, out, value); !r) return r;
+    return read(node, in, values);
+  }
 };
 
 }  // namespace hil::cia402

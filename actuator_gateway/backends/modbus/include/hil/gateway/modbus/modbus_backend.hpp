@@ -9,13 +9,14 @@
 // report as configured before it is enabled).
 //
 // One cycle: enable every drive that is not (fault reset only when the gateway asked for
-// it), write every drive's target velocity (torque-mode gimbals: target torque); in
-// lockstep write the cycle registers of hil-drive-sim ([dt_us, cycle], each UINT32),
-// which steps the emulated drives by dt before it answers anything else; then read every
-// drive's statusword, error code, actual position and velocity (the stepper's demand
-// position, a torque-mode gimbal's actual torque). Requests are
-// sequential on one connection, so the emulator sees the same order in every run: the
-// lockstep result depends only on the command sequence.
+// it); then, for each drive, its target velocity (torque-mode gimbals: target torque) and
+// the read of its statusword, error code, actual position and velocity (the stepper's
+// demand position, a torque-mode gimbal's actual torque): one Drive::cycle, a single
+// function-23 request with gateway.modbus.read_write_multiple. In lockstep every target
+// first, then the cycle registers of hil-drive-sim ([dt_us, cycle], each UINT32), which
+// step the emulated drives by dt before they answer anything else, then every read.
+// Requests are sequential on one connection, so the emulator sees the same order in
+// every run: the lockstep result depends only on the command sequence.
 // At enable each drive gets its drive-side communication watchdog (drive_watchdog_s in
 // layout.comm_timeout, reaction abort_connection in 0x6007), so the drives stop on their
 // own when the gateway dies or the bus breaks.
@@ -68,6 +69,10 @@ class ModbusDriveBackend final : public DriveBackend {
   bool connect();
   void report(const cia402::Status& s);
   void read_axis(Axis& a, double dt, bool initial);
+  /// What a drive's update (or cycle) read: into the output, its fault reported.
+  void take(Axis& a, const cia402::Status& s, double dt, bool initial);
+  /// The bus's back-off after a failure of its own; rates zero when not moving.
+  void finish_cycle(bool moving);
   double setpoint(const Axis& a, bool moving) const;
   bool torque_mode() const { return p_.gimbal_mode == GimbalMode::kTorque; }
 

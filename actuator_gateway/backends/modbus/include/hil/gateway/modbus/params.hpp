@@ -36,6 +36,11 @@ struct ModbusParams {
   /// the bus alone this long before it tries again, SAFE meanwhile with the failure's
   /// reason: a drive that never answers costs one timeout per interval, not one per step.
   double retry_interval_s = 0.5;
+  /// false. Realtime: write each drive's setpoint and read its feedback in one request,
+  /// Modbus function 23 (read/write multiple registers), where the drives take it (a drive
+  /// that does not answers "illegal function", a fault naming this key). Lockstep writes
+  /// every setpoint, then the cycle registers, then reads: it does not use it.
+  bool read_write_multiple = false;
   RegisterLayout layout;
   /// Lockstep: unit id and address of the emulator's cycle registers (hil-drive-sim):
   /// [dt_us hi, dt_us lo, cycle hi, cycle lo]; writing them steps every emulated drive.
