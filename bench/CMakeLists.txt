@@ -11,6 +11,14 @@ if(HIL_BUILD_BENCHMARKS)
   endif()
   target_compile_definitions(hil-bench PRIVATE HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenarios")
   hil_warnings(hil-bench)
+  # The modbus backend's realtime cycle against hil-drive-sim, against a raw request (no DDS).
+  add_executable(hil-bench-modbus
+    bench_modbus.cpp
+  )
+  target_link_libraries(hil-bench-modbus PRIVATE hil::gateway_backends hil::gateway_modbus hil::runner hil::config hil::cli yaml-cpp)
+  target_compile_definitions(hil-bench-modbus PRIVATE HIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../scenarios")
+  add_dependencies(hil-bench-modbus hil-drive-sim)
+  hil_warnings(hil-bench-modbus)
   # The recorder: its cost per sample against a raw write, and a live 1 kHz run recorded.
   if(HIL_WITH_DDS)
     add_executable(hil-bench-recorder

@@ -9,9 +9,12 @@
 # reproduces the sim backend's result within that quantisation. The drives apply the
 # torques; the plant integrates the gimbal dynamics from the torques they report
 # (actual torque 0x6077); their measured angles are recorded, not fed back.
-# In realtime (hil run --clock realtime, hil-drive-sim --clock realtime) five drives over
-# Modbus TCP take about 3 ms per gateway cycle on the machines measured: add
-# run.gateway_period_s: 0.004, or the gateway overruns its 1 ms period (counted, reported).
+# In realtime (hil run --clock realtime, hil-drive-sim --clock realtime) the gateway keeps
+# its 1 ms period on most cycles because each drive takes one request per cycle (function
+# 23 on the process-data registers below): about 0.5 ms for the five drives, where the
+# objects at their index and functions 3/16 take 24 requests and 2.4 ms
+# (build/bin/hil-bench-modbus). On a loaded 2-CPU machine some periods still overrun
+# (counted, reported); run.gateway_period_s: 0.002 leaves room.
 #
 # P2 example 1: singular direction avoidance near a singularity (Ford & Hall 2000,
 # "Singular Direction Avoidance Steering for Control-Moment Gyros", Tables 1-2, Fig. 3).
@@ -107,6 +110,16 @@ gateway:
     host: 127.0.0.1
     port: 1502
     timeout_s: 0.05
+    # Drives that map their process data onto adjacent registers (the feedback from 0x5100)
+    # and take function 23: each drive's setpoint and feedback are one request per cycle.
+    read_write_multiple: true
+    layout:
+      statusword: {address: 0x5100}
+      error_code: {address: 0x5101}
+      actual_position: {address: 0x5102, words: 2}
+      actual_velocity: {address: 0x5104, words: 2}
+      actual_torque: {address: 0x5106}
+      demand_position: {address: 0x5107, words: 2}
 
 # P2's claims for this example (section "Singular Direction Avoidance Example", Fig. 3).
 # P2 prints no numbers; the tolerances separate SDA from SR (SR, same run with

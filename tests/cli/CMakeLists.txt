@@ -2,7 +2,7 @@
 # bad numbers, --opt=value; exit codes and the one-line reason on stderr. Also the
 # exit-code table against the README, and the build-time git commit of --version.
 set(HIL_CLI_EXECUTABLES hil hil-drive-sim)
-foreach(exe hil-bench hil-plant hil-controller hil-gateway)
+foreach(exe hil-bench hil-bench-modbus hil-plant hil-controller hil-gateway)
   if(TARGET ${exe})
     list(APPEND HIL_CLI_EXECUTABLES ${exe})
   endif()

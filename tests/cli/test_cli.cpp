@@ -96,6 +96,7 @@ const std::vector<Command>& commands() {
       {"hil-drive-sim", "hil-drive-sim", {}, {"--config", kMissing}, "--log", "--port", {"--config=" + kMissing, "--port=15999"}},
       // hil-bench's only argument is optional: a valid line would run the benchmark.
       {"hil-bench", "hil-bench", {}, {}, "", "", {}},
+      {"hil-bench-modbus", "hil-bench-modbus", {}, {}, "--bin", "--cycles", {}},
   };
   return c;
 }

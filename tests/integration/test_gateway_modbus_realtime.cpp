@@ -36,14 +36,15 @@ TEST(GatewayModbusRealtime, RehearsalEndsNearTheLockstepSimResult) {
 }
 
 // Torque-driven gimbals in realtime: hil-drive-sim applies the target torques on its own
-// clock, the gateway polls every 4 ms (five drives over Modbus TCP take about 3 ms here),
-// and the plant integrates the torques the drives report. It ends where the lockstep sim
-// run ends (0.01 deg apart on this machine), never SAFE, the drives' watchdog quiet.
+// clock, the gateway cycles every 1 ms (the example's drives take one function-23 request
+// each per cycle: about 0.5 ms for five), and the plant integrates the torques the drives
+// report. It ends where the lockstep sim run ends (0.002 deg apart on this machine; the
+// objects at their index with functions 3/16 overrun most periods and end 5 deg off),
+// never SAFE, the drives' watchdog quiet.
 TEST(GatewayModbusRealtime, TorqueDrivesEndNearTheLockstepSimResult) {
   TempDir dir;
   TestDomain domain;
-  const auto file = modbus_scenario(dir, "rt.yaml", 15145,
-                                    {{"  clock: lockstep", "  clock: realtime\n  gateway_period_s: 0.004"}},
+  const auto file = modbus_scenario(dir, "rt.yaml", 15145, {{"  clock: lockstep", "  clock: realtime"}},
                                     "scenarios/p2_example1_modbus.yaml");
   auto drives = start_drive_sim(dir, file, "realtime");
   const auto rt = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "rt"}, 110, "rt");
@@ -62,7 +63,7 @@ TEST(GatewayModbusRealtime, TorqueDrivesEndNearTheLockstepSimResult) {
   }
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(num(a, "max_abs_omega_deg_s", i), num(b, "max_abs_omega_deg_s", i), 0.05) << "axis " << i;
   EXPECT_EQ(a["health"]["safe_episodes"].size(), 0u);
-  // Steps the gateway's 4 ms period does not answer one by one are no loss, nor named as one.
+  // Steps an overrun gateway period does not answer one by one are no loss, nor named as one.
   EXPECT_EQ(num(a["health"], "lost_samples"), 0.0);
   EXPECT_EQ(a["health"]["lost_detail"].as<std::string>(), "");
 }
