@@ -196,7 +196,7 @@ int GatewayService::run_realtime(Io& io, dds::Service& svc) {
   svc.schedule_loop();
   const double period_s = run_.gateway_period_s;
   // The drives' time: the wall clock, or the plant's clock when the run is scaled.
-  const auto sched = dds::loop_schedule(p_, run_, period_s,
+  const auto sched = dds::loop_schedule(p_, run_, period_s, run_.controller_period_s,
                                         [&svc](const dds::Origin& o) { return svc.is_peer(o.process, dds::Role::kPlant); });
   const bool sched_follows = run_.follows_clock();
   double last_advance = 0.0;

@@ -175,7 +175,7 @@ int ControllerService::run() {
 // hop instead of up to a period.
 int ControllerService::run_realtime(Inputs& in, dds::Service& svc) {
   svc.schedule_loop();
-  const auto sched = dds::loop_schedule(p_, run_, run_.controller_period_s,
+  const auto sched = dds::loop_schedule(p_, run_, run_.controller_period_s, run_.dt_s,
                                         [&svc](const dds::Origin& o) { return svc.is_peer(o.process, dds::Role::kPlant); });
   for (;;) {
     if (shutdown_requested()) return cli::kInterrupted;

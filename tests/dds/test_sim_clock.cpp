@@ -68,6 +68,29 @@ TEST(ddsSimClock, TheWallScheduleLocksItsPhaseToItsInput) {
   EXPECT_EQ(p.overruns(), 0u);
 }
 
+// Inputs at another rate than the loop's have no phase to lock to: fed faster, one comes
+// during every sleep, and moving the boundaries to each would make the loop run at its
+// inputs' rate instead of its own.
+TEST(ddsSimClock, TheWallScheduleKeepsItsPhaseWhenItsInputsComeAtAnotherRate) {
+  using namespace std::chrono;
+  for (const double input_s : {0.005, 0.02}) {
+    hil::Pacer p(0.01);
+    p.set_input_period(input_s);
+    p.wait();
+    const auto end = p.period_end();
+    p.align(end - milliseconds(13));  // waited 3 ms for the boundary: would move it at the loop's rate
+    EXPECT_EQ(p.period_end(), end) << "inputs every " << input_s << " s";
+    EXPECT_EQ(p.aligned(), 0u);
+  }
+  hil::Pacer same(0.01);
+  same.set_input_period(0.01);
+  same.wait();
+  const auto end = same.period_end();
+  same.align(end - milliseconds(13));
+  EXPECT_EQ(same.aligned(), 1u) << "at its own rate it locks";
+  EXPECT_EQ(same.period_end(), end - milliseconds(3) - microseconds(2500));
+}
+
 TEST(ddsSimClock, AsFastAsPossibleNeverSleepsAndCountsItsPeriods) {
   const auto t0 = Clock::now();
   hil::Pacer p(0.01, 0.0);

@@ -2,6 +2,8 @@
 // (RUN_SERIAL): it measures wall time and shares no CPU with other tests.
 #include "harness.hpp"
 
+#include <map>
+
 namespace hil::test {
 namespace {
 
@@ -48,6 +50,32 @@ TEST(Realtime, WallClockRunEndsNearTheLockstepResult) {
   const auto ls3 = run(dir, {bin("hil"), "run", kScenario, "--domain", domain.str(), "--out", dir / "ls3"}, 60, "ls3");
   ASSERT_EQ(ls3.code, 0) << ls3.err;
   for (const auto& t : summary(dir / "ls3")["health"]["timing"]) EXPECT_TRUE(t["period"].IsNull());
+}
+
+// A controller slower than the plant and a gateway slower than the controller keep their
+// own periods: their inputs come more than once per period, and the loops act on the
+// newest without running at their inputs' rate. Counted periods, not timings: at 50 and
+// 25 Hz for 4 s about 200 and 100 (at the inputs' rates they would be 400 and 200).
+TEST(Realtime, LoopsSlowerThanTheirInputsKeepTheirPeriods) {
+  TempDir dir;
+  TestDomain domain;
+  const auto file = write_scenario(
+      dir, "slow.yaml",
+      {{"  clock: lockstep            # lockstep | realtime",
+        "  clock: realtime\n  controller_period_s: 0.02\n  gateway_period_s: 0.04"},
+       {"duration_s: 20.0 ", "duration_s: 4.0 "}});
+  const auto rt = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "rt"}, 60, "rt");
+  ASSERT_EQ(rt.code, 0) << rt.out << rt.err;
+  const auto a = summary(dir / "rt");
+  std::map<std::string, double> periods;
+  for (const auto& t : a["health"]["timing"]) periods[t["process"].as<std::string>()] = t["period"]["count"].as<double>();
+  std::printf("periods in 4 s: plant %.0f, controller %.0f, gateway %.0f\n", periods["plant"], periods["controller"],
+              periods["gateway"]);
+  EXPECT_GT(periods["plant"], 300);
+  EXPECT_LT(periods["controller"], 300) << "the controller ran at the plant's rate";
+  EXPECT_GT(periods["controller"], 100);
+  EXPECT_LT(periods["gateway"], 150) << "the gateway ran at the controller's rate";
+  EXPECT_GT(periods["gateway"], 50);
 }
 
 // run.time_scale: the plant's clock runs faster or slower than the wall clock and the

@@ -104,7 +104,7 @@ double ClockFollower::now_s() const {
   return last_now_;
 }
 
-std::unique_ptr<Schedule> loop_schedule(Participant& p, const RunConfig& run, double period_s,
+std::unique_ptr<Schedule> loop_schedule(Participant& p, const RunConfig& run, double period_s, double input_period_s,
                                         std::function<bool(const Origin&)> is_plant) {
   if (run.follows_clock()) {
     // A silent clock hands the loop back after two wall periods (1 ms at least): the
@@ -113,7 +113,9 @@ std::unique_ptr<Schedule> loop_schedule(Participant& p, const RunConfig& run, do
     return std::make_unique<ClockFollower>(p, period_s, std::move(is_plant),
                                            std::chrono::milliseconds(static_cast<long>(std::lround(wall * 1e3))));
   }
-  return std::make_unique<Pacer>(period_s);
+  auto pacer = std::make_unique<Pacer>(period_s);
+  pacer->set_input_period(input_period_s);
+  return pacer;
 }
 
 }  // namespace hil::dds

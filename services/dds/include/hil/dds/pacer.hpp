@@ -35,7 +35,8 @@ class Schedule {
   /// that acts once per period, on its input's arrival, sleeps after acting until the
   /// period ends; an input that came during that sleep waits for the boundary, period
   /// after period (a latency of up to a period, fixed by the start order). The wall
-  /// schedule then moves its boundaries so that inputs come a quarter period after them.
+  /// schedule then moves its boundaries so that inputs come a quarter period after them,
+  /// when its inputs come once per period (set_input_period).
   virtual void align(time_point /*arrived*/) {}
   /// Periods dropped so far.
   std::uint64_t overruns() const { return overruns_; }
@@ -66,7 +67,8 @@ class Pacer : public Schedule {
         sim_period_s_(period_s),
         time_scale_(time_scale),
         start_(std::chrono::steady_clock::now()),
-        next_(start_) {}
+        next_(start_),
+        input_period_(period_) {}
 
   std::uint64_t wait() override {
     ++k_;
@@ -88,7 +90,16 @@ class Pacer : public Schedule {
     return missed;
   }
   time_point period_end() const override { return next_ + period_; }
+  /// The inputs come every `input_period_s` simulated seconds (default: the period). Only
+  /// inputs at the loop's own rate have a phase to lock to: faster ones come during every
+  /// sleep and each would pull the boundaries earlier (a 2 ms loop fed at 1 kHz would
+  /// run at 1 kHz), slower ones leave periods without input. align() then does nothing.
+  void set_input_period(double input_period_s) {
+    input_period_ = std::chrono::round<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(time_scale_ > 0 ? input_period_s / time_scale_ : 0.0));
+  }
   void align(time_point arrived) override {
+    if (input_period_ != period_) return;
     // next_ is the current period's start (wait() returned then).
     // An input older than a period did not wait for this boundary: it is late, not early.
     if (period_.count() == 0 || arrived >= next_ || arrived < next_ - period_) return;
@@ -110,6 +121,7 @@ class Pacer : public Schedule {
   double time_scale_;
   time_point start_;
   time_point next_;
+  std::chrono::steady_clock::duration input_period_;
   std::uint64_t k_ = 0;
   std::uint64_t aligned_ = 0;
 };

@@ -64,8 +64,9 @@ class ClockFollower : public Schedule {
 };
 
 /// The schedule of a controller's or gateway's realtime loop with periods of `period_s`
-/// simulated seconds: the wall clock when run.time_scale is 1, else the plant's clock.
-std::unique_ptr<Schedule> loop_schedule(Participant& p, const RunConfig& run, double period_s,
+/// simulated seconds, fed every `input_period_s` (the plant's step, the controller's
+/// period): the wall clock when run.time_scale is 1, else the plant's clock.
+std::unique_ptr<Schedule> loop_schedule(Participant& p, const RunConfig& run, double period_s, double input_period_s,
                                         std::function<bool(const Origin&)> is_plant);
 
 }  // namespace hil::dds
