@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -547,5 +549,63 @@ TEST(gatewayParamsDeclared, CodeBuiltParamsAreCheckedByTheSameDeclarations) {
     EXPECT_EQ(e.issues().size(), 3u);
     EXPECT_EQ(std::string(e.what()).rfind("hil::gateway: 3 problems: expected number in [1e-06, 3600] s", 0), 0u)
         << e.what();
+  }
+}
+
+// gateway.modbus.connections: drives with Modbus TCP servers of their own. Each unit is one
+// of the gateway's drives, in one connection; each server is another than host:port; a
+// serial line has none. Loaded only: no address is contacted.
+TEST(gatewayParamsLoad, ModbusConnectionsAreTheGatewaysDrivesOnServersOfTheirOwn) {
+  std::ifstream in(std::string(HIL_SOURCE_DIR) + "/scenarios/gcmg_roll90_modbus.yaml");
+  const std::string base((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto load = [&](const std::string& connections, bool rtu = false) {
+    std::string text = replaced(base, "    timeout_s: 0.05\n", "    timeout_s: 0.05\n    connections:\n" + connections);
+    if (rtu) text = replaced(text, "    transport: tcp\n", "    transport: rtu\n");
+    auto doc = Document::parse(text, "conn.yaml");
+    GatewayParams p = loadGatewayParams(doc.root(), kLockstep);
+    doc.ignore_sections({"run", "dds", "cluster", "spacecraft", "initial", "plant", "controller", "expect"});
+    return std::make_pair(std::move(doc), p);
+  };
+  {
+    auto [doc, p] = load("      - {host: 127.0.0.11, port: 502, units: [1, 2]}\n      - {host: 127.0.0.15, units: [5]}\n");
+    EXPECT_TRUE(doc.issues().empty()) << doc.issues().front().str();
+    const auto& m = hil::gateway::modbus_params(p);
+    EXPECT_EQ(hil::gateway::modbus::connection_of(m, 1), 0);
+    EXPECT_EQ(hil::gateway::modbus::connection_of(m, 2), 0);
+    EXPECT_EQ(hil::gateway::modbus::connection_of(m, 3), -1);  // host:port
+    EXPECT_EQ(hil::gateway::modbus::connection_of(m, 5), 1);
+    const auto c = hil::gateway::modbus::connection_params(m, 1);
+    EXPECT_EQ(c.host, "127.0.0.15");
+    EXPECT_EQ(c.port, 502);  // the default port of a connection
+    EXPECT_TRUE(c.connections.empty());
+    EXPECT_EQ(hil::gateway::modbus::connection_params(m, -1).port, 1502);
+  }
+  struct Bad {
+    const char* connections;
+    const char* key;
+    const char* found;
+    const char* expected;
+    bool rtu = false;
+  };
+  const Bad bad[] = {
+      {"      - {host: 127.0.0.11, units: [9]}\n", "gateway.modbus.connections[0].units", "9",
+       "unit ids of this gateway's drives (1, 2, 3, 4, 5)"},
+      {"      - {host: 127.0.0.11, units: [1.5]}\n", "gateway.modbus.connections[0].units", "1.5",
+       "unit ids of this gateway's drives (1, 2, 3, 4, 5)"},
+      {"      - {host: 127.0.0.11, units: [1, 2]}\n      - {host: 127.0.0.12, units: [2]}\n",
+       "gateway.modbus.connections[1].units", "unit 2 also in connections[0]", "each unit in one connection"},
+      {"      - {host: 127.0.0.1, port: 1502, units: [1]}\n", "gateway.modbus.connections[0].port", "127.0.0.1:1502",
+       "a server of its own (not host:port, not another connection's)"},
+      {"      - {host: 127.0.0.11, units: [1]}\n", "gateway.modbus.connections", "1 entries",
+       "no connections with transport rtu (one serial line serves every unit)", true},
+  };
+  for (const Bad& b : bad) {
+    auto [doc, p] = load(b.connections, b.rtu);
+    SCOPED_TRACE(b.connections);
+    ASSERT_EQ(keys(doc), std::vector<std::string>{b.key});
+    const auto i = issue_at(doc, b.key);
+    EXPECT_EQ(i.found, b.found);
+    EXPECT_EQ(i.expected, b.expected);
+    EXPECT_EQ(i.file, "conn.yaml");
   }
 }

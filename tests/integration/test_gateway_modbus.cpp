@@ -1,5 +1,5 @@
 // The gateway's modbus backend for real: Modbus TCP on 127.0.0.1 against hil-drive-sim.
-// DDS domains from the tests' allocator, Modbus ports 15120-15129.
+// DDS domains from the tests' allocator, Modbus ports 15120-15129 and 15154-15156.
 #include "test_gateway_helpers.hpp"
 
 #include "hil/config/config.hpp"
@@ -87,6 +87,36 @@ TEST(GatewayModbus, P1OverModbusTcpReproducesTheSimBackend) {
     EXPECT_EQ(reaction[unit], 1) << "unit " << unit;
   }
   EXPECT_GE(velocities, 4u * 2001u);
+}
+
+// Drives on Modbus TCP servers of their own (gateway.modbus.connections): gimbal drives 1
+// and 2 on one, the stepper on another, drives 3 and 4 and the cycle registers on
+// host:port; hil-drive-sim serves each on its port. The lockstep P1 run through three
+// processes is the single-server run's: within the stepper's microstep of the sim backend,
+// every drive enabled, written and stepped.
+TEST(GatewayModbus, DrivesOnServersOfTheirOwnReproduceTheSimBackend) {
+  TempDir dir;
+  const auto file = modbus_scenario(dir, "mb.yaml", 15154,
+                                    {{"timeout_s: 0.05", "timeout_s: 2.0"},
+                                     {"    transport: tcp\n", "    transport: tcp\n    connections:\n"
+                                                             "      - {host: 127.0.0.1, port: 15155, units: [1, 2]}\n"
+                                                             "      - {host: 127.0.0.1, port: 15156, units: [5]}\n"}});
+  auto runs = run_against_sim(dir, file, "scenarios/gcmg_roll90.yaml", 2001);
+  if (::testing::Test::HasFailure()) return;
+  EXPECT_NE(read_file(dir / "drives.err").find("127.0.0.1:15154, 127.0.0.1:15155, 127.0.0.1:15156"), std::string::npos)
+      << read_file(dir / "drives.err");
+  EXPECT_LE(runs.max_diff("theta_z_deg"), kMicrostepDeg * (1 + 1e-9));
+  for (const char* c : {"roll_deg", "pitch_deg", "yaw_deg", "gimbal_1_deg", "gimbal_2_deg", "gimbal_3_deg", "gimbal_4_deg"})
+    EXPECT_LT(runs.max_diff(c), kMicrostepDeg) << c;
+  std::map<int, std::size_t> velocities;
+  std::size_t cycles = 0;
+  for (const auto& w : drive_log(dir / "drives.csv")) {
+    EXPECT_TRUE(w.accepted) << w.object << " " << w.value << " at unit " << w.unit;
+    if (w.object == "target_velocity") ++velocities[w.unit];
+    if (w.object == "cycle") ++cycles;
+  }
+  EXPECT_EQ(cycles, 2001u);
+  for (int unit = 1; unit <= 5; ++unit) EXPECT_GE(velocities[unit], 2001u) << "unit " << unit;
 }
 
 // A drive that stops answering (timeout), a register the drive does not have (Modbus

@@ -4,7 +4,7 @@
 // functions 3/16 and with function 23 (gateway.modbus.read_write_multiple); that what the
 // drives report is what is read, every setpoint accepted; and drives without function 23
 // a fault that names the key, with nothing but the enable's zeros written. Counts, never
-// timings. Ports 15152-15153.
+// timings. Ports 15152-15153, 15157-15158.
 #include "test_modbus_cycle.hpp"
 
 #include <cmath>
@@ -55,10 +55,7 @@ TEST(GatewayModbusCycle, DrivesWithoutFunction23AreAFaultThatNamesTheKey) {
   const auto p = gateway_params_of(file);
   {
     gateway::modbus::ModbusDriveBackend b(p);
-    gateway::DriveSetpoints sp;
-    sp.gimbal_rate = Eigen::VectorXd::Constant(p.count, 0.2);
-    sp.stepper_rate = 0.2;
-    b.write(sp);
+    b.write(test_setpoints(p));
     b.cycle(p.period_s);
     EXPECT_TRUE(b.read().error);
     EXPECT_NE(b.read().fault_bits & kFaultBackend, 0u);
@@ -76,6 +73,46 @@ TEST(GatewayModbusCycle, DrivesWithoutFunction23AreAFaultThatNamesTheKey) {
       ++zeros;
     }
   EXPECT_GE(zeros, 5u);  // enable's zero target, and the parking's
+}
+
+// One connection down (gateway.modbus.connections: the stepper on a server nobody runs):
+// a bus fault naming that server, the stepper unread; the drives on the other server are
+// enabled, written and read as before. Over two connections a cycle is still one request
+// per drive (function 23, process data).
+TEST(GatewayModbusCycle, AConnectionThatIsDownFaultsItsDrivesOnly) {
+  TempDir dir;
+  const auto served = modbus_variant(dir, "emu.yaml", "scenarios/gcmg_roll90_modbus.yaml", 15157, true, true);
+  auto drives = start_drive_sim(dir, served, "realtime");
+  const auto two = modbus_variant(dir, "two.yaml", "scenarios/gcmg_roll90_modbus.yaml", 15157, true, true, [](YAML::Node doc) {
+    YAML::Node c;
+    c["host"] = "127.0.0.1";
+    c["port"] = 15158;  // nobody listens
+    c["units"].push_back(5);
+    doc["gateway"]["modbus"]["connections"].push_back(c);
+  });
+  const auto p = gateway_params_of(two);
+  {
+    gateway::modbus::ModbusDriveBackend b(p);
+    b.write(test_setpoints(p));
+    const std::uint64_t before = b.requests();
+    b.cycle(p.period_s);  // enables the gimbal drives
+    const std::uint64_t enabling = b.requests() - before;
+    b.cycle(p.period_s);
+    EXPECT_EQ(b.requests() - before - enabling, 4u) << "one request per gimbal drive, none to the stepper";
+    EXPECT_TRUE(b.read().error);
+    EXPECT_NE(b.read().fault_bits & kFaultBackend, 0u);
+    EXPECT_EQ(b.read().fault, "modbus tcp 127.0.0.1:15158: cannot connect: Connection refused");
+    EXPECT_FALSE(b.read().stepper_measured);
+    for (int i = 0; i < p.count; ++i) EXPECT_TRUE(b.read().gimbal_measured[static_cast<std::size_t>(i)]) << i;
+  }
+  ::kill(drives.pid, SIGTERM);
+  const auto ds = wait(dir, drives, "drives", 10);
+  EXPECT_EQ(ds.code, 0) << ds.err;
+  std::map<int, std::size_t> velocities;
+  for (const auto& w : drive_log(dir / "drives.csv"))
+    if (w.object == "target_velocity" && w.value != 0) ++velocities[w.unit];
+  for (int unit = 1; unit <= 4; ++unit) EXPECT_GE(velocities[unit], 1u) << "unit " << unit;
+  EXPECT_EQ(velocities[5], 0u) << "the stepper on the server that is down got nothing";
 }
 
 }  // namespace

@@ -8,6 +8,15 @@
 
 namespace hil::test {
 
+/// Setpoints of 0.2 rad/s for every gimbal and the stepper (torque gimbals: 1.23e-3 N m).
+inline gateway::DriveSetpoints test_setpoints(const gateway::GatewayParams& p) {
+  gateway::DriveSetpoints sp;
+  if (p.gimbal_mode == gateway::GimbalMode::kTorque) sp.gimbal_torque = Eigen::VectorXd::Constant(p.count, 1.23e-3);
+  else sp.gimbal_rate = Eigen::VectorXd::Constant(p.count, 0.2);
+  sp.stepper_rate = 0.2;
+  return sp;
+}
+
 /// The backend of `p`: setpoints of 0.2 rad/s (torque gimbals: 1.23e-3 N m, 12 LSB of 0.1
 /// mN m), every drive enabled in the first cycle, then 20 cycles counted; then on until
 /// the stepper (and velocity gimbals) moved 0.01 rad, within 10 s. Any fault fails the
@@ -15,11 +24,7 @@ namespace hil::test {
 inline double cycle_and_check_feedback(const gateway::GatewayParams& p) {
   const bool torque = p.gimbal_mode == gateway::GimbalMode::kTorque;
   gateway::modbus::ModbusDriveBackend b(p);
-  gateway::DriveSetpoints sp;
-  if (torque) sp.gimbal_torque = Eigen::VectorXd::Constant(p.count, 1.23e-3);
-  else sp.gimbal_rate = Eigen::VectorXd::Constant(p.count, 0.2);
-  sp.stepper_rate = 0.2;
-  b.write(sp);
+  b.write(test_setpoints(p));
   b.cycle(p.period_s);  // enables every drive
   EXPECT_EQ(b.read().fault, "");
   const Eigen::VectorXd angle0 = b.read().gimbal_angle;

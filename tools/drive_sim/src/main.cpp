@@ -12,6 +12,9 @@
 // --no-read-write-multiple makes them answer 23 with "illegal function", as drives
 // without it do.
 //
+// Over TCP the drives of each gateway.modbus.connections entry answer on that entry's port
+// of 127.0.0.1 (drives with servers of their own), the others and the cycle registers on
+// gateway.modbus.port (or --port); a server stays silent for a unit it does not have.
 // --rtu serves RTU on DEVICE (the emulator's end of the line, never the gateway's
 // gateway.modbus.device) instead of TCP; the line settings default to the file's
 // gateway.modbus baud, parity, data_bits and stop_bits. Every unit of the bench answers
@@ -287,29 +290,57 @@ int main(int argc, char** argv) {
 
   hil::drive_sim::Bench bench(params);
   // TCP: loopback only, whatever the file says: the emulator is never on a real network.
-  // RTU: the serial line named on the command line; `link` is the open line.
-  modbus_t* ctx = rtu ? modbus_new_rtu(o.rtu_device.c_str(), o.baud, o.parity[0], o.data_bits, o.stop_bits)
-                      : modbus_new_tcp("127.0.0.1", o.port);
-  int server = -1, link = -1;
-  std::string where;
+  // One listener for gateway.modbus.port (every unit not in a connection, and the cycle
+  // registers) and one per gateway.modbus.connections entry (its units only, on its port
+  // of 127.0.0.1), as drives with servers of their own. RTU: the serial line named on the
+  // command line, every unit on it.
+  struct Listener {
+    modbus_t* ctx = nullptr;
+    int server = -1, link = -1;
+    int connection = -1;  // index into gateway.modbus.connections; -1: gateway.modbus.port
+    std::string where;
+  };
+  std::vector<Listener> listeners;
+  auto close_all = [&] {
+    for (auto& l : listeners) {
+      if (rtu) modbus_close(l.ctx);
+      else if (l.link >= 0) close(l.link);
+      if (l.server >= 0) close(l.server);
+      if (l.ctx) modbus_free(l.ctx);
+    }
+    if (log) std::fclose(log);
+  };
   if (rtu) {
-    if (!ctx || modbus_connect(ctx) != 0) {
+    Listener l;
+    l.ctx = modbus_new_rtu(o.rtu_device.c_str(), o.baud, o.parity[0], o.data_bits, o.stop_bits);
+    if (!l.ctx || modbus_connect(l.ctx) != 0) {
       std::fprintf(stderr, "hil-drive-sim: cannot open %s: %s\n", o.rtu_device.c_str(), modbus_strerror(errno));
-      if (ctx) modbus_free(ctx);
+      if (l.ctx) modbus_free(l.ctx);
+      if (log) std::fclose(log);
       return hil::cli::kProcessFailed;
     }
-    link = modbus_get_socket(ctx);
-    where = "modbus rtu " + o.rtu_device + " " + std::to_string(o.baud) + " " + std::to_string(o.data_bits) + o.parity +
-            std::to_string(o.stop_bits);
+    l.link = modbus_get_socket(l.ctx);
+    l.where = "modbus rtu " + o.rtu_device + " " + std::to_string(o.baud) + " " + std::to_string(o.data_bits) + o.parity +
+              std::to_string(o.stop_bits);
+    listeners.push_back(l);
   } else {
-    server = ctx ? modbus_tcp_listen(ctx, 1) : -1;
-    if (server < 0) {
-      std::fprintf(stderr, "hil-drive-sim: cannot listen on 127.0.0.1:%d: %s\n", o.port, modbus_strerror(errno));
-      if (ctx) modbus_free(ctx);
-      return hil::cli::kProcessFailed;
+    for (int c = -1; c < static_cast<int>(mb.connections.size()); ++c) {
+      Listener l;
+      l.connection = c;
+      const int port = c < 0 ? o.port : mb.connections[static_cast<std::size_t>(c)].port;
+      l.ctx = modbus_new_tcp("127.0.0.1", port);
+      l.server = l.ctx ? modbus_tcp_listen(l.ctx, 1) : -1;
+      l.where = "127.0.0.1:" + std::to_string(port);
+      listeners.push_back(l);
+      if (l.server < 0) {
+        std::fprintf(stderr, "hil-drive-sim: cannot listen on %s: %s\n", l.where.c_str(), modbus_strerror(errno));
+        close_all();
+        return hil::cli::kProcessFailed;
+      }
     }
-    where = "127.0.0.1:" + std::to_string(o.port);
   }
+  std::string where = listeners[0].where;
+  for (std::size_t i = 1; i < listeners.size(); ++i) where += ", " + listeners[i].where;
   std::fprintf(stderr, "hil-drive-sim: %d drives on %s (%s)\n", params.count + 1, where.c_str(),
                lockstep ? "lockstep: cycle registers step the drives" : "realtime");
   // RTU frames end at 3.5 characters of silence (at least 1.75 ms, as the standard has
@@ -320,21 +351,26 @@ int main(int argc, char** argv) {
   auto next = clk::now() + std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(period_s));
   std::uint8_t q[MODBUS_TCP_MAX_ADU_LENGTH];
   while (!g_stop) {
-    if (rtu && link < 0) {
+    if (rtu && listeners[0].link < 0) {
       // The line hung up (the other end closed): reopen it until it is back.
-      if (modbus_connect(ctx) == 0) link = modbus_get_socket(ctx);
+      if (modbus_connect(listeners[0].ctx) == 0) listeners[0].link = modbus_get_socket(listeners[0].ctx);
       else std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     fd_set fds;
     FD_ZERO(&fds);
-    if (server >= 0) FD_SET(server, &fds);
-    if (link >= 0) FD_SET(link, &fds);
+    int top = -1;
+    for (const auto& l : listeners)
+      for (const int fd : {l.server, l.link})
+        if (fd >= 0) {
+          FD_SET(fd, &fds);
+          top = std::max(top, fd);
+        }
     timeval tv{0, 10000};
     if (!lockstep) {
       const auto left = std::chrono::duration_cast<std::chrono::microseconds>(next - clk::now()).count();
       tv.tv_usec = static_cast<suseconds_t>(std::max<long long>(0, std::min<long long>(left, 10000)));
     }
-    const int ready = select(std::max(server, link) + 1, &fds, nullptr, nullptr, &tv);
+    const int ready = select(top + 1, &fds, nullptr, nullptr, &tv);
     if (!lockstep && clk::now() >= next) {
       bench.step(period_s);
       next += std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(period_s));
@@ -343,26 +379,30 @@ int main(int argc, char** argv) {
     for (const auto& e : bench.take_events())
       std::fprintf(stderr, "hil-drive-sim: t=%.3f s: unit %d: %s\n", e.t_s, e.unit, e.what.c_str());
     if (ready <= 0) continue;
-    if (server >= 0 && FD_ISSET(server, &fds)) {
-      // One gateway at a time; a new connection (a restarted gateway) replaces the old.
-      int s = server;
-      const int c = modbus_tcp_accept(ctx, &s);
-      if (c >= 0) {
-        if (link >= 0 && link != c) close(link);
-        link = c;
-        modbus_set_socket(ctx, link);
+    for (auto& l : listeners) {
+      if (l.server >= 0 && FD_ISSET(l.server, &fds)) {
+        // One gateway at a time; a new connection (a restarted gateway) replaces the old.
+        int sock = l.server;
+        const int c = modbus_tcp_accept(l.ctx, &sock);
+        if (c >= 0) {
+          if (l.link >= 0 && l.link != c) close(l.link);
+          l.link = c;
+          modbus_set_socket(l.ctx, l.link);
+        }
+        continue;  // the accepted socket is polled from the next select on
       }
-    }
-    if (link >= 0 && FD_ISSET(link, &fds)) {
-      if (!rtu) modbus_set_socket(ctx, link);
-      const int len = rtu ? receive_rtu(link, q, gap_us) : modbus_receive(ctx, q);
+      if (l.link < 0 || !FD_ISSET(l.link, &fds)) continue;
+      if (!rtu) modbus_set_socket(l.ctx, l.link);
+      const int len = rtu ? receive_rtu(l.link, q, gap_us) : modbus_receive(l.ctx, q);
       if (len > 0) {
-        if (rtu) modbus_set_slave(ctx, q[0]);  // the unit asked answers
-        serve(ctx, bench, q, len, !o.no_fc23);
+        const int unit = q[modbus_get_header_length(l.ctx) - 1];
+        if (rtu) modbus_set_slave(l.ctx, q[0]);  // the unit asked answers
+        // A server answers for its own drives only: another unit stays silent.
+        if (rtu || hil::gateway::modbus::connection_of(mb, unit) == l.connection) serve(l.ctx, bench, q, len, !o.no_fc23);
       } else if (len < 0) {
-        if (rtu) modbus_close(ctx);
-        else close(link);
-        link = -1;
+        if (rtu) modbus_close(l.ctx);
+        else close(l.link);
+        l.link = -1;
       }
     }
     for (const auto& e : bench.take_events())  // lockstep: steps come with requests
@@ -372,10 +412,6 @@ int main(int argc, char** argv) {
         std::fprintf(log, "%u,%d,%s,%lld,%d\n", w.cycle, w.unit, w.object.c_str(), static_cast<long long>(w.value),
                      w.accepted ? 1 : 0);
   }
-  if (rtu) modbus_close(ctx);
-  else if (link >= 0) close(link);
-  if (server >= 0) close(server);
-  modbus_free(ctx);
-  if (log) std::fclose(log);
+  close_all();
   return hil::cli::kDone;
 }

@@ -20,31 +20,35 @@ cia402::DriveConfig config(const std::string& what, int unit, const ModbusParams
 
 }  // namespace
 
-ModbusDriveBackend::ModbusDriveBackend(const GatewayParams& p) : p_(p), m_(modbus_params(p)), bus_(m_) {
+ModbusDriveBackend::ModbusDriveBackend(const GatewayParams& p) : p_(p), m_(modbus_params(p)) {
+  // Bus 0: host:port (or the serial line); then one per connection.
+  for (int i = -1; i < static_cast<int>(m_.connections.size()); ++i)
+    buses_.push_back(std::make_unique<Bus>(connection_params(m_, i)));
+  const auto bus_of = [&](int unit) { return connection_of(m_, unit) + 1; };
   const int n = p.count;
   for (int i = 0; i < n; ++i) {
     gimbals_.push_back(p.drive(i));
     const DriveMapParams& map = gimbals_.back().map;
     cia402::DriveConfig gc = config("gimbal drive " + std::to_string(i + 1), map.unit_id, m_, p);
     if (torque_mode()) gc.mode = cia402::Mode::kCyclicSyncTorque;
-    axes_.push_back({Kind::kGimbal, i, map.cmg, cia402::Drive(gc, DriveMap(map))});
+    axes_.push_back({Kind::kGimbal, i, map.cmg, bus_of(map.unit_id), cia402::Drive(gc, DriveMap(map))});
   }
   // The drive enforces the soft limits itself (CiA 402 software position limits), so the
   // stepper stops on the limit microstep even between two polls.
   const StepperMap stepper(p.stepper);
   cia402::DriveConfig sc = config("stepper", p.stepper.unit_id, m_, p);
   sc.read_demand = true;
-  if (bus_.has(cia402::obj::kSoftwareLimitMin) && bus_.has(cia402::obj::kSoftwareLimitMax)) {
+  if (buses_[0]->t.has(cia402::obj::kSoftwareLimitMin) && buses_[0]->t.has(cia402::obj::kSoftwareLimitMax)) {
     const std::int64_t a = stepper.microsteps_to_register(p.stepper.microsteps_min());
     const std::int64_t b = stepper.microsteps_to_register(p.stepper.microsteps_max());
     sc.position_limits = std::make_pair(std::min(a, b), std::max(a, b));
   }
-  axes_.push_back({Kind::kStepper, 0, -1, cia402::Drive(sc, stepper)});
+  axes_.push_back({Kind::kStepper, 0, -1, bus_of(p.stepper.unit_id), cia402::Drive(sc, stepper)});
   if (p.wheels.commanded)
     for (int i = 0; i < n; ++i)
-      axes_.push_back({Kind::kWheel, i, i,
+      axes_.push_back({Kind::kWheel, i, i, bus_of(p.wheels.map.unit_id + i),
                        cia402::Drive(config("wheel drive " + std::to_string(i + 1), p.wheels.map.unit_id + i, m_, p),
-                                             DriveMap(p.wheels.map))});
+                                     DriveMap(p.wheels.map))});
 
   out_.gimbal_angle = p.gimbal_angle_init.size() == n ? p.gimbal_angle_init : Eigen::VectorXd::Zero(n);
   out_.gimbal_rate = Eigen::VectorXd::Zero(n);
@@ -58,11 +62,10 @@ ModbusDriveBackend::ModbusDriveBackend(const GatewayParams& p) : p_(p), m_(modbu
   sp_.gimbal_rate = Eigen::VectorXd::Zero(n);
 
   // The initial position is what the drives report, not what the file says.
-  if (connect())
-    for (auto& a : axes_) {
-      if (!bus_.connected()) break;
-      read_axis(a, 0.0, true);
-    }
+  for (std::size_t b = 0; b < buses_.size(); ++b)
+    if (connect(b))
+      for (auto& a : axes_)
+        if (usable(a)) read_axis(a, 0.0, true);
 }
 
 ModbusDriveBackend::~ModbusDriveBackend() { park(); }
@@ -70,47 +73,62 @@ ModbusDriveBackend::~ModbusDriveBackend() { park(); }
 void ModbusDriveBackend::park() {
   if (parked_) return;
   parked_ = true;
-  if (bus_.connected())
-    for (auto& a : axes_) a.drive.stop(bus_);
+  for (auto& a : axes_)
+    if (usable(a)) a.drive.stop(bus(a));
 }
 
-bool ModbusDriveBackend::connect() {
+std::uint64_t ModbusDriveBackend::requests() const {
+  std::uint64_t n = 0;
+  for (const auto& b : buses_) n += b->t.requests();
+  return n;
+}
+
+void ModbusDriveBackend::bus_failed(std::size_t b, const std::string& why) {
+  out_.error = true;
+  out_.fault_bits |= kFaultBackend;
+  if (out_.fault.empty()) out_.fault = why;
+  Bus& bus = *buses_[b];
+  if (!bus.failed) bus.fault = why;  // the first failure of the cycle is the one repeated
+  bus.failed = true;
+}
+
+bool ModbusDriveBackend::connect(std::size_t b) {
+  Bus& bus = *buses_[b];
   const auto now = std::chrono::steady_clock::now();
-  if (now < retry_at_) {
+  if (now < bus.retry_at) {
     // Still backing off from the last failure: no request, the same reason.
     out_.error = true;
     out_.fault_bits |= kFaultBackend;
-    if (out_.fault.empty()) out_.fault = bus_fault_;
+    if (out_.fault.empty()) out_.fault = bus.fault;
     return false;
   }
-  if (bus_.connected()) return true;
+  if (bus.t.connected()) return true;
   std::string why;
-  if (!bus_.connect(&why)) {
-    out_.error = true;
-    out_.fault_bits |= kFaultBackend;
-    if (out_.fault.empty()) out_.fault = why;
-    bus_fault_ = why;
-    retry_at_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                          std::chrono::duration<double>(m_.retry_interval_s));
+  if (!bus.t.connect(&why)) {
+    bus_failed(b, why);
     return false;
   }
   // A new connection may reach drives that restarted: enable each again.
-  for (auto& a : axes_) a.drive.lost();
+  for (auto& a : axes_)
+    if (a.bus == static_cast<int>(b)) a.drive.lost();
   return true;
 }
 
-void ModbusDriveBackend::report(const cia402::Status& s) {
+void ModbusDriveBackend::report(const Axis& a, const cia402::Status& s) {
   using K = cia402::Status::Kind;
   if (s.kind == K::kOk) return;
-  if (s.kind == K::kBus || s.kind == K::kRefused) out_.error = true;
-  out_.fault_bits |= s.kind == K::kBus ? kFaultBackend : kFaultDriveError;
+  // A failure of the bus itself (a timeout, a lost connection, an exception): its bus backs
+  // off. A drive's own fault (a fault state) is not the bus's.
+  if (s.kind == K::kBus) return bus_failed(static_cast<std::size_t>(a.bus), s.what);
+  if (s.kind == K::kRefused) out_.error = true;
+  out_.fault_bits |= kFaultDriveError;
   if (out_.fault.empty()) out_.fault = s.what;
 }
 
-void ModbusDriveBackend::read_axis(Axis& a, double dt, bool initial) { take(a, a.drive.update(bus_, initial), dt, initial); }
+void ModbusDriveBackend::read_axis(Axis& a, double dt, bool initial) { take(a, a.drive.update(bus(a), initial), dt, initial); }
 
 void ModbusDriveBackend::take(Axis& a, const cia402::Status& s, double dt, bool initial) {
-  report(s);
+  report(a, s);
   if (s.kind == cia402::Status::Kind::kBus) return;  // nothing was read: the last values stay
   cia402::Drive& d = a.drive;
   switch (a.kind) {
@@ -172,17 +190,24 @@ void ModbusDriveBackend::cycle(double dt) {
   std::fill(out_.gimbal_measured.begin(), out_.gimbal_measured.end(), false);
   out_.stepper_measured = false;
   const bool moving = std::isfinite(dt) && dt > 0.0;
-  if (!connect()) return;
+  bool all_up = true;
+  for (std::size_t b = 0; b < buses_.size(); ++b) {
+    buses_[b]->failed = false;
+    // A bus that is down leaves its drives unread this cycle (their fault is its).
+    if (!connect(b)) all_up = false;
+  }
 
   bool enabled_all = true;
   for (auto& a : axes_) {
-    if (!bus_.connected()) break;
-    if (a.drive.enabled()) continue;
-    const cia402::Status s = a.drive.enable(bus_, reset_faults_);
-    report(s);
+    if (!usable(a) || a.drive.enabled()) {
+      if (!usable(a)) enabled_all = false;
+      continue;
+    }
+    const cia402::Status s = a.drive.enable(bus(a), reset_faults_);
+    report(a, s);
     if (!s) enabled_all = false;
   }
-  if (enabled_all && bus_.connected()) reset_faults_ = false;
+  if (enabled_all && all_up) reset_faults_ = false;
 
   // Only enabled drives get setpoints: one that refused enabling (a fault, another rated
   // torque) is never sent a value scaled for it (enable writes its zero target first).
@@ -190,13 +215,13 @@ void ModbusDriveBackend::cycle(double dt) {
     // Realtime: each drive's setpoint, then its feedback, in one exchange (one request
     // with read_write_multiple).
     for (auto& a : axes_) {
-      if (!bus_.connected()) break;
+      if (!usable(a)) continue;
       if (!a.drive.enabled()) {
         read_axis(a, moving ? dt : 0.0, false);
         continue;
       }
-      const cia402::CycleStatus r = a.drive.cycle(bus_, setpoint(a, moving));
-      report(r.command);
+      const cia402::CycleStatus r = a.drive.cycle(bus(a), setpoint(a, moving));
+      report(a, r.command);
       take(a, r.feedback, moving ? dt : 0.0, false);
     }
     finish_cycle(moving);
@@ -205,43 +230,38 @@ void ModbusDriveBackend::cycle(double dt) {
   // Lockstep: every setpoint, then the cycle registers (the emulated drives step), then
   // every feedback.
   for (auto& a : axes_) {
-    if (!bus_.connected()) break;
-    if (!a.drive.enabled()) continue;
+    if (!usable(a) || !a.drive.enabled()) continue;
     const double sp = setpoint(a, moving);
-    report(a.kind == Kind::kGimbal && torque_mode() ? a.drive.set_torque(bus_, sp) : a.drive.set_velocity(bus_, sp));
+    report(a, a.kind == Kind::kGimbal && torque_mode() ? a.drive.set_torque(bus(a), sp) : a.drive.set_velocity(bus(a), sp));
   }
 
-  if (bus_.connected() && moving) {
+  ModbusTransport& sync = buses_[0]->t;
+  if (sync.connected() && moving) {
     ++cycle_;
     const auto dt_us = static_cast<std::uint32_t>(std::llround(dt * 1e6));
     const std::vector<std::uint16_t> words = {
         static_cast<std::uint16_t>(dt_us >> 16), static_cast<std::uint16_t>(dt_us & 0xFFFFu),
         static_cast<std::uint16_t>(cycle_ >> 16), static_cast<std::uint16_t>(cycle_ & 0xFFFFu)};
-    const auto r = bus_.write_registers(m_.sync_unit_id, m_.sync_address, words,
+    const auto r = sync.write_registers(m_.sync_unit_id, m_.sync_address, words,
                                         "the cycle registers (unit " + std::to_string(m_.sync_unit_id) + ")");
     if (!r) {
-      out_.error = true;
-      out_.fault_bits |= kFaultBackend;
-      if (out_.fault.empty()) out_.fault = bus_.where() + ": " + r.what;
-      bus_.disconnect();
+      bus_failed(0, sync.where() + ": " + r.what);
+      sync.disconnect();
     }
   }
 
-  for (auto& a : axes_) {
-    if (!bus_.connected()) break;
-    read_axis(a, moving ? dt : 0.0, false);
-  }
+  for (auto& a : axes_)
+    if (usable(a)) read_axis(a, moving ? dt : 0.0, false);
   finish_cycle(moving);
 }
 
 void ModbusDriveBackend::finish_cycle(bool moving) {
-  // A failure of the bus itself (a timeout, a lost connection): back off before the next
-  // request. A drive's own fault (an exception, a fault state) is not the bus's.
-  if ((out_.fault_bits & kFaultBackend) && !out_.fault.empty() && m_.retry_interval_s > 0.0) {
-    bus_fault_ = out_.fault;
-    retry_at_ = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                        std::chrono::duration<double>(m_.retry_interval_s));
-  }
+  // A bus that failed backs off before its next request.
+  if (m_.retry_interval_s > 0.0)
+    for (auto& b : buses_)
+      if (b->failed)
+        b->retry_at = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                             std::chrono::duration<double>(m_.retry_interval_s));
   if (!moving) {
     out_.gimbal_rate.setZero();
     out_.stepper_rate = 0.0;

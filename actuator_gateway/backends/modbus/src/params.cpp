@@ -4,6 +4,8 @@
 #include "hil/gateway/modbus/modbus_backend.hpp"
 
 #include <cmath>
+#include <map>
+#include <set>
 #include <sstream>
 
 namespace hil::gateway::modbus {
@@ -38,6 +40,15 @@ void visit(config::Visitor& v, GatewayParams& p) {
   v.choice("transport", m.transport, {"tcp", "rtu"}, "tcp: Modbus TCP to host:port; rtu: a serial line");
   v.text("host", m.host, "TCP: address of the drives' Modbus server (a lab sets its bench's)");
   v.integer("port", m.port, {1, 65535}, "TCP port");
+  v.list<ModbusConnection>("connections", m.connections, config::Size::between(1, 16).or_empty(),
+                           "TCP: drives on Modbus servers of their own (one IP address per drive); the others are at "
+                           "host:port",
+                           [&](ModbusConnection& c) {
+                             v.text("host", c.host, "address of these drives' Modbus TCP server");
+                             v.integer("port", c.port, {1, 65535}, "TCP port");
+                             v.vector("units", c.units, config::Size::between(1, 247), {1, 247}, "-",
+                                      "unit ids of the drives it serves");
+                           });
   v.text("device", m.device, "RTU: serial device");
   v.integer("baud", m.baud, {300, 4e6}, "RTU: baud rate");
   v.choice("parity", m.parity, {"N", "E", "O"}, "RTU: parity");
@@ -126,6 +137,43 @@ void check_torque(const GimbalDriveParams& g, const std::string& key, const Regi
                    num(g.torque_max) + " N m (" + num(need) + " per mille)"});
 }
 
+// Each unit of a connection is a drive of the gateway, in one connection at most; each
+// server is another than host:port and the other connections'.
+void check_connections(const GatewayParams& p, const ModbusParams& m, std::vector<config::Issue>& out) {
+  if (m.connections.empty()) return;
+  if (m.transport != "tcp") {
+    out.push_back({"", "gateway.modbus.connections", "no connections with transport rtu (one serial line serves every unit)",
+                   std::to_string(m.connections.size()) + " entries"});
+    return;
+  }
+  std::set<int> drives = {p.stepper.unit_id};
+  for (int i = 0; i < p.count && i < kMaxCmgs; ++i) {
+    drives.insert(p.drive(i).map.unit_id);
+    if (p.wheels.commanded) drives.insert(p.wheels.map.unit_id + i);
+  }
+  std::map<int, std::size_t> seen;
+  std::set<std::string> servers = {m.host + ":" + std::to_string(m.port)};
+  for (std::size_t i = 0; i < m.connections.size(); ++i) {
+    const ModbusConnection& c = m.connections[i];
+    const std::string key = "gateway.modbus.connections[" + std::to_string(i) + "]";
+    const std::string server = c.host + ":" + std::to_string(c.port);
+    if (!servers.insert(server).second)
+      out.push_back({"", key + ".port", "a server of its own (not host:port, not another connection's)", server});
+    for (Eigen::Index k = 0; k < c.units.size(); ++k) {
+      const double u = c.units(k);
+      const int unit = static_cast<int>(std::lround(u));
+      if (u != std::round(u) || !drives.count(unit)) {
+        std::string all;
+        for (int d : drives) all += (all.empty() ? "" : ", ") + std::to_string(d);
+        out.push_back({"", key + ".units", "unit ids of this gateway's drives (" + all + ")", num(u)});
+      } else if (const auto [at, fresh] = seen.emplace(unit, i); !fresh) {
+        out.push_back({"", key + ".units", "each unit in one connection",
+                       "unit " + std::to_string(unit) + " also in connections[" + std::to_string(at->second) + "]"});
+      }
+    }
+  }
+}
+
 void check(const GatewayParams& p, std::vector<config::Issue>& out) {
   auto bad = [&](const std::string& key, const std::string& expected, const std::string& found) {
     out.push_back({"", key, expected, found});
@@ -163,6 +211,7 @@ void check(const GatewayParams& p, std::vector<config::Issue>& out) {
             std::string("an address for ") + o.name + " (CiA 402 " + cia402::to_string(o) + ") with gimbal.mode torque",
             "-1 (none)");
   for (const auto& e : check_layout(m.layout)) bad("gateway.modbus.layout", "a consistent register layout", e);
+  check_connections(p, m, out);
   // The drive watchdog must outlast the gap between two writes to a drive (one gateway
   // period, and a lockstep cycle), or it stops healthy drives; it is written in whole ms.
   const double wd = drive_watchdog(m, p);
@@ -179,6 +228,23 @@ void check(const GatewayParams& p, std::vector<config::Issue>& out) {
 }
 
 }  // namespace
+
+int connection_of(const ModbusParams& m, int unit) {
+  for (std::size_t i = 0; i < m.connections.size(); ++i)
+    for (Eigen::Index k = 0; k < m.connections[i].units.size(); ++k)
+      if (std::lround(m.connections[i].units(k)) == unit) return static_cast<int>(i);
+  return -1;
+}
+
+ModbusParams connection_params(const ModbusParams& m, int i) {
+  ModbusParams c = m;
+  if (i >= 0) {
+    c.host = m.connections[static_cast<std::size_t>(i)].host;
+    c.port = m.connections[static_cast<std::size_t>(i)].port;
+  }
+  c.connections.clear();
+  return c;
+}
 
 double drive_watchdog(const ModbusParams& m, const GatewayParams& p) {
   return m.drive_watchdog_s ? *m.drive_watchdog_s : 10.0 * p.period_s;

@@ -20,6 +20,9 @@
 // At enable each drive gets its drive-side communication watchdog (drive_watchdog_s in
 // layout.comm_timeout, reaction abort_connection in 0x6007), so the drives stop on their
 // own when the gateway dies or the bus breaks.
+// Drives on Modbus TCP servers of their own (gateway.modbus.connections) are on buses of
+// their own, each connected, backed off and reported apart; the cycle goes through them in
+// turn, and the cycle registers are on host:port.
 // Every timeout, Modbus exception, drive fault or value that does not fit its register
 // is a fault in the readout with the drive, unit id and register named; a broken
 // connection is reopened on the next cycle. Never throws after construction.
@@ -54,8 +57,8 @@ class ModbusDriveBackend final : public DriveBackend {
   /// Zero target and shutdown for every drive now (the destructor then leaves them be).
   void park() override;
 
-  /// Modbus requests sent so far (for the poll-rate figures in tests).
-  std::uint64_t requests() const { return bus_.requests(); }
+  /// Modbus requests sent so far, every connection (for the poll-rate figures in tests).
+  std::uint64_t requests() const;
 
  private:
   enum class Kind { kGimbal, kStepper, kWheel };
@@ -63,11 +66,27 @@ class ModbusDriveBackend final : public DriveBackend {
     Kind kind;
     int index;  // drive index within its kind
     int cmg;    // CMG it moves (gimbal/wheel)
+    int bus;    // index into buses_
     cia402::Drive drive;
   };
+  /// One connection: host:port (or the serial line), or one of gateway.modbus.connections.
+  struct Bus {
+    explicit Bus(const ModbusParams& m) : t(m) {}
+    ModbusTransport t;
+    // Back-off after a failure of this bus (ModbusParams::retry_interval_s): no I/O
+    // before retry_at, the failure's reason repeated meanwhile.
+    std::chrono::steady_clock::time_point retry_at{};
+    std::string fault;
+    bool failed = false;  // it failed in this cycle
+  };
 
-  bool connect();
-  void report(const cia402::Status& s);
+  /// Connects bus `b` unless connected or backing off; false (its fault reported) when down.
+  bool connect(std::size_t b);
+  ModbusTransport& bus(const Axis& a) { return buses_[static_cast<std::size_t>(a.bus)]->t; }
+  bool usable(const Axis& a) const { return buses_[static_cast<std::size_t>(a.bus)]->t.connected(); }
+  /// A failure of bus `b` itself: a fault of the readout, and the bus backs off.
+  void bus_failed(std::size_t b, const std::string& why);
+  void report(const Axis& a, const cia402::Status& s);
   void read_axis(Axis& a, double dt, bool initial);
   /// What a drive's update (or cycle) read: into the output, its fault reported.
   void take(Axis& a, const cia402::Status& s, double dt, bool initial);
@@ -79,15 +98,11 @@ class ModbusDriveBackend final : public DriveBackend {
   GatewayParams p_;
   ModbusParams m_;
   std::vector<GimbalDriveParams> gimbals_;
-  ModbusTransport bus_;
+  std::vector<std::unique_ptr<Bus>> buses_;
   std::vector<Axis> axes_;
   bool reset_faults_ = false;
   bool parked_ = false;
   std::uint32_t cycle_ = 0;
-  // Back-off after a bus failure (ModbusParams::retry_interval_s): no I/O before
-  // retry_at_, the failure's reason repeated meanwhile.
-  std::chrono::steady_clock::time_point retry_at_{};
-  std::string bus_fault_;
   DriveSetpoints sp_;
   DriveReadout out_;
 };

@@ -10,11 +10,23 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace hil::gateway::modbus {
 
 /// "modbus": the name in gateway.backend.
 inline constexpr const char* kName = "modbus";
+
+/// Drives with a Modbus TCP server of their own (each drive its own IP address), apart
+/// from gateway.modbus.host:port (yaml: an entry of gateway.modbus.connections).
+struct ModbusConnection {
+  /// Address of the drives' Modbus TCP server.
+  std::string host = "127.0.0.1";
+  /// 502. TCP port.
+  int port = 502;
+  /// Unit ids of the drives it serves: each a drive of this gateway, in one connection at most.
+  Eigen::VectorXd units;
+};
 
 /// The Modbus field bus (yaml: gateway.modbus).
 struct ModbusParams {
@@ -24,6 +36,8 @@ struct ModbusParams {
   std::string host = "127.0.0.1";
   /// 1502. TCP port.
   int port = 1502;
+  /// none. TCP: drives on servers of their own; every other drive is at host:port.
+  std::vector<ModbusConnection> connections;
   /// RTU: serial device, baud, parity (N | E | O), data and stop bits.
   std::string device = "/dev/ttyUSB0";
   int baud = 115200;
@@ -55,6 +69,11 @@ struct ModbusParams {
   /// fault | disable_voltage | quick_stop (yaml: abort_connection).
   cia402::AbortConnection abort_connection = cia402::AbortConnection::kFault;
 };
+
+/// The connection (index into connections) serving `unit`, or -1: host:port.
+int connection_of(const ModbusParams& m, int unit);
+/// The parameters of connection `i` (-1: host:port) as a single bus.
+ModbusParams connection_params(const ModbusParams& m, int i);
 
 /// The drive watchdog in effect, s (0 = off): drive_watchdog_s, or 10 gateway periods.
 double drive_watchdog(const ModbusParams& m, const GatewayParams& p);
