@@ -35,7 +35,8 @@ inline std::string modbus_scenario(const TempDir& dir, const std::string& name, 
 
 /// `base` in realtime on `port`, written to dir/NAME: in the process-data layout of
 /// scenarios/p2_example1_modbus.yaml (the feedback objects adjacent from 0x5100) or with the
-/// objects at their index (the defaults), with or without function 23; `edit` changes more.
+/// objects at their index (the defaults), with or without function 23, response timeout 2 s
+/// and drive watchdog 5 s; `edit` changes more.
 inline std::string modbus_variant(const TempDir& dir, const std::string& name, const std::string& base, int port,
                                   bool process_data, bool fc23, const std::function<void(YAML::Node)>& edit = {}) {
   YAML::Node doc = YAML::LoadFile(source(base));
@@ -43,6 +44,10 @@ inline std::string modbus_variant(const TempDir& dir, const std::string& name, c
   YAML::Node m = doc["gateway"]["modbus"];
   m["port"] = port;
   m["read_write_multiple"] = fc23;
+  // Neither a response timeout nor the drives' watchdog that a loaded host could hit: these
+  // variants count requests and read motion, they do not time anything.
+  m["timeout_s"] = 2.0;
+  m["drive_watchdog_s"] = 5.0;
   if (process_data)
     m["layout"] = YAML::Clone(YAML::LoadFile(source("scenarios/p2_example1_modbus.yaml"))["gateway"]["modbus"]["layout"]);
   else

@@ -168,7 +168,6 @@ TEST(GatewayModbusRtu, Function23OnTheProcessDataLayoutIsOneRequestPerDrive) {
     m["device"] = line.master_end;
     m["baud"] = 115200;
     m["parity"] = "E";
-    m["timeout_s"] = 2.0;  // no timeout on a loaded host: the counts below must be exact
   });
   runner::Child drives;
   ASSERT_TRUE(serve_line(dir, file, line, drives, {"--clock", "realtime"}));

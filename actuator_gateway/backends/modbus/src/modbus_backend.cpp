@@ -65,7 +65,8 @@ ModbusDriveBackend::ModbusDriveBackend(const GatewayParams& p) : p_(p), m_(modbu
   for (std::size_t b = 0; b < buses_.size(); ++b)
     if (connect(b))
       for (auto& a : axes_)
-        if (usable(a)) read_axis(a, 0.0, true);
+        if (a.bus == static_cast<int>(b) && usable(a)) read_axis(a, 0.0, true);
+  back_off();
 }
 
 ModbusDriveBackend::~ModbusDriveBackend() { park(); }
@@ -255,13 +256,17 @@ void ModbusDriveBackend::cycle(double dt) {
   finish_cycle(moving);
 }
 
-void ModbusDriveBackend::finish_cycle(bool moving) {
+void ModbusDriveBackend::back_off() {
   // A bus that failed backs off before its next request.
   if (m_.retry_interval_s > 0.0)
     for (auto& b : buses_)
       if (b->failed)
         b->retry_at = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                              std::chrono::duration<double>(m_.retry_interval_s));
+}
+
+void ModbusDriveBackend::finish_cycle(bool moving) {
+  back_off();
   if (!moving) {
     out_.gimbal_rate.setZero();
     out_.stepper_rate = 0.0;

@@ -90,7 +90,9 @@ class ModbusDriveBackend final : public DriveBackend {
   void read_axis(Axis& a, double dt, bool initial);
   /// What a drive's update (or cycle) read: into the output, its fault reported.
   void take(Axis& a, const cia402::Status& s, double dt, bool initial);
-  /// The bus's back-off after a failure of its own; rates zero when not moving.
+  /// Every bus that failed (Bus::failed) leaves the bus alone for retry_interval_s.
+  void back_off();
+  /// back_off(); rates zero when not moving.
   void finish_cycle(bool moving);
   double setpoint(const Axis& a, bool moving) const;
   bool torque_mode() const { return p_.gimbal_mode == GimbalMode::kTorque; }
