@@ -596,6 +596,7 @@ TEST(gatewayParamsLoad, ModbusConnectionsAreTheGatewaysDrivesOnServersOfTheirOwn
        "gateway.modbus.connections[1].units", "unit 2 also in connections[0]", "each unit in one connection"},
       {"      - {host: 127.0.0.1, port: 1502, units: [1]}\n", "gateway.modbus.connections[0].port", "127.0.0.1:1502",
        "a server of its own (not host:port, not another connection's)"},
+      {"      - {host: 127.0.0.11}\n", "gateway.modbus.connections[0].units", "none", "the unit ids of the drives it serves"},
       {"      - {host: 127.0.0.11, units: [1]}\n", "gateway.modbus.connections", "1 entries",
        "no connections with transport rtu (one serial line serves every unit)", true},
   };

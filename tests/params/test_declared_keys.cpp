@@ -34,7 +34,8 @@ gateway: {}
 )";
 
 // Required keys whose code default is no valid file value.
-const std::map<std::string, std::string> kSample = {{"expect.figures[].figure", "final_roll_error_deg"}};
+const std::map<std::string, std::string> kSample = {{"expect.figures[].figure", "final_roll_error_deg"},
+                                                     {"gateway.modbus.connections[].units", "[1]"}};
 
 std::vector<std::string> split_path(const std::string& path) {
   std::vector<std::string> parts;

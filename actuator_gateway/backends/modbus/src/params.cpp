@@ -46,7 +46,7 @@ void visit(config::Visitor& v, GatewayParams& p) {
                            [&](ModbusConnection& c) {
                              v.text("host", c.host, "address of these drives' Modbus TCP server");
                              v.integer("port", c.port, {1, 65535}, "TCP port");
-                             v.vector("units", c.units, config::Size::between(1, 247), {1, 247}, "-",
+                             v.vector("units", c.units, config::Size::between(1, 247).or_empty(), {1, 247}, "-",
                                       "unit ids of the drives it serves");
                            });
   v.text("device", m.device, "RTU: serial device");
@@ -159,6 +159,7 @@ void check_connections(const GatewayParams& p, const ModbusParams& m, std::vecto
     const std::string server = c.host + ":" + std::to_string(c.port);
     if (!servers.insert(server).second)
       out.push_back({"", key + ".port", "a server of its own (not host:port, not another connection's)", server});
+    if (c.units.size() == 0) out.push_back({"", key + ".units", "the unit ids of the drives it serves", "none"});
     for (Eigen::Index k = 0; k < c.units.size(); ++k) {
       const double u = c.units(k);
       const int unit = static_cast<int>(std::lround(u));
