@@ -8,9 +8,10 @@
 //    P2 example 1 (torque drives), with the CiA 402 objects at their index (the default
 //    layout) and in the process-data layout of scenarios/p2_example1_modbus.yaml (the
 //    feedback objects adjacent, as drives that map their PDOs onto registers have them),
-//    each with functions 3/16 and with function 23
-//    (gateway.modbus.read_write_multiple): requests per cycle, cycle p50, p99, max, the
-//    p50 against the raw round trip's p50, and the highest gateway rate its p99 allows.
+//    each with functions 3/16 and with function 23 (gateway.modbus.read_write_multiple),
+//    and once with every drive on a server of its own (gateway.modbus.connections, polled
+//    in turn): requests per cycle, cycle p50, p99, max, the p50 against the raw round
+//    trip's p50, and the highest gateway rate its p99 allows.
 //
 // Usage: hil-bench-modbus [--cycles N] [--port N] [--bin DIR] (--help)
 #include "hil/cli/exit_codes.hpp"
@@ -51,18 +52,35 @@ Figures figures(std::vector<double> us) {
 
 // `base` as a realtime scenario on `port`, written to `file`: in the process-data layout of
 // scenarios/p2_example1_modbus.yaml (the feedback objects adjacent from 0x5100) or with the
-// objects at their index (the defaults), with or without function 23.
-void scenario(const std::string& base, const std::string& file, int port, bool pdo, bool fc23) {
+// objects at their index (the defaults), with or without function 23; `servers`: each
+// drive on a server of its own (gateway.modbus.connections, ports port+1, port+2, ...).
+void scenario(const std::string& base, const std::string& file, int port, bool pdo, bool fc23, bool servers = false) {
   YAML::Node doc = YAML::LoadFile(base);
   doc["run"]["clock"] = "realtime";
   YAML::Node m = doc["gateway"]["modbus"];
   m["port"] = port;
   m["read_write_multiple"] = fc23;
+  // The drives' watchdog (10 gateway periods by default, 10 ms in P2) would trip on the
+  // slowest cycles of the slow layouts; this measures the cycle, not the watchdog.
+  m["drive_watchdog_s"] = 5.0;
   if (pdo)
     m["layout"] = YAML::Clone(
         YAML::LoadFile(std::string(HIL_SCENARIO_DIR) + "/p2_example1_modbus.yaml")["gateway"]["modbus"]["layout"]);
   else
     m.remove("layout");
+  if (servers) {
+    const YAML::Node g = doc["gateway"];
+    std::vector<int> units;
+    for (int i = 0; i < doc["cluster"]["count"].as<int>(); ++i) units.push_back(g["gimbal"]["unit_id"].as<int>(1) + i);
+    units.push_back(g["stepper"]["unit_id"].as<int>(5));
+    for (std::size_t i = 0; i < units.size(); ++i) {
+      YAML::Node c;
+      c["host"] = "127.0.0.1";
+      c["port"] = port + 1 + static_cast<int>(i);
+      c["units"].push_back(units[i]);
+      m["connections"].push_back(c);
+    }
+  }
   std::ofstream(file) << doc << "\n";
 }
 
@@ -170,29 +188,31 @@ int bench(const std::string& bin, int port, int n) {
   std::printf("  %10.0f %10.0f %10.0f\n", raw.p50_us, raw.p99_us, raw.max_us);
 
   std::printf("\n2. realtime gateway cycle, five drives\n");
-  std::printf("  %-20s %-14s %-9s %9s %8s %8s %8s %9s %9s\n", "scenario", "layout", "functions", "requests", "p50 us",
-              "p99 us", "max us", "p50/raw", "max Hz");
+  std::printf("  %-20s %-14s %-9s %7s %9s %8s %8s %8s %9s %9s\n", "scenario", "layout", "functions", "servers",
+              "requests", "p50 us", "p99 us", "max us", "p50/raw", "max Hz");
   struct Case {
     const char* name;
     const std::string* base;
     bool pdo, fc23;
+    bool servers = false;  // each drive on a server of its own
   };
   const std::vector<Case> cases = {{"P1 velocity drives", &p1, false, false}, {"P1 velocity drives", &p1, false, true},
                                    {"P1 velocity drives", &p1, true, false},  {"P1 velocity drives", &p1, true, true},
                                    {"P2 torque drives", &p2, false, false},   {"P2 torque drives", &p2, false, true},
-                                   {"P2 torque drives", &p2, true, false},    {"P2 torque drives", &p2, true, true}};
+                                   {"P2 torque drives", &p2, true, false},    {"P2 torque drives", &p2, true, true},
+                                   {"P2 torque drives", &p2, true, true, true}};
   int failed = 0;
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
     const std::string file = dir + "/case" + std::to_string(i) + ".yaml";
-    scenario(*c.base, file, port, c.pdo, c.fc23);
+    scenario(*c.base, file, port, c.pdo, c.fc23, c.servers);
     hil::runner::Child d;
     if (!start_drives(bin, file, file + ".err", d)) return hil::cli::kProcessFailed;
     const Cycle r = cycles(params_of(file), n);
     std::vector<hil::runner::Child> one = {d};
     hil::runner::terminate_all(one);
-    std::printf("  %-20s %-14s %-9s %9.1f %8.0f %8.0f %8.0f %8.1fx %9.0f\n", c.name, c.pdo ? "process data" : "index",
-                c.fc23 ? "3/16/23" : "3/16", r.requests, r.f.p50_us, r.f.p99_us, r.f.max_us, r.f.p50_us / raw.p50_us,
+    std::printf("  %-20s %-14s %-9s %7d %9.1f %8.0f %8.0f %8.0f %8.1fx %9.0f\n", c.name, c.pdo ? "process data" : "index",
+                c.fc23 ? "3/16/23" : "3/16", c.servers ? 5 : 1, r.requests, r.f.p50_us, r.f.p99_us, r.f.max_us, r.f.p50_us / raw.p50_us,
                 1e6 / r.f.p99_us);
     if (!r.fault.empty()) {
       std::printf("    fault: %s\n", r.fault.c_str());
