@@ -59,9 +59,8 @@ TEST(GatewayModbusCycle, DrivesWithoutFunction23AreAFaultThatNamesTheKey) {
     b.cycle(p.period_s);
     EXPECT_TRUE(b.read().error);
     EXPECT_NE(b.read().fault_bits & kFaultBackend, 0u);
-    EXPECT_EQ(b.read().fault,
-              "gimbal drive 1 (unit 1): writing target_velocity at 0x60FF and reading 6 registers at 0x5100 (function "
-              "23): Illegal function: the drive does not take function 23 (gateway.modbus.read_write_multiple: false)");
+    EXPECT_EQ(b.read().fault, "gimbal drive 1 (unit 1): function 23 refused: set gateway.modbus.read_write_multiple: false");
+    EXPECT_LE(b.read().fault.size(), 96u) << "ActuatorState.safe_reason keeps 96 characters";
   }
   ::kill(drives.pid, SIGTERM);
   const auto ds = wait(dir, drives, "drives", 10);

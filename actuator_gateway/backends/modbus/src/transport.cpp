@@ -187,7 +187,9 @@ Result ModbusTransport::exchange(int node, const cia402::Object& out, std::int64
     Result r = failed("writing " + std::string(out.name) + " at " + hex(static_cast<std::uint32_t>(w.address)) +
                       " and reading " + std::to_string(r0.count) + " registers at " +
                       hex(static_cast<std::uint32_t>(r0.start)) + " (function 23)");
-    if (unknown) r.what += ": the drive does not take function 23 (gateway.modbus.read_write_multiple: false)";
+    // Short enough for ActuatorState.safe_reason (96 characters with the drive's name): the
+    // key must survive the cut.
+    if (unknown) r.what = "function 23 refused: set gateway.modbus.read_write_multiple: false";
     return r;
   }
   return fetch(node, runs, 1, words, regs, values);
