@@ -50,10 +50,11 @@ struct TempDir {
   std::string operator/(const std::string& name) const { return (path / name).string(); }
 };
 
-/// The P1 scenario with text replacements applied (each `from` must occur once).
+/// A scenario (P1's unless `base`) with text replacements applied (each `from` must occur once).
 inline std::string write_scenario(const TempDir& dir, const std::string& name,
-                                  const std::vector<std::pair<std::string, std::string>>& edits) {
-  std::string text = read_file(source("scenarios/gcmg_roll90.yaml"));
+                                  const std::vector<std::pair<std::string, std::string>>& edits,
+                                  const std::string& base = source("scenarios/gcmg_roll90.yaml")) {
+  std::string text = read_file(base);
   for (const auto& [from, to] : edits) {
     const auto at = text.find(from);
     EXPECT_NE(at, std::string::npos) << "scenario has no '" << from << "'";
@@ -188,5 +189,24 @@ inline std::size_t csv_rows(const std::string& path) {
   return n ? n - 1 : 0;
 }
 inline double num(const YAML::Node& n, const std::string& key, int i) { return n[key][i].as<double>(); }
+/// The cells of one column of a CSV file, as written (an empty cell stays empty).
+inline std::vector<std::string> csv_cells(const std::string& path, const std::string& column) {
+  std::istringstream in(read_file(path));
+  std::string line, cell;
+  std::getline(in, line);
+  std::size_t at = 0;
+  bool found = false;
+  for (std::stringstream ss(line); std::getline(ss, cell, ',') && !(found = cell == column);) ++at;
+  std::vector<std::string> out;
+  if (!found) return out;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    cell.clear();
+    for (std::size_t i = 0; i <= at && std::getline(ss, cell, ','); ++i)
+      if (i < at) cell.clear();
+    out.push_back(cell);
+  }
+  return out;
+}
 
 }  // namespace hil::test

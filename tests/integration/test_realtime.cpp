@@ -2,6 +2,7 @@
 // (RUN_SERIAL): it measures wall time and shares no CPU with other tests.
 #include "harness.hpp"
 
+#include <algorithm>
 #include <map>
 
 namespace hil::test {
@@ -76,6 +77,29 @@ TEST(Realtime, LoopsSlowerThanTheirInputsKeepTheirPeriods) {
   EXPECT_GT(periods["controller"], 100);
   EXPECT_LT(periods["gateway"], 150) << "the gateway ran at the controller's rate";
   EXPECT_GT(periods["gateway"], 50);
+}
+
+// At 1 kHz states come faster than any wait of the run's recorder: the rows still hold the
+// gateway's answers (and the controller's statuses) that came for them. A loop is free to
+// drop a period now and then on a busy machine, so most rows, not all (a recorder that took
+// states only while they kept coming filled about one row in ten).
+TEST(Realtime, AtOneKilohertzTheRowsHoldTheAnswersThatCame) {
+  TempDir dir;
+  TestDomain domain;
+  const auto file = write_scenario(dir, "p2.yaml",
+                                   {{"  clock: lockstep", "  clock: realtime"}, {"duration_s: 2.0 ", "duration_s: 1.0 "}},
+                                   source("scenarios/p2_example1.yaml"));
+  const auto rt = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "rt"}, 60, "rt");
+  ASSERT_EQ(rt.code, 0) << rt.out << rt.err;
+  const auto csv = dir / "rt/timeseries.csv";
+  const auto accepted = csv_cells(csv, "commands_accepted"), manip = csv_cells(csv, "manipulability");
+  ASSERT_EQ(accepted.size(), 1001u);
+  auto filled = [](const std::vector<std::string>& v) {
+    return std::count_if(v.begin(), v.end(), [](const std::string& c) { return !c.empty(); });
+  };
+  std::printf("rows with the gateway's answer: %ld of %zu\n", static_cast<long>(filled(accepted)), accepted.size());
+  EXPECT_GT(filled(accepted), 700) << "the gateway's answers were dropped";
+  EXPECT_GT(filled(manip), 700) << "the controller's statuses were dropped";
 }
 
 // run.time_scale: the plant's clock runs faster or slower than the wall clock and the

@@ -62,10 +62,15 @@ std::string role_of_child(const Child& c) { return c.name.substr(c.name.find('-'
 
 /// Rows from the samples of the streams, in step order. Lockstep: a row is complete with
 /// its state, status and (but for the final step) the gateway's answer. Realtime: a row
-/// is written once states 50 steps later came (what came for it by then is in it).
+/// is written once states half a second (and at least 50 steps) later came: what came for
+/// it by then is in it. Samples are stored as they are taken and rows written by
+/// `write_ready`, once every stream was taken: a backlog of states (the recorder was slow
+/// for a moment) must not write rows before the answers queued behind it were taken.
 class Rows {
  public:
-  Rows(bool lockstep, runner::Record& rec, const runner::RowSink& sink) : lockstep_(lockstep), rec_(rec), sink_(sink) {}
+  Rows(bool lockstep, double dt_s, runner::Record& rec, const runner::RowSink& sink)
+      : lockstep_(lockstep), window_(std::max<std::uint64_t>(50, static_cast<std::uint64_t>(std::lround(0.5 / dt_s)))),
+        rec_(rec), sink_(sink) {}
 
   void state(const PlantStateData& s) {
     if (s.step < next_) return;  // a row already written
@@ -77,14 +82,12 @@ class Rows {
       final_step_ = s.step;
     }
     newest_ = std::max(newest_, s.step);
-    emit(false);
   }
   void status(const ControllerStatusData& c) {
     if (c.step < next_) return;
     Row& r = pending_[c.step];
     r.status = c;
     r.has_status = true;
-    emit(false);
   }
   void act(const ActuatorStateData& a) {
     if (a.step < next_) return;
@@ -92,8 +95,9 @@ class Rows {
     Row& r = pending_[a.step];
     r.act = a;
     r.has_act = true;
-    emit(false);
   }
+  /// Writes the rows that are ready.
+  void write_ready() { emit(false); }
   /// Writes what is left (the end of the run, or its failure), complete or not.
   void flush_all() { emit(true); }
 
@@ -130,7 +134,7 @@ class Rows {
       bool ready;
       if (all) ready = true;
       else if (lockstep_) ready = has_state && r.has_status && (r.has_act || (final_seen_ && k == final_step_));
-      else ready = has_state && newest_ >= k + 50;
+      else ready = has_state && newest_ >= k + window_;
       if (!ready) return;
       if (has_state) {
         for (std::uint64_t gap = next_; gap < k; ++gap) note(lost_states_, lost_state_steps_, gap);
@@ -157,6 +161,7 @@ class Rows {
   }
 
   bool lockstep_;
+  std::uint64_t window_;  // realtime: steps a row waits for its answers
   runner::Record& rec_;
   const runner::RowSink& sink_;
   std::map<std::uint64_t, Row> pending_;
@@ -423,7 +428,7 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
   const auto began = steady_clock::now();
   steady_clock::time_point first_state{}, final_state{};
 
-  Rows rows(lockstep, rec, sink);
+  Rows rows(lockstep, sc.run.dt_s, rec, sink);
   StallWatch stalls;
   bool ready = false, progress_shown = false;
   const auto t0 = steady_clock::now();
@@ -459,8 +464,11 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
         if (!why.empty() && why.find("finished") == std::string::npos) return finish(cli::kProcessFailed, why);
       }
     }
+    // Waits for a state, then takes what is there without waiting: at 1 kHz a state comes
+    // within any wait, and a loop that waited for the next one would take the statuses and
+    // the gateway's answers only when the states paused (their rows written without them).
     hil::PlantState ms;
-    while (states->take(ms, milliseconds(2))) {
+    for (auto wait = milliseconds(2); states->take(ms, wait); wait = milliseconds(0)) {
       PlantStateData s;
       std::string why;
       if (!started) first_state = steady_clock::now();
@@ -484,6 +492,7 @@ DistributedResult run_distributed(const runner::Scenario& sc, const DistributedO
       ActuatorStateData a;
       if (convert::from_idl(ma, a)) rows.act(a);
     }
+    rows.write_ready();
     hil::ActuatorCommand mcmd;
     while (commands->take(mcmd)) {
     }
