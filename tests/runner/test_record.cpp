@@ -179,7 +179,8 @@ TEST(runnerRecord, CsvHeaderColumns) {
             "gimbal_accel_cmd_1_deg_s2,gimbal_accel_cmd_2_deg_s2,gimbal_accel_cmd_3_deg_s2,gimbal_accel_cmd_4_deg_s2,"
             "gimbal_torque_cmd_1_Nm,gimbal_torque_cmd_2_Nm,gimbal_torque_cmd_3_Nm,gimbal_torque_cmd_4_Nm,"
             "safe,fault_bits,commands_accepted,rejected_not_finite,rejected_wrong_size,rejected_over_limit,"
-            "rejected_stale,rejected_unexpected_source,rejected_out_of_sequence");
+            "rejected_stale,rejected_unexpected_source,rejected_out_of_sequence,"
+            "gimbal_torque_applied_1_Nm,gimbal_torque_applied_2_Nm,gimbal_torque_applied_3_Nm,gimbal_torque_applied_4_Nm");
   // One line per row, each with as many fields as the header.
   const std::size_t cols = split(header).size();
   std::string line;
@@ -218,6 +219,8 @@ TEST(runnerRecord, CsvRowRoundTripsEveryDoubleExactly) {
   row.status.reference_error_Nm = 0.1 / 7.0;
   row.status.gimbal_accel_cmd = Eigen::Vector3d(0.5, -1.0 / 3.0, 1e-300);
   row.status.gimbal_torque_cmd = Eigen::Vector3d(-0.002, 1.0 / 9.0, 0.0);
+  row.has_act = true;
+  row.act.gimbal_torque = Eigen::Vector3d(1.0 / 3.0, -0.0, 1e-300);
   Record r;
   r.rows.push_back(row);
   std::ostringstream os;
@@ -251,7 +254,7 @@ TEST(runnerRecord, CsvRowRoundTripsEveryDoubleExactly) {
   want_new.push_back(c.reference_error_Nm);
   for (int i = 0; i < 3; ++i) want_new.push_back(c.gimbal_accel_cmd[i] * kRad2Deg);
   for (int i = 0; i < 3; ++i) want_new.push_back(c.gimbal_torque_cmd[i]);
-  ASSERT_EQ(f.size(), 1 + want.size() + 2 + want_new.size() + 9) << line;  // + the 9 health cells (empty here)
+  ASSERT_EQ(f.size(), 1 + want.size() + 2 + want_new.size() + 9 + 3) << line;  // + the 9 health cells, 3 applied torques
   ASSERT_EQ(split(header).size(), f.size()) << header;
   EXPECT_EQ(f[0], "123");
   for (std::size_t i = 0; i < want.size(); ++i) {
@@ -267,6 +270,12 @@ TEST(runnerRecord, CsvRowRoundTripsEveryDoubleExactly) {
     EXPECT_TRUE(std::memcmp(&got, &want_new[i], sizeof got) == 0)  // -0.0 stays -0.0
         << "column " << col << " (" << split(header)[col] << ") '" << f[col] << "' does not round-trip";
   }
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t col = f.size() - 3 + i;
+    const double got = std::strtod(f[col].c_str(), nullptr);
+    EXPECT_TRUE(std::memcmp(&got, &row.act.gimbal_torque[i], sizeof got) == 0)
+        << "column " << col << " (" << split(header)[col] << ") '" << f[col] << "' does not round-trip";
+  }
 }
 
 TEST(runnerRecord, CsvHealthCellsCarryTheGatewaysAnswerAndAreEmptyWithoutOne) {
@@ -277,6 +286,7 @@ TEST(runnerRecord, CsvHealthCellsCarryTheGatewaysAnswerAndAreEmptyWithoutOne) {
   r.rows[0].act.fault_bits = hil::kFaultBackend | hil::kFaultDriveError;
   r.rows[0].act.commands_accepted = 41;
   for (int i = 0; i < static_cast<int>(hil::RejectReason::kCount); ++i) r.rows[0].act.rejected[i] = 10 + i;
+  r.rows[0].act.gimbal_torque = Eigen::Vector4d(0.25, -1.0 / 3.0, 0.0, 1e-3);  // torque drives
   r.rows[1].has_act = false;  // the final step: published, not answered
   std::ostringstream os;
   hil::runner::write_csv(os, r);
@@ -295,9 +305,27 @@ TEST(runnerRecord, CsvHealthCellsCarryTheGatewaysAnswerAndAreEmptyWithoutOne) {
   EXPECT_EQ(fa[col("commands_accepted")], "41");
   EXPECT_EQ(fa[col("rejected_not_finite")], "10");
   EXPECT_EQ(fa[col("rejected_out_of_sequence")], "15");
-  EXPECT_EQ(col("rejected_out_of_sequence"), names.size() - 1);
+  EXPECT_EQ(col("rejected_out_of_sequence") + 1, col("gimbal_torque_applied_1_Nm"));
+  EXPECT_EQ(col("gimbal_torque_applied_4_Nm"), names.size() - 1);
+  for (int i = 1; i <= 4; ++i) {
+    const std::string g = "gimbal_torque_applied_" + std::to_string(i) + "_Nm";
+    EXPECT_EQ(std::strtod(fa[col(g)].c_str(), nullptr), r.rows[0].act.gimbal_torque[i - 1]) << g;
+    EXPECT_EQ(fb[col(g)], "") << g;
+  }
+  EXPECT_EQ(fa[col("gimbal_torque_applied_3_Nm")], "0");  // a zero torque is a value, not empty
   for (const char* c : {"safe", "fault_bits", "commands_accepted", "rejected_stale"}) EXPECT_EQ(fb[col(c)], "") << c;
   EXPECT_EQ(fb.size(), names.size());
+  // Rate drives answer without torques: the cells are empty, the row as wide as the header.
+  r.rows[0].act.gimbal_torque.resize(0);
+  std::ostringstream rate;
+  hil::runner::write_csv(rate, r);
+  std::istringstream rin(rate.str());
+  std::getline(rin, header);
+  std::getline(rin, a);
+  const auto fr = split(a);
+  ASSERT_EQ(fr.size(), names.size());
+  EXPECT_EQ(fr[col("gimbal_torque_applied_1_Nm")], "");
+  EXPECT_EQ(fr[col("commands_accepted")], "41");
 }
 
 TEST(runnerRecord, CsvGimbalLoopCellsAreEmptyWithoutGimbalLoopOutputs) {

@@ -206,6 +206,8 @@ std::optional<RunTable> load_recording(const std::string& file, RunTable t, std:
   answer("commands_accepted", "commands_accepted");
   for (const char* c : {"not_finite", "wrong_size", "over_limit", "stale", "unexpected_source", "out_of_sequence"})
     answer(std::string("rejected_") + c, std::string("rejected_") + c);
+  for (long i = 1; i <= n; ++i)
+    answer("gimbal_torque_applied_" + std::to_string(i) + "_Nm", "gimbal_torque_Nm_" + std::to_string(i));
   // Not in timeseries.csv: the flywheel speeds (VSCMG, P1 Fig. 6).
   const long w = static_cast<long>(s.at(first, "wheel_speed_rad_s_count"));
   for (long i = 1; i <= w; ++i) plant("wheel_speed_" + std::to_string(i) + "_rad_s", "wheel_speed_rad_s_" + std::to_string(i), 1.0);

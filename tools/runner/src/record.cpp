@@ -106,6 +106,9 @@ void write_csv_header(std::ostream& os, long n) {
   os << ",safe,fault_bits,commands_accepted";
   for (int i = 0; i < static_cast<int>(RejectReason::kCount); ++i)
     os << ",rejected_" << reject_reason_name(static_cast<RejectReason>(i));
+  // What torque-driven gimbal drives applied over the step (beside what was commanded:
+  // they differ where a command was rejected or the gateway was SAFE); empty for rate drives.
+  for (long i = 1; i <= n; ++i) os << ",gimbal_torque_applied_" << i << "_Nm";
   os << '\n';
 }
 
@@ -141,8 +144,9 @@ void write_csv_row(std::ostream& os, const Row& row, long n) {
     const auto& a = row.act;
     os << ',' << (a.safe ? 1 : 0) << ',' << a.fault_bits << ',' << a.commands_accepted;
     for (int i = 0; i < static_cast<int>(RejectReason::kCount); ++i) os << ',' << a.rejected[i];
+    cells(a.gimbal_torque, 1.0);
   } else {
-    for (int i = 0; i < 3 + static_cast<int>(RejectReason::kCount); ++i) os << ',';
+    for (long i = 0; i < 3 + static_cast<int>(RejectReason::kCount) + n; ++i) os << ',';
   }
   os << '\n';
 }
