@@ -38,10 +38,13 @@ inline double cycle_and_check_feedback(const gateway::GatewayParams& p) {
   const double per_cycle = static_cast<double>(b.requests() - before) / kCycles;
   // What is read is what the drives do on their own clock: the stepper (and velocity
   // gimbals) move as commanded; torque gimbals report the torque they apply.
+  // Every drive is waited for: each was enabled (and so started) at its own moment.
+  const auto moved = [&] {
+    if (b.read().stepper_angle - stepper0 <= 0.01) return false;
+    return torque || ((b.read().gimbal_angle - angle0).array() > 0.01).all();
+  };
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (std::chrono::steady_clock::now() < deadline &&
-         (b.read().stepper_angle - stepper0 < 0.01 || (!torque && b.read().gimbal_angle(0) - angle0(0) < 0.01)))
-    b.cycle(p.period_s);
+  while (std::chrono::steady_clock::now() < deadline && !moved()) b.cycle(p.period_s);
   EXPECT_GT(b.read().stepper_angle - stepper0, 0.01);
   for (int i = 0; i < p.count; ++i) {
     EXPECT_TRUE(b.read().gimbal_measured[static_cast<std::size_t>(i)]);
