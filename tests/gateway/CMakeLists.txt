@@ -15,3 +15,8 @@ hil_test(drive_sim_tests
   SOURCES test_drive_sim.cpp
   LIBS hil::drive_sim hil::gateway_backends
 )
+# The modbus backend's connection threads (one job per connection at once), no network.
+hil_test(bus_threads_tests
+  SOURCES test_bus_threads.cpp
+  LIBS hil::gateway_backends
+)

@@ -61,7 +61,7 @@ add_dependencies(test_gateway_modbus_realtime hil hil-plant hil-controller hil-g
 
 # The modbus backend's realtime cycle in process against hil-drive-sim: requests per cycle
 # by layout and function 23, feedback read, function 23 refused (ports 15152-15153).
-hil_test(test_gateway_modbus_cycle SOURCES test_gateway_modbus_cycle.cpp LIBS hil::runner hil::dds hil::convert hil::gateway_backends yaml-cpp
+hil_test(test_gateway_modbus_cycle SOURCES test_gateway_modbus_cycle.cpp LIBS hil::runner hil::dds hil::convert hil::gateway_backends hil::cli yaml-cpp
   PROPERTIES TIMEOUT 120 LABELS integration COST 3)
 target_compile_definitions(test_gateway_modbus_cycle PRIVATE ${HIL_IT_DEFS})
 add_dependencies(test_gateway_modbus_cycle hil-drive-sim)

@@ -80,6 +80,13 @@ inline runner::Child start_drive_sim(const TempDir& dir, const std::string& file
   return c;
 }
 
+/// hil-drive-sim `c` (started as TAG) asked to stop: it must exit 0 (its stderr in the failure).
+inline void stop_drive_sim(const TempDir& dir, runner::Child& c, const std::string& tag = "drives") {
+  ::kill(c.pid, SIGTERM);
+  const auto r = wait(dir, c, tag, 10);
+  EXPECT_EQ(r.code, 0) << tag << ": " << r.err;
+}
+
 /// One line of hil-drive-sim's write log.
 struct DriveWrite {
   long cycle;

@@ -3,9 +3,12 @@
 // their index and in the process-data layout of scenarios/p2_example1_modbus.yaml, with
 // functions 3/16 and with function 23 (gateway.modbus.read_write_multiple); that what the
 // drives report is what is read, every setpoint accepted; and drives without function 23
-// a fault that names the key, with nothing but the enable's zeros written. Counts, never
-// timings. Ports 15152-15153, 15157-15158.
+// a fault that names the key, with nothing but the enable's zeros written; drives on
+// servers of their own exchanged at once. Counts, never timings. Ports 15152-15153,
+// 15157-15158, 15180-15191.
 #include "test_modbus_cycle.hpp"
+
+#include "hil/cli/exit_codes.hpp"
 
 #include <cmath>
 
@@ -37,9 +40,7 @@ TEST(GatewayModbusCycle, RequestsPerCycleFollowTheLayoutAndFunction23) {
     const auto file = modbus_variant(dir, "rt.yaml", c.base, 15152, c.process_data, c.fc23);
     auto drives = start_drive_sim(dir, file, "realtime");
     EXPECT_EQ(cycle_and_check_feedback(gateway_params_of(file)), c.requests);
-    ::kill(drives.pid, SIGTERM);
-    const auto ds = wait(dir, drives, "drives", 10);
-    EXPECT_EQ(ds.code, 0) << ds.err;
+    stop_drive_sim(dir, drives);
     // Every setpoint reached a drive and was taken.
     EXPECT_GE(accepted_setpoints(dir / "drives.csv"), 5u * 21u);
   }
@@ -62,9 +63,7 @@ TEST(GatewayModbusCycle, DrivesWithoutFunction23AreAFaultThatNamesTheKey) {
     EXPECT_EQ(b.read().fault, "gimbal drive 1 (unit 1): function 23 refused: set gateway.modbus.read_write_multiple: false");
     EXPECT_LE(b.read().fault.size(), 96u) << "ActuatorState.safe_reason keeps 96 characters";
   }
-  ::kill(drives.pid, SIGTERM);
-  const auto ds = wait(dir, drives, "drives", 10);
-  EXPECT_EQ(ds.code, 0) << ds.err;
+  stop_drive_sim(dir, drives);
   std::size_t zeros = 0;
   for (const auto& w : drive_log(dir / "drives.csv"))
     if (w.object == "target_velocity") {
@@ -104,14 +103,87 @@ TEST(GatewayModbusCycle, AConnectionThatIsDownFaultsItsDrivesOnly) {
     EXPECT_FALSE(b.read().stepper_measured);
     for (int i = 0; i < p.count; ++i) EXPECT_TRUE(b.read().gimbal_measured[static_cast<std::size_t>(i)]) << i;
   }
-  ::kill(drives.pid, SIGTERM);
-  const auto ds = wait(dir, drives, "drives", 10);
-  EXPECT_EQ(ds.code, 0) << ds.err;
+  stop_drive_sim(dir, drives);
   std::map<int, std::size_t> velocities;
   for (const auto& w : drive_log(dir / "drives.csv"))
     if (w.object == "target_velocity" && w.value != 0) ++velocities[w.unit];
   for (int unit = 1; unit <= 4; ++unit) EXPECT_GE(velocities[unit], 1u) << "unit " << unit;
   EXPECT_EQ(velocities[5], 0u) << "the stepper on the server that is down got nothing";
+}
+
+
+// Every drive on a server of its own (P2's five on five connections): polled at once
+// (parallel_connections, the default) or in turn, a cycle is one request per drive, what
+// each drive reports is read and every setpoint taken.
+YAML::Node own_servers(YAML::Node doc, int port, bool parallel) {
+  YAML::Node m = doc["gateway"]["modbus"];
+  m["parallel_connections"] = parallel;
+  for (int unit = 1; unit <= 5; ++unit) {
+    YAML::Node c;
+    c["host"] = "127.0.0.1";
+    c["port"] = port + unit;
+    c["units"].push_back(unit);
+    m["connections"].push_back(c);
+  }
+  return doc;
+}
+
+TEST(GatewayModbusCycle, DrivesOnServersOfTheirOwnExchangeAtOnce) {
+  for (const bool parallel : {true, false}) {
+    SCOPED_TRACE(parallel ? "at once" : "in turn");
+    TempDir dir;
+    const auto file = modbus_variant(dir, "rt.yaml", "scenarios/p2_example1_modbus.yaml", 15180, true, true,
+                                     [&](YAML::Node doc) { own_servers(doc, 15180, parallel); });
+    auto drives = start_drive_sim(dir, file, "realtime");
+    EXPECT_NE(read_file(dir / "drives.err").find("127.0.0.1:15180, 127.0.0.1:15181"), std::string::npos)
+        << read_file(dir / "drives.err");
+    EXPECT_EQ(cycle_and_check_feedback(gateway_params_of(file)), 5.0);
+    stop_drive_sim(dir, drives);
+    EXPECT_GE(accepted_setpoints(dir / "drives.csv"), 5u * 21u);
+  }
+}
+
+// One server of a bench (--connection) runs on its own clock only: in lockstep the cycle
+// registers on host:port step every drive. A connection the file does not have is refused.
+TEST(GatewayModbusCycle, ADriveSimulatorAsOneServerIsRealtimeAndOfTheFilesConnections) {
+  TempDir dir;
+  const auto file = modbus_variant(dir, "rt.yaml", "scenarios/p2_example1_modbus.yaml", 15186, true, true,
+                                   [](YAML::Node doc) { own_servers(doc, 15186, true); });
+  const auto ls = run(dir, {bin("hil-drive-sim"), "--config", file, "--clock", "lockstep", "--connection", "1"}, 10, "ls");
+  EXPECT_EQ(ls.code, cli::kUsage);
+  EXPECT_NE(ls.err.find("--connection: expected --clock realtime"), std::string::npos) << ls.err;
+  const auto far = run(dir, {bin("hil-drive-sim"), "--config", file, "--connection", "6"}, 10, "far");
+  EXPECT_EQ(far.code, cli::kUsage);
+  EXPECT_NE(far.err.find("--connection: expected 0..5 (gateway.modbus.connections of"), std::string::npos) << far.err;
+  EXPECT_NE(far.err.find("found 6"), std::string::npos) << far.err;
+}
+
+// When every drive fails at once (none takes function 23), the readout names the first
+// drive, though its server answers last (each server a hil-drive-sim of its own, drive 1's
+// answering 20 ms late): the buses' results go into the readout in the drives' order, not
+// in the order they came.
+TEST(GatewayModbusCycle, FaultsOfServersPolledAtOnceAreNamedInTheDrivesOrder) {
+  TempDir dir;
+  const auto file = modbus_variant(dir, "rt.yaml", "scenarios/p2_example1_modbus.yaml", 15186, true, true,
+                                   [](YAML::Node doc) { own_servers(doc, 15186, true); });
+  std::vector<runner::Child> servers;
+  for (int k = 0; k <= 5; ++k) {
+    std::vector<std::string> more = {"--no-read-write-multiple", "--connection", std::to_string(k)};
+    if (k == 1) more.insert(more.end(), {"--reply-delay-us", "20000"});
+    servers.push_back(start_drive_sim(dir, file, "realtime", "drives" + std::to_string(k), more));
+  }
+  const auto p = gateway_params_of(file);
+  {
+    gateway::modbus::ModbusDriveBackend b(p);
+    b.write(test_setpoints(p));
+    for (int i = 0; i < 10; ++i) {
+      b.cycle(p.period_s);
+      ASSERT_EQ(b.read().fault, "gimbal drive 1 (unit 1): function 23 refused: set gateway.modbus.read_write_multiple: false")
+          << "cycle " << i;
+      EXPECT_TRUE(b.read().error);
+    }
+  }
+  for (std::size_t k = 0; k < servers.size(); ++k) stop_drive_sim(dir, servers[k], "drives" + std::to_string(k));
 }
 
 }  // namespace

@@ -198,6 +198,8 @@ int receive_rtu(int fd, std::uint8_t* q, long gap_us) {
 struct Options {
   std::string config, log_file, clock, rtu_device, parity;
   int port = 0, baud = 0, data_bits = 0, stop_bits = 0;  // 0: the file's gateway.modbus value
+  int connection = -1;      // --connection: the one server to be (0: host:port); -1: all
+  long reply_delay_us = 0;  // --reply-delay-us
   bool no_fc23 = false;
 };
 
@@ -217,6 +219,15 @@ std::optional<int> parse(int argc, char** argv, Options& o) {
       ->type_name("lockstep|realtime");
   app.add_flag("--no-read-write-multiple", o.no_fc23,
                "answer function 23 (read/write multiple registers) with illegal function, as drives without it do");
+  app.add_option("--reply-delay-us", o.reply_delay_us,
+                 "answer each request this long after it came, as a drive with a slower Modbus interface does")
+      ->check(hil::cli::integer_in(0, 1000000))
+      ->type_name("US");
+  auto* one = app.add_option("--connection", o.connection,
+                             "realtime: be only this server, 0 host:port, N gateway.modbus.connections[N-1] (a bench "
+                             "whose drives are devices of their own: one hil-drive-sim each)")
+                  ->check(hil::cli::integer_in(0, 16))
+                  ->type_name("N");
   auto* rtu = app.add_option("--rtu", o.rtu_device, "serve Modbus RTU on this serial line instead of TCP")
                   ->type_name("DEVICE");
   app.add_option("--baud", o.baud, "RTU baud rate (default gateway.modbus.baud)")
@@ -235,6 +246,7 @@ std::optional<int> parse(int argc, char** argv, Options& o) {
       ->check(hil::cli::integer_in(1, 2))
       ->type_name("N")
       ->needs(rtu);
+  rtu->excludes(one);
   return p.parse(argc, argv);
 }
 
@@ -267,6 +279,17 @@ int main(int argc, char** argv) {
   const auto& mb = hil::gateway::modbus_params(params);
   const bool lockstep = o.clock.empty() ? params.lockstep : o.clock == "lockstep";
   if (o.port == 0) o.port = mb.port;
+  if (o.connection >= 0 && lockstep) {
+    // The cycle registers on host:port step every drive of the bench, this process's only.
+    std::fprintf(stderr, "hil-drive-sim: --connection: expected --clock realtime (or run.clock realtime in %s), found lockstep\n",
+                 o.config.c_str());
+    return hil::cli::kUsage;
+  }
+  if (o.connection > static_cast<int>(mb.connections.size())) {
+    std::fprintf(stderr, "hil-drive-sim: --connection: expected 0..%zu (gateway.modbus.connections of %s), found %d\n",
+                 mb.connections.size(), o.config.c_str(), o.connection);
+    return hil::cli::kUsage;
+  }
   const bool rtu = !o.rtu_device.empty();
   if (o.baud == 0) o.baud = mb.baud;
   if (o.parity.empty()) o.parity = mb.parity.empty() ? "N" : mb.parity;
@@ -325,6 +348,7 @@ int main(int argc, char** argv) {
     listeners.push_back(l);
   } else {
     for (int c = -1; c < static_cast<int>(mb.connections.size()); ++c) {
+      if (o.connection >= 0 && c != o.connection - 1) continue;
       Listener l;
       l.connection = c;
       const int port = c < 0 ? o.port : mb.connections[static_cast<std::size_t>(c)].port;
@@ -398,7 +422,10 @@ int main(int argc, char** argv) {
         const int unit = q[modbus_get_header_length(l.ctx) - 1];
         if (rtu) modbus_set_slave(l.ctx, q[0]);  // the unit asked answers
         // A server answers for its own drives only: another unit stays silent.
-        if (rtu || hil::gateway::modbus::connection_of(mb, unit) == l.connection) serve(l.ctx, bench, q, len, !o.no_fc23);
+        if (rtu || hil::gateway::modbus::connection_of(mb, unit) == l.connection) {
+          if (o.reply_delay_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(o.reply_delay_us));
+          serve(l.ctx, bench, q, len, !o.no_fc23);
+        }
       } else if (len < 0) {
         if (rtu) modbus_close(l.ctx);
         else close(l.link);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 namespace hil::gateway::modbus {
 
@@ -61,6 +62,7 @@ ModbusDriveBackend::ModbusDriveBackend(const GatewayParams& p) : p_(p), m_(modbu
   out_.stepper_measured = false;
   sp_.gimbal_rate = Eigen::VectorXd::Zero(n);
 
+  if (!p.lockstep && m_.parallel_connections && buses_.size() > 1) threads_ = std::make_unique<BusThreads>(buses_.size());
   // The initial position is what the drives report, not what the file says.
   for (std::size_t b = 0; b < buses_.size(); ++b)
     if (connect(b))
@@ -213,19 +215,7 @@ void ModbusDriveBackend::cycle(double dt) {
   // Only enabled drives get setpoints: one that refused enabling (a fault, another rated
   // torque) is never sent a value scaled for it (enable writes its zero target first).
   if (!p_.lockstep) {
-    // Realtime: each drive's setpoint, then its feedback, in one exchange (one request
-    // with read_write_multiple).
-    for (auto& a : axes_) {
-      if (!usable(a)) continue;
-      if (!a.drive.enabled()) {
-        read_axis(a, moving ? dt : 0.0, false);
-        continue;
-      }
-      const cia402::CycleStatus r = a.drive.cycle(bus(a), setpoint(a, moving));
-      report(a, r.command);
-      take(a, r.feedback, moving ? dt : 0.0, false);
-    }
-    finish_cycle(moving);
+    realtime_cycle(moving ? dt : 0.0, moving);
     return;
   }
   // Lockstep: every setpoint, then the cycle registers (the emulated drives step), then
@@ -253,6 +243,43 @@ void ModbusDriveBackend::cycle(double dt) {
 
   for (auto& a : axes_)
     if (usable(a)) read_axis(a, moving ? dt : 0.0, false);
+  finish_cycle(moving);
+}
+
+void ModbusDriveBackend::realtime_cycle(double dt, bool moving) {
+  // Realtime: each drive's setpoint, then its feedback, in one exchange (one request with
+  // read_write_multiple). The buses exchange at once (parallel_connections), each its
+  // drives in turn; what they read goes into the readout afterwards, in the drives' order,
+  // so the readout and its first fault do not depend on which server answered first.
+  struct Exchange {
+    double setpoint = 0.0;
+    bool ran = false, read_only = false;
+    cia402::CycleStatus r;
+  };
+  std::vector<Exchange> ex(axes_.size());
+  for (std::size_t i = 0; i < axes_.size(); ++i) ex[i].setpoint = setpoint(axes_[i], moving);
+  // Touches only bus b's transport and drives.
+  const std::function<void(std::size_t)> on_bus = [&](std::size_t b) {
+    for (std::size_t i = 0; i < axes_.size(); ++i) {
+      Axis& a = axes_[i];
+      if (a.bus != static_cast<int>(b) || !usable(a)) continue;  // a bus that broke skips its other drives
+      ex[i].ran = true;
+      if (!a.drive.enabled()) {
+        ex[i].read_only = true;
+        ex[i].r.feedback = a.drive.update(bus(a), false);
+      } else {
+        ex[i].r = a.drive.cycle(bus(a), ex[i].setpoint);
+      }
+    }
+  };
+  if (threads_) threads_->run(on_bus);
+  else
+    for (std::size_t b = 0; b < buses_.size(); ++b) on_bus(b);
+  for (std::size_t i = 0; i < axes_.size(); ++i) {
+    if (!ex[i].ran) continue;
+    if (!ex[i].read_only) report(axes_[i], ex[i].r.command);
+    take(axes_[i], ex[i].r.feedback, dt, false);
+  }
   finish_cycle(moving);
 }
 

@@ -61,6 +61,9 @@ void visit(config::Visitor& v, GatewayParams& p) {
   v.boolean("read_write_multiple", m.read_write_multiple,
             "realtime: each drive's setpoint and feedback in one request (function 23, read/write multiple "
             "registers), where the drives take it");
+  v.boolean("parallel_connections", m.parallel_connections,
+            "realtime: the connections exchange at once, one thread each (a cycle costs the slowest server's "
+            "requests, not their sum); false: in turn");
   v.integer("sync_unit_id", m.sync_unit_id, {1, 247},
             "lockstep: unit id of the emulator's cycle registers (hil-drive-sim)");
   address(v, "sync_address", m.sync_address,

@@ -21,8 +21,9 @@
 // layout.comm_timeout, reaction abort_connection in 0x6007), so the drives stop on their
 // own when the gateway dies or the bus breaks.
 // Drives on Modbus TCP servers of their own (gateway.modbus.connections) are on buses of
-// their own, each connected, backed off and reported apart; the cycle goes through them in
-// turn, and the cycle registers are on host:port.
+// their own, each connected, backed off and reported apart. In realtime the buses exchange
+// at once, one thread each (gateway.modbus.parallel_connections), each going through its
+// drives in turn; lockstep goes through them in turn; the cycle registers are on host:port.
 // Every timeout, Modbus exception, drive fault or value that does not fit its register
 // is a fault in the readout with the drive, unit id and register named; a broken
 // connection is reopened on the next cycle. Never throws after construction.
@@ -30,6 +31,7 @@
 
 #include "hil/cia402/drive.hpp"
 #include "hil/gateway/drive_backend.hpp"
+#include "hil/gateway/modbus/bus_threads.hpp"
 #include "hil/gateway/modbus/params.hpp"
 #include "hil/gateway/modbus/transport.hpp"
 
@@ -95,6 +97,8 @@ class ModbusDriveBackend final : public DriveBackend {
   /// back_off(); rates zero when not moving.
   void finish_cycle(bool moving);
   double setpoint(const Axis& a, bool moving) const;
+  /// Realtime: every enabled drive's setpoint and feedback (one exchange each), the others read.
+  void realtime_cycle(double dt, bool moving);
   bool torque_mode() const { return p_.gimbal_mode == GimbalMode::kTorque; }
 
   GatewayParams p_;
@@ -102,6 +106,7 @@ class ModbusDriveBackend final : public DriveBackend {
   std::vector<GimbalDriveParams> gimbals_;
   std::vector<std::unique_ptr<Bus>> buses_;
   std::vector<Axis> axes_;
+  std::unique_ptr<BusThreads> threads_;  // realtime, parallel_connections, more than one bus
   bool reset_faults_ = false;
   bool parked_ = false;
   std::uint32_t cycle_ = 0;

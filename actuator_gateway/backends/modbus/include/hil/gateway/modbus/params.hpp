@@ -55,6 +55,10 @@ struct ModbusParams {
   /// that does not answers "illegal function", a fault naming this key). Lockstep writes
   /// every setpoint, then the cycle registers, then reads: it does not use it.
   bool read_write_multiple = false;
+  /// true. Realtime: the connections (host:port and gateway.modbus.connections) exchange
+  /// at once, one thread each, so a cycle costs the slowest server's requests, not their
+  /// sum; false: one after the other. Lockstep goes through them in turn either way.
+  bool parallel_connections = true;
   RegisterLayout layout;
   /// Lockstep: unit id and address of the emulator's cycle registers (hil-drive-sim):
   /// [dt_us hi, dt_us lo, cycle hi, cycle lo]; writing them steps every emulated drive.
