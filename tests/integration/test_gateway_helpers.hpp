@@ -64,6 +64,21 @@ inline gateway::GatewayParams gateway_params_of(const std::string& file) {
   return gateway::loadGatewayParams(doc.root(), loadRunConfig(doc.root()));
 }
 
+/// P2's five drives (units 1-5) each on a Modbus TCP server of its own, 127.0.0.1:port+unit
+/// (gateway.modbus.connections), polled at once in realtime or in turn (parallel_connections).
+inline YAML::Node own_servers(YAML::Node doc, int port, bool parallel) {
+  YAML::Node m = doc["gateway"]["modbus"];
+  m["parallel_connections"] = parallel;
+  for (int unit = 1; unit <= 5; ++unit) {
+    YAML::Node c;
+    c["host"] = "127.0.0.1";
+    c["port"] = port + unit;
+    c["units"].push_back(unit);
+    m["connections"].push_back(c);
+  }
+  return doc;
+}
+
 /// hil-drive-sim started on `file` with its write log at dir/TAG.csv (stderr dir/TAG.err)
 /// and `more` arguments; returns once it listens.
 inline runner::Child start_drive_sim(const TempDir& dir, const std::string& file, const std::string& clock = "",

@@ -115,19 +115,6 @@ TEST(GatewayModbusCycle, AConnectionThatIsDownFaultsItsDrivesOnly) {
 // Every drive on a server of its own (P2's five on five connections): polled at once
 // (parallel_connections, the default) or in turn, a cycle is one request per drive, what
 // each drive reports is read and every setpoint taken.
-YAML::Node own_servers(YAML::Node doc, int port, bool parallel) {
-  YAML::Node m = doc["gateway"]["modbus"];
-  m["parallel_connections"] = parallel;
-  for (int unit = 1; unit <= 5; ++unit) {
-    YAML::Node c;
-    c["host"] = "127.0.0.1";
-    c["port"] = port + unit;
-    c["units"].push_back(unit);
-    m["connections"].push_back(c);
-  }
-  return doc;
-}
-
 TEST(GatewayModbusCycle, DrivesOnServersOfTheirOwnExchangeAtOnce) {
   for (const bool parallel : {true, false}) {
     SCOPED_TRACE(parallel ? "at once" : "in turn");
@@ -160,14 +147,14 @@ TEST(GatewayModbusCycle, ADriveSimulatorAsOneServerIsRealtimeAndOfTheFilesConnec
 
 // When every drive fails at once (none takes function 23), the readout names the first
 // drive, though its server answers last (each server a hil-drive-sim of its own, drive 1's
-// answering 20 ms late): the buses' results go into the readout in the drives' order, not
-// in the order they came.
+// answering 20 ms late, none at host:port): the buses' results go into the readout in the
+// drives' order, not in the order they came.
 TEST(GatewayModbusCycle, FaultsOfServersPolledAtOnceAreNamedInTheDrivesOrder) {
   TempDir dir;
   const auto file = modbus_variant(dir, "rt.yaml", "scenarios/p2_example1_modbus.yaml", 15186, true, true,
                                    [](YAML::Node doc) { own_servers(doc, 15186, true); });
-  std::vector<runner::Child> servers;
-  for (int k = 0; k <= 5; ++k) {
+  std::vector<runner::Child> servers;  // none at host:port: no drive is on it
+  for (int k = 1; k <= 5; ++k) {
     std::vector<std::string> more = {"--no-read-write-multiple", "--connection", std::to_string(k)};
     if (k == 1) more.insert(more.end(), {"--reply-delay-us", "20000"});
     servers.push_back(start_drive_sim(dir, file, "realtime", "drives" + std::to_string(k), more));
@@ -183,7 +170,7 @@ TEST(GatewayModbusCycle, FaultsOfServersPolledAtOnceAreNamedInTheDrivesOrder) {
       EXPECT_TRUE(b.read().error);
     }
   }
-  for (std::size_t k = 0; k < servers.size(); ++k) stop_drive_sim(dir, servers[k], "drives" + std::to_string(k));
+  for (std::size_t k = 0; k < servers.size(); ++k) stop_drive_sim(dir, servers[k], "drives" + std::to_string(k + 1));
 }
 
 }  // namespace

@@ -2,8 +2,8 @@
 // the three processes in realtime, the gateway on Modbus TCP. Ends near the lockstep sim
 // result within the tolerance of the realtime test (test_realtime.cpp); and P2 example 1
 // on torque drives (cyclic synchronous torque) likewise. Domains from the tests'
-// allocator, ports 15144-15145. Runs alone (RUN_SERIAL): it measures wall time.
-#include "test_gateway_helpers.hpp"
+// allocator, ports 15144-15145 and 15193-15197. Runs alone (RUN_SERIAL): it measures wall time.
+#include "test_modbus_cycle.hpp"
 
 namespace hil::test {
 namespace {
@@ -66,6 +66,38 @@ TEST(GatewayModbusRealtime, TorqueDrivesEndNearTheLockstepSimResult) {
   // Steps an overrun gateway period does not answer one by one are no loss, nor named as one.
   EXPECT_EQ(num(a["health"], "lost_samples"), 0.0);
   EXPECT_EQ(a["health"]["lost_detail"].as<std::string>(), "");
+}
+
+// The same on a bench whose five drives are devices of their own (gateway.modbus.connections,
+// one hil-drive-sim each, polled at once) with nothing at host:port: it is never connected
+// in realtime when no drive is on it. Ends where the lockstep sim run ends, never SAFE.
+TEST(GatewayModbusRealtime, TorqueDrivesOnServersOfTheirOwnEndLikewise) {
+  TempDir dir;
+  TestDomain domain;
+  const auto file = modbus_variant(dir, "rt.yaml", "scenarios/p2_example1_modbus.yaml", 15192, true, true, [](YAML::Node doc) {
+    own_servers(doc, 15192, true);
+    // The example's own response timeout and drive watchdog, not the cycle tests' long ones.
+    const YAML::Node ex = YAML::LoadFile(source("scenarios/p2_example1_modbus.yaml"))["gateway"]["modbus"];
+    doc["gateway"]["modbus"]["timeout_s"] = ex["timeout_s"];
+    doc["gateway"]["modbus"].remove("drive_watchdog_s");
+  });
+  std::vector<runner::Child> servers;
+  for (int k = 1; k <= 5; ++k)
+    servers.push_back(start_drive_sim(dir, file, "realtime", "drives" + std::to_string(k), {"--connection", std::to_string(k)}));
+  const auto rt = run(dir, {bin("hil"), "run", file, "--domain", domain.str(), "--out", dir / "rt"}, 110, "rt");
+  for (std::size_t k = 0; k < servers.size(); ++k) {
+    stop_drive_sim(dir, servers[k], "drives" + std::to_string(k + 1));
+    EXPECT_EQ(read_file(dir / ("drives" + std::to_string(k + 1) + ".err")).find("no valid write"), std::string::npos)
+        << "drive " << k + 1 << "'s watchdog tripped";
+    EXPECT_GT(accepted_setpoints(dir / ("drives" + std::to_string(k + 1) + ".csv")), 100u) << "drive " << k + 1;
+  }
+  ASSERT_EQ(rt.code, 0) << rt.out << rt.err;
+  const auto ls = run(dir, {bin("hil"), "run", source("scenarios/p2_example1.yaml"), "--in-process", "--out", dir / "ls"}, 60, "ls");
+  ASSERT_EQ(ls.code, 0) << ls.err;
+  const auto a = summary(dir / "rt"), b = summary(dir / "ls");
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(num(a, "final_gimbal_deg", i), num(b, "final_gimbal_deg", i), 0.5) << "gimbal " << i + 1;
+  EXPECT_EQ(a["health"]["safe_episodes"].size(), 0u);
+  EXPECT_EQ(num(a["health"], "lost_samples"), 0.0);
 }
 
 }  // namespace

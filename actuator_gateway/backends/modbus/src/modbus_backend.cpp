@@ -62,9 +62,15 @@ ModbusDriveBackend::ModbusDriveBackend(const GatewayParams& p) : p_(p), m_(modbu
   out_.stepper_measured = false;
   sp_.gimbal_rate = Eigen::VectorXd::Zero(n);
 
-  if (!p.lockstep && m_.parallel_connections && buses_.size() > 1) threads_ = std::make_unique<BusThreads>(buses_.size());
+  // Only a bus with a drive on it is connected (host:port also in lockstep: the cycle
+  // registers), so a bench whose drives all have servers of their own needs nothing there.
+  for (std::size_t b = 0; b < buses_.size(); ++b) {
+    const bool drives = std::any_of(axes_.begin(), axes_.end(), [&](const Axis& a) { return a.bus == static_cast<int>(b); });
+    if (drives || (b == 0 && p.lockstep)) active_.push_back(b);
+  }
+  if (!p.lockstep && m_.parallel_connections && active_.size() > 1) threads_ = std::make_unique<BusThreads>(active_.size());
   // The initial position is what the drives report, not what the file says.
-  for (std::size_t b = 0; b < buses_.size(); ++b)
+  for (const std::size_t b : active_)
     if (connect(b))
       for (auto& a : axes_)
         if (a.bus == static_cast<int>(b) && usable(a)) read_axis(a, 0.0, true);
@@ -194,7 +200,7 @@ void ModbusDriveBackend::cycle(double dt) {
   out_.stepper_measured = false;
   const bool moving = std::isfinite(dt) && dt > 0.0;
   bool all_up = true;
-  for (std::size_t b = 0; b < buses_.size(); ++b) {
+  for (const std::size_t b : active_) {
     buses_[b]->failed = false;
     // A bus that is down leaves its drives unread this cycle (their fault is its).
     if (!connect(b)) all_up = false;
@@ -272,9 +278,9 @@ void ModbusDriveBackend::realtime_cycle(double dt, bool moving) {
       }
     }
   };
-  if (threads_) threads_->run(on_bus);
+  if (threads_) threads_->run([&](std::size_t k) { on_bus(active_[k]); });
   else
-    for (std::size_t b = 0; b < buses_.size(); ++b) on_bus(b);
+    for (const std::size_t b : active_) on_bus(b);
   for (std::size_t i = 0; i < axes_.size(); ++i) {
     if (!ex[i].ran) continue;
     if (!ex[i].read_only) report(axes_[i], ex[i].r.command);

@@ -21,7 +21,8 @@
 // layout.comm_timeout, reaction abort_connection in 0x6007), so the drives stop on their
 // own when the gateway dies or the bus breaks.
 // Drives on Modbus TCP servers of their own (gateway.modbus.connections) are on buses of
-// their own, each connected, backed off and reported apart. In realtime the buses exchange
+// their own, each connected, backed off and reported apart; host:port is connected only
+// when a drive is on it, or in lockstep (the cycle registers). In realtime the buses exchange
 // at once, one thread each (gateway.modbus.parallel_connections), each going through its
 // drives in turn; lockstep goes through them in turn; the cycle registers are on host:port.
 // Every timeout, Modbus exception, drive fault or value that does not fit its register
@@ -106,7 +107,8 @@ class ModbusDriveBackend final : public DriveBackend {
   std::vector<GimbalDriveParams> gimbals_;
   std::vector<std::unique_ptr<Bus>> buses_;
   std::vector<Axis> axes_;
-  std::unique_ptr<BusThreads> threads_;  // realtime, parallel_connections, more than one bus
+  std::vector<std::size_t> active_;      // the buses connected: those with a drive (lockstep: and bus 0)
+  std::unique_ptr<BusThreads> threads_;  // realtime, parallel_connections, more than one active bus
   bool reset_faults_ = false;
   bool parked_ = false;
   std::uint32_t cycle_ = 0;
