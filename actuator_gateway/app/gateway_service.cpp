@@ -162,7 +162,8 @@ int GatewayService::run() {
   dds::Service svc(p_, run_, peers_);
   int rc = svc.handshake(false);
   if (rc != 0) return rc;
-  svc.say("ready: backend " + gw_.params().backend);
+  const std::string how = gw_.backend().describe();
+  svc.say("ready: backend " + gw_.params().backend + (how.empty() ? "" : ": " + how));
   Io io(gw_, ep, svc);
   if (run_.clock == ClockMode::kLockstep) {
     LockstepPorts ports(gw_, io, svc, run_.dt_s);

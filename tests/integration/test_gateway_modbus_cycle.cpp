@@ -125,6 +125,10 @@ TEST(GatewayModbusCycle, DrivesOnServersOfTheirOwnExchangeAtOnce) {
     EXPECT_NE(read_file(dir / "drives.err").find("127.0.0.1:15180, 127.0.0.1:15181"), std::string::npos)
         << read_file(dir / "drives.err");
     EXPECT_EQ(cycle_and_check_feedback(gateway_params_of(file)), 5.0);
+    const std::string said = gateway::modbus::ModbusDriveBackend(gateway_params_of(file)).describe();
+    EXPECT_EQ(said.find("modbus tcp 127.0.0.1:15180"), std::string::npos) << "no drive on host:port: " << said;
+    EXPECT_NE(said.find("modbus tcp 127.0.0.1:15185 (unit 5); "), std::string::npos) << said;
+    EXPECT_TRUE(said.size() > 8 && said.substr(said.size() - 9) == (parallel ? "; at once" : "; in turn")) << said;
     stop_drive_sim(dir, drives);
     EXPECT_GE(accepted_setpoints(dir / "drives.csv"), 5u * 21u);
   }

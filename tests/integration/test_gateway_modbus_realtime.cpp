@@ -92,6 +92,13 @@ TEST(GatewayModbusRealtime, TorqueDrivesOnServersOfTheirOwnEndLikewise) {
     EXPECT_GT(accepted_setpoints(dir / ("drives" + std::to_string(k + 1) + ".csv")), 100u) << "drive " << k + 1;
   }
   ASSERT_EQ(rt.code, 0) << rt.out << rt.err;
+  // The gateway says what it polls and how.
+  const std::string log = read_file(dir / "rt/logs/hil-gateway.log");
+  EXPECT_NE(log.find("ready: backend modbus: modbus tcp 127.0.0.1:15193 (unit 1); modbus tcp 127.0.0.1:15194 (unit 2); "
+                     "modbus tcp 127.0.0.1:15195 (unit 3); modbus tcp 127.0.0.1:15196 (unit 4); "
+                     "modbus tcp 127.0.0.1:15197 (unit 5); at once"),
+            std::string::npos)
+      << log;
   const auto ls = run(dir, {bin("hil"), "run", source("scenarios/p2_example1.yaml"), "--in-process", "--out", dir / "ls"}, 60, "ls");
   ASSERT_EQ(ls.code, 0) << ls.err;
   const auto a = summary(dir / "rt"), b = summary(dir / "ls");

@@ -86,6 +86,21 @@ void ModbusDriveBackend::park() {
     if (usable(a)) a.drive.stop(bus(a));
 }
 
+std::string ModbusDriveBackend::describe() const {
+  std::string out;
+  for (const std::size_t b : active_) {
+    std::string units;
+    int n = 0;
+    for (const auto& a : axes_)
+      if (a.bus == static_cast<int>(b)) units += (n++ ? ", " : "") + std::to_string(a.drive.config().node);
+    std::string what = n == 0 ? "" : (n == 1 ? "unit " : "units ") + units;
+    if (b == 0 && p_.lockstep) what += n == 0 ? "cycle registers" : ", cycle registers";
+    out += (out.empty() ? "" : "; ") + buses_[b]->t.where() + " (" + what + ")";
+  }
+  if (active_.size() > 1) out += threads_ ? "; at once" : "; in turn";
+  return out;
+}
+
 std::uint64_t ModbusDriveBackend::requests() const {
   std::uint64_t n = 0;
   for (const auto& b : buses_) n += b->t.requests();

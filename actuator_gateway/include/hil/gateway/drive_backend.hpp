@@ -69,6 +69,9 @@ class DriveBackend {
   /// once, before the process winds down, so no drive watchdog trips on a finished run.
   /// Nothing moves afterwards. Best effort, never throws.
   virtual void park() {}
+  /// What the backend drives and how, for the gateway's ready line ("" says nothing more
+  /// than the backend's name).
+  virtual std::string describe() const { return ""; }
 
   /// Gimbal and stepper rates; wheels hold their speed.
   void write_rates(const Eigen::VectorXd& gimbal_rate, double stepper_rate) {

@@ -59,6 +59,8 @@ class ModbusDriveBackend final : public DriveBackend {
   void clear_faults() override { reset_faults_ = true; }
   /// Zero target and shutdown for every drive now (the destructor then leaves them be).
   void park() override;
+  /// "modbus tcp 10.0.0.11:502 (units 1, 2), ... at once", the buses it connects.
+  std::string describe() const override;
 
   /// Modbus requests sent so far, every connection (for the poll-rate figures in tests).
   std::uint64_t requests() const;
