@@ -68,6 +68,7 @@ ModbusDriveBackend::ModbusDriveBackend(const GatewayParams& p) : p_(p), m_(modbu
     const bool drives = std::any_of(axes_.begin(), axes_.end(), [&](const Axis& a) { return a.bus == static_cast<int>(b); });
     if (drives || (b == 0 && p.lockstep)) active_.push_back(b);
   }
+  exchanges_.resize(axes_.size());
   if (!p.lockstep && m_.parallel_connections && active_.size() > 1) threads_ = std::make_unique<BusThreads>(active_.size());
   // The initial position is what the drives report, not what the file says.
   for (const std::size_t b : active_)
@@ -272,13 +273,8 @@ void ModbusDriveBackend::realtime_cycle(double dt, bool moving) {
   // read_write_multiple). The buses exchange at once (parallel_connections), each its
   // drives in turn; what they read goes into the readout afterwards, in the drives' order,
   // so the readout and its first fault do not depend on which server answered first.
-  struct Exchange {
-    double setpoint = 0.0;
-    bool ran = false, read_only = false;
-    cia402::CycleStatus r;
-  };
-  std::vector<Exchange> ex(axes_.size());
-  for (std::size_t i = 0; i < axes_.size(); ++i) ex[i].setpoint = setpoint(axes_[i], moving);
+  std::vector<Exchange>& ex = exchanges_;
+  for (std::size_t i = 0; i < axes_.size(); ++i) ex[i] = {setpoint(axes_[i], moving), false, false, {}};
   // Touches only bus b's transport and drives.
   const std::function<void(std::size_t)> on_bus = [&](std::size_t b) {
     for (std::size_t i = 0; i < axes_.size(); ++i) {

@@ -74,6 +74,12 @@ class ModbusDriveBackend final : public DriveBackend {
     int bus;    // index into buses_
     cia402::Drive drive;
   };
+  /// A realtime cycle's exchange with one drive, taken into the readout after every bus's.
+  struct Exchange {
+    double setpoint = 0.0;
+    bool ran = false, read_only = false;
+    cia402::CycleStatus r;
+  };
   /// One connection: host:port (or the serial line), or one of gateway.modbus.connections.
   struct Bus {
     explicit Bus(const ModbusParams& m) : t(m) {}
@@ -109,6 +115,7 @@ class ModbusDriveBackend final : public DriveBackend {
   std::vector<GimbalDriveParams> gimbals_;
   std::vector<std::unique_ptr<Bus>> buses_;
   std::vector<Axis> axes_;
+  std::vector<Exchange> exchanges_;      // one per axis, kept so a realtime cycle allocates none
   std::vector<std::size_t> active_;      // the buses connected: those with a drive (lockstep: and bus 0)
   std::unique_ptr<BusThreads> threads_;  // realtime, parallel_connections, more than one active bus
   bool reset_faults_ = false;
