@@ -224,8 +224,8 @@ int bench(const std::string& bin, int port, int n, long reply_delay_us) {
     std::vector<hil::runner::Child> one = {d};
     hil::runner::terminate_all(one);
     std::printf("  %-20s %-14s %-9s %7s %9.1f %8.0f %8.0f %8.0f %8.1fx %9.0f\n", c.name, c.pdo ? "process data" : "index",
-                c.fc23 ? "3/16/23" : "3/16", !c.servers ? "1" : c.parallel ? "5 once" : "5 turn", r.requests, r.f.p50_us, r.f.p99_us, r.f.max_us, r.f.p50_us / raw.p50_us,
-                1e6 / r.f.p99_us);
+                c.fc23 ? "3/16/23" : "3/16", !c.servers ? "1" : c.parallel ? "5 once" : "5 turn", r.requests, r.f.p50_us,
+                r.f.p99_us, r.f.max_us, r.f.p50_us / raw.p50_us, 1e6 / r.f.p99_us);
     if (!r.fault.empty()) {
       std::printf("    fault: %s\n", r.fault.c_str());
       ++failed;
@@ -251,9 +251,9 @@ int bench(const std::string& bin, int port, int n, long reply_delay_us) {
     const std::string file = dir + "/slow-" + std::to_string(c.servers) + std::to_string(c.parallel) + ".yaml";
     scenario(p2, file, port, true, true, c.servers, c.parallel);
     std::vector<hil::runner::Child> emulators;
-    // One emulator per server: a device's delay does not hold up another's answers.
-    const int servers = c.servers ? 6 : 1;  // host:port (no drive with connections) and one per drive
-    for (int k = 0; k < servers; ++k) {
+    // One emulator per server: a device's delay does not hold up another's answers. With
+    // servers of their own, host:port has no drive and is never connected in realtime.
+    for (int k = c.servers ? 1 : 0; k <= (c.servers ? 5 : 0); ++k) {
       hil::runner::Child d;
       std::vector<std::string> extra = {"--reply-delay-us", delay};
       if (c.servers) extra.insert(extra.end(), {"--connection", std::to_string(k)});

@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -189,24 +190,26 @@ inline std::size_t csv_rows(const std::string& path) {
   return n ? n - 1 : 0;
 }
 inline double num(const YAML::Node& n, const std::string& key, int i) { return n[key][i].as<double>(); }
-/// The cells of one column of a CSV file, as written (an empty cell stays empty).
-inline std::vector<std::string> csv_cells(const std::string& path, const std::string& column) {
+/// A CSV file (timeseries.csv) by column name, each cell as written: an empty cell stays
+/// empty, and so do the cells a short row leaves out (every column has a cell per row).
+inline std::map<std::string, std::vector<std::string>> csv_text_columns(const std::string& path) {
+  std::map<std::string, std::vector<std::string>> out;
   std::istringstream in(read_file(path));
   std::string line, cell;
+  std::vector<std::string> names;
   std::getline(in, line);
-  std::size_t at = 0;
-  bool found = false;
-  for (std::stringstream ss(line); std::getline(ss, cell, ',') && !(found = cell == column);) ++at;
-  std::vector<std::string> out;
-  if (!found) return out;
+  for (std::stringstream ss(line); std::getline(ss, cell, ',');) names.push_back(cell);
   while (std::getline(in, line)) {
     std::stringstream ss(line);
-    cell.clear();
-    for (std::size_t i = 0; i <= at && std::getline(ss, cell, ','); ++i)
-      if (i < at) cell.clear();
-    out.push_back(cell);
+    for (const auto& name : names) out[name].push_back(std::getline(ss, cell, ',') ? cell : std::string());
   }
   return out;
+}
+/// The cells of one column of a CSV file, as written (none when there is no such column).
+inline std::vector<std::string> csv_cells(const std::string& path, const std::string& column) {
+  auto columns = csv_text_columns(path);
+  const auto it = columns.find(column);
+  return it == columns.end() ? std::vector<std::string>() : std::move(it->second);
 }
 
 }  // namespace hil::test

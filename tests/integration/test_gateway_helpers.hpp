@@ -125,19 +125,11 @@ inline std::vector<DriveWrite> drive_log(const std::string& path) {
   return out;
 }
 
-/// A CSV file (timeseries.csv) by column name.
+/// A CSV file (timeseries.csv) by column name, as numbers (an empty cell: 0).
 inline std::map<std::string, std::vector<double>> csv_columns(const std::string& path) {
   std::map<std::string, std::vector<double>> out;
-  std::istringstream in(read_file(path));
-  std::string line, cell;
-  std::vector<std::string> names;
-  std::getline(in, line);
-  for (std::stringstream ss(line); std::getline(ss, cell, ',');) names.push_back(cell);
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    for (std::size_t i = 0; i < names.size() && std::getline(ss, cell, ','); ++i)
-      out[names[i]].push_back(cell.empty() ? 0.0 : std::stod(cell));
-  }
+  for (const auto& [name, cells] : csv_text_columns(path))
+    for (const auto& cell : cells) out[name].push_back(cell.empty() ? 0.0 : std::stod(cell));
   return out;
 }
 
